@@ -1,0 +1,1 @@
+# Benchmark programs: one executable per benchmark, each compares against its peer in one run.

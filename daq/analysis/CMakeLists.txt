@@ -1,0 +1,1 @@
+# Signal analysis: windows, Welch, RMS, peaks; each file pair adds itself here.

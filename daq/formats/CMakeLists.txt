@@ -1,0 +1,1 @@
+# Importers: one file pair per format; each adds itself here.

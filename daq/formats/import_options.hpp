@@ -1,0 +1,35 @@
+#pragma once
+// How a recorded file becomes a SampleSource: what the user says about the file
+// that the file itself does not (rate, channel-to-axis mapping, units).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pdrig::daq {
+
+struct ImportOptions {
+  std::string format = "auto";  ///< "auto" (from the extension), "csv", "mat", "wav", "hdf5"
+  /// Required when the file has no time base (no time column, MAT files). When the
+  /// file has one too, the two must agree within 0.1 % or the import fails.
+  std::optional<double> sample_rate_hz;
+  /// Source channels in axis order: 1-based column numbers or header names for
+  /// text, variable names (optionally "name:col") for MAT, 1-based channel numbers
+  /// for WAV. Empty: the format's default (all data channels if there are 1..3).
+  std::vector<std::string> channels;
+  /// Axis names for the chosen channels; empty means x, y, z in order.
+  std::vector<std::string> axes;
+  /// Text files: 1-based time column, 0 = none, unset = detect from the header
+  /// ("t", "time", "time [s]", ...) or, without header, from a strictly
+  /// increasing first column whose step matches sample_rate_hz if given.
+  std::optional<int> time_column;
+  /// Unit of the raw values: "m/s^2", "g", "mm/s^2", "V", "mV", or "" (unknown,
+  /// WAV: full scale = 1). With a sensitivity, electrical units become m/s^2.
+  std::string unit;
+  /// Sensor sensitivity with its unit, e.g. "100 mV/g", "10.2 mV/(m/s^2)".
+  std::string sensitivity;
+  /// Zero-acceleration offset in the raw unit, subtracted before scaling (ADXL356: ~0.9 V).
+  double offset = 0;
+};
+
+}  // namespace pdrig::daq

@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# pdrig_test(<name> LABEL <unit|verification> SOURCES <files...> [LIBS <targets...>])
+# One GoogleTest executable per call; every TEST is registered with CTest under its label.
+function(pdrig_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PDRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PDRIG_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    PDRIG_BINARY="$<TARGET_FILE:pdrig>"
+    PDRIG_PYTHON="/usr/bin/python3")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(verification)
