@@ -1,10 +1,13 @@
+# pdrig::daq: recordings, importers, analysis, emulator. The sub-folders build
+# their own libraries (formats, analysis, emulator) so each can be built and
+# tested alone; pdrig_daq ties them together with the HDF5 recorder.
+add_subdirectory(formats)
+add_subdirectory(analysis)
+add_subdirectory(emulator)
+
 add_library(pdrig_daq
   hdf5_handle.cpp)
 add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
-  PUBLIC pdrig::config
-  PRIVATE HDF5::HDF5 PkgConfig::FFTW3 PkgConfig::MATIO PkgConfig::SNDFILE Threads::Threads)
-
-# Each sub-folder adds its files to pdrig_daq with target_sources.
-add_subdirectory(formats)
-add_subdirectory(analysis)
+  PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator
+  PRIVATE HDF5::HDF5 Threads::Threads)

@@ -1,1 +1,7 @@
-# Signal analysis: windows, Welch, RMS, peaks; each file pair adds itself here.
+# Signal analysis: windows, Welch PSD, RMS statistics, peaks and gear-mesh lines.
+add_library(pdrig_daq_analysis
+  placeholder.cpp)
+add_library(pdrig::daq_analysis ALIAS pdrig_daq_analysis)
+target_link_libraries(pdrig_daq_analysis
+  PUBLIC pdrig::config
+  PRIVATE PkgConfig::FFTW3)
