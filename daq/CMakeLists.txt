@@ -6,7 +6,9 @@ add_subdirectory(analysis)
 add_subdirectory(emulator)
 
 add_library(pdrig_daq
-  hdf5_handle.cpp)
+  hdf5_handle.cpp
+  recording_writer.cpp
+  recording_reader.cpp)
 add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
   PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator

@@ -1,11 +1,16 @@
 include(GoogleTest)
 
+# Shared test helpers (temporary directories, running commands).
+add_library(pdrig_test_support STATIC support/run_command.cpp)
+target_include_directories(pdrig_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pdrig_test_support PUBLIC GTest::gtest)
+
 # pdrig_test(<name> LABEL <unit|verification> SOURCES <files...> [LIBS <targets...>])
 # One GoogleTest executable per call; every TEST is registered with CTest under its label.
 function(pdrig_test name)
   cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} pdrig_test_support GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PDRIG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PDRIG_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

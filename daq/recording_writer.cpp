@@ -1,0 +1,327 @@
+#include "daq/recording_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <vector>
+
+#include "daq/hdf5_handle.hpp"
+#include "daq/recording_layout.hpp"
+#include "daq/sample_source.hpp"
+
+namespace pdrig::daq {
+
+namespace fs = std::filesystem;
+using h5::Handle;
+
+std::int64_t utc_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string format_utc(std::int64_t utc_ns) {
+  std::int64_t s = utc_ns / 1'000'000'000;
+  std::int64_t ns = utc_ns % 1'000'000'000;
+  if (ns < 0) {
+    ns += 1'000'000'000;
+    --s;
+  }
+  std::time_t t = static_cast<std::time_t>(s);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::size_t n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
+  std::snprintf(buf + n, sizeof buf - n, ".%09lldZ", static_cast<long long>(ns));
+  return buf;
+}
+
+namespace {
+
+bool valid_sensor_id(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-'))
+      return false;
+  return id != "." && id != "..";
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& e : v) {
+    if (!s.empty()) s += ',';
+    s += e;
+  }
+  return s;
+}
+
+void fsync_path(const fs::path& p, bool directory) {
+  int fd = ::open(p.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+struct RecordingWriter::Impl {
+  struct Sensor {
+    SensorInfo info;
+    Handle group;
+    Handle dataset;
+    std::vector<float> buffer;  // frames not yet written, interleaved
+    std::int64_t written = 0;   // frames in the dataset
+    std::vector<Gap> gaps;
+  };
+
+  fs::path temp;
+  std::string context;  // target path for messages
+  Handle file;
+  Handle sensors_group;
+  std::vector<Sensor> sensors;
+  std::vector<RunInfo> runs;
+  bool committed = false;
+
+  void write_buffer(Sensor& s) {
+    const std::size_t n_axes = s.info.axes.size();
+    const hsize_t n_new = s.buffer.size() / n_axes;
+    if (n_new == 0) return;
+    const std::string ctx = context + ": sensor " + s.info.id;
+    hsize_t new_dims[2] = {static_cast<hsize_t>(s.written) + n_new, n_axes};
+    h5::check(H5Dset_extent(s.dataset, new_dims), ctx, "extend dataset");
+    Handle fspace(H5Dget_space(s.dataset), H5Sclose);
+    hsize_t start[2] = {static_cast<hsize_t>(s.written), 0};
+    hsize_t count[2] = {n_new, n_axes};
+    h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), ctx,
+              "select");
+    Handle mspace(H5Screate_simple(2, count, nullptr), H5Sclose);
+    h5::check(H5Dwrite(s.dataset, H5T_NATIVE_FLOAT, mspace, fspace, H5P_DEFAULT, s.buffer.data()),
+              ctx, "write samples");
+    s.written += static_cast<std::int64_t>(n_new);
+    s.buffer.clear();
+  }
+};
+
+RecordingWriter::RecordingWriter(fs::path target, const SessionInfo& session)
+    : target_(std::move(target)), impl_(std::make_unique<Impl>()) {
+  h5::quiet_errors();
+  auto& im = *impl_;
+  im.context = target_.string();
+  fs::path dir = target_.parent_path().empty() ? fs::path(".") : target_.parent_path();
+  if (!fs::is_directory(dir))
+    throw FormatError(im.context + ": output folder " + dir.string() + " does not exist");
+  std::string temp_name = ".";  // hidden sibling: same filesystem, so rename() is atomic
+  temp_name += target_.filename().string();
+  temp_name += ".partial-";
+  temp_name += std::to_string(::getpid());
+  im.temp = dir / temp_name;
+  im.file = Handle(h5::check(H5Fcreate(im.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                             im.context, "create file"),
+                   H5Fclose);
+  hid_t root = im.file;
+  h5::write_attr(root, "format", std::string(layout::format_name));
+  h5::write_attr(root, "format_version", layout::format_version);
+  h5::write_attr(root, "session_id", session.session_id);
+  h5::write_attr(root, "description", session.description);
+  h5::write_attr(root, "source", session.source);
+  h5::write_attr(root, "synthetic", static_cast<std::int64_t>(session.synthetic ? 1 : 0));
+  h5::write_attr(root, "software_version", session.software_version);
+  h5::write_attr(root, "start_utc", format_utc(session.start_utc_ns));
+  h5::write_attr(root, "start_utc_ns", session.start_utc_ns);
+  h5::write_attr(root, "created_utc", format_utc(utc_now_ns()));
+  {
+    Handle rig = h5::create_group(root, layout::rig_group, im.context);
+    h5::write_attr(rig, "name", session.rig.name);
+    h5::write_attr(rig, "driver_teeth", static_cast<std::int64_t>(session.rig.driver_teeth));
+    h5::write_attr(rig, "driven_teeth", static_cast<std::int64_t>(session.rig.driven_teeth));
+  }
+  im.sensors_group = h5::create_group(root, layout::sensors_group, im.context);
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (!impl_ || impl_->committed) return;
+  impl_->sensors.clear();
+  impl_->sensors_group.reset();
+  impl_->file.reset();
+  std::error_code ec;
+  fs::remove(impl_->temp, ec);
+}
+
+std::size_t RecordingWriter::add_sensor(const SensorInfo& sensor) {
+  auto& im = *impl_;
+  if (!valid_sensor_id(sensor.id))
+    throw FormatError(im.context + ": sensor id '" + sensor.id +
+                      "': expected 1-64 letters, digits, '.', '_' or '-'");
+  for (const auto& s : im.sensors)
+    if (s.info.id == sensor.id) throw FormatError(im.context + ": duplicate sensor id " + sensor.id);
+  if (sensor.axes.empty() || sensor.axes.size() > 3)
+    throw FormatError(im.context + ": sensor " + sensor.id + ": expected 1 to 3 axes");
+  if (!(sensor.sample_rate_hz > 0) || !std::isfinite(sensor.sample_rate_hz))
+    throw FormatError(im.context + ": sensor " + sensor.id + ": sample rate must be > 0 Hz");
+
+  Impl::Sensor s;
+  s.info = sensor;
+  s.group = h5::create_group(im.sensors_group, sensor.id, im.context);
+  h5::write_attr(s.group, "sensor_id", sensor.id);
+  h5::write_attr(s.group, "location", sensor.location);
+  h5::write_attr(s.group, "sample_rate_hz", sensor.sample_rate_hz);
+  h5::write_attr(s.group, "unit", sensor.unit);
+  h5::write_attr(s.group, "sensitivity", sensor.sensitivity);
+  h5::write_attr(s.group, "axis_mapping", sensor.axis_mapping);
+  h5::write_attr(s.group, "axes", join(sensor.axes));
+  h5::write_attr(s.group, "t0_utc_ns", sensor.t0_utc_ns);
+
+  const hsize_t n_axes = sensor.axes.size();
+  hsize_t dims[2] = {0, n_axes};
+  hsize_t maxdims[2] = {H5S_UNLIMITED, n_axes};
+  Handle space(H5Screate_simple(2, dims, maxdims), H5Sclose);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  hsize_t chunk[2] = {layout::chunk_frames, n_axes};
+  H5Pset_chunk(dcpl, 2, chunk);
+  H5Pset_shuffle(dcpl);
+  H5Pset_deflate(dcpl, layout::deflate_level);
+  s.dataset = Handle(h5::check(H5Dcreate2(s.group, layout::samples_dataset, H5T_IEEE_F32LE, space,
+                                          H5P_DEFAULT, dcpl, H5P_DEFAULT),
+                               im.context, "create sample dataset"),
+                     H5Dclose);
+  h5::write_attr(s.dataset, "unit", sensor.unit);
+  h5::write_attr(s.dataset, "sample_rate_hz", sensor.sample_rate_hz);
+  h5::write_attr(s.dataset, "axis", join(sensor.axes));
+  h5::write_attr(s.dataset, "t0_utc_ns", sensor.t0_utc_ns);
+  s.buffer.reserve(layout::chunk_frames * n_axes);
+  im.sensors.push_back(std::move(s));
+  return im.sensors.size() - 1;
+}
+
+void RecordingWriter::append(std::size_t sensor, std::span<const float> frames) {
+  auto& s = impl_->sensors.at(sensor);
+  const std::size_t n_axes = s.info.axes.size();
+  if (frames.size() % n_axes != 0)
+    throw FormatError(impl_->context + ": sensor " + s.info.id + ": append of " +
+                      std::to_string(frames.size()) + " values is not whole frames of " +
+                      std::to_string(n_axes));
+  const std::size_t chunk_values = layout::chunk_frames * n_axes;
+  while (!frames.empty()) {
+    std::size_t take = std::min(frames.size(), chunk_values - s.buffer.size());
+    s.buffer.insert(s.buffer.end(), frames.begin(), frames.begin() + take);
+    frames = frames.subspan(take);
+    if (s.buffer.size() == chunk_values) impl_->write_buffer(s);
+  }
+}
+
+std::int64_t RecordingWriter::frames(std::size_t sensor) const {
+  const auto& s = impl_->sensors.at(sensor);
+  return s.written + static_cast<std::int64_t>(s.buffer.size() / s.info.axes.size());
+}
+
+void RecordingWriter::add_gap(std::size_t sensor, const Gap& gap) {
+  impl_->sensors.at(sensor).gaps.push_back(gap);
+}
+
+void RecordingWriter::add_run(const RunInfo& run) { impl_->runs.push_back(run); }
+
+void RecordingWriter::flush() {
+  for (auto& s : impl_->sensors) impl_->write_buffer(s);
+  h5::check(H5Fflush(impl_->file, H5F_SCOPE_GLOBAL), impl_->context, "flush");
+}
+
+void RecordingWriter::commit() {
+  auto& im = *impl_;
+  if (im.committed) return;
+  for (auto& s : im.sensors) {
+    im.write_buffer(s);
+    h5::write_attr(s.group, "sample_count", s.written);
+    // Gaps table, even when empty, so readers need no special case.
+    Handle type(H5Tcreate(H5T_COMPOUND, sizeof(layout::GapRow)), H5Tclose);
+    H5Tinsert(type, "sample_index", HOFFSET(layout::GapRow, sample_index), H5T_NATIVE_INT64);
+    H5Tinsert(type, "lost_samples", HOFFSET(layout::GapRow, lost_samples), H5T_NATIVE_INT64);
+    Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(str, layout::gap_reason_chars);
+    H5Tset_strpad(str, H5T_STR_NULLPAD);
+    H5Tinsert(type, "reason", HOFFSET(layout::GapRow, reason), str);
+    std::vector<layout::GapRow> rows;
+    for (const auto& g : s.gaps) {
+      if (g.sample_index < 0 || g.sample_index > s.written || g.lost_samples < 0)
+        throw FormatError(im.context + ": sensor " + s.info.id + ": gap at sample " +
+                          std::to_string(g.sample_index) + " lies outside the " +
+                          std::to_string(s.written) + " recorded frames");
+      layout::GapRow r{};
+      r.sample_index = g.sample_index;
+      r.lost_samples = g.lost_samples;
+      std::strncpy(r.reason, g.reason.c_str(), layout::gap_reason_chars - 1);
+      rows.push_back(r);
+    }
+    hsize_t n = rows.size();
+    Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    Handle ds(h5::check(H5Dcreate2(s.group, layout::gaps_dataset, type, space, H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT),
+                        im.context, "create gaps table"),
+              H5Dclose);
+    if (n > 0) h5::check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()),
+                         im.context, "write gaps");
+    h5::write_attr(ds, "unit", std::string("samples"));
+  }
+
+  Handle runs = h5::create_group(im.file, layout::runs_group, im.context);
+  h5::write_attr(runs, "count", static_cast<std::int64_t>(im.runs.size()));
+  for (std::size_t i = 0; i < im.runs.size(); ++i) {
+    const RunInfo& r = im.runs[i];
+    const Impl::Sensor* s = nullptr;
+    for (const auto& c : im.sensors)
+      if (c.info.id == r.sensor_id) s = &c;
+    const std::string what = im.context + ": run " + std::to_string(i) + " (" + r.label + ")";
+    if (!s) throw FormatError(what + ": unknown sensor id '" + r.sensor_id + "'");
+    if (r.first_sample < 0 || r.sample_count < 0 || r.first_sample + r.sample_count > s->written)
+      throw FormatError(what + ": samples [" + std::to_string(r.first_sample) + ", " +
+                        std::to_string(r.first_sample + r.sample_count) + ") exceed the " +
+                        std::to_string(s->written) + " recorded frames");
+    char name[32];
+    std::snprintf(name, sizeof name, "run_%04zu", i);
+    Handle g = h5::create_group(runs, name, im.context);
+    h5::write_attr(g, "label", r.label);
+    h5::write_attr(g, "sensor_id", r.sensor_id);
+    h5::write_attr(g, "speed_rpm", r.speed_rpm);
+    h5::write_attr(g, "filling_rate", r.filling_rate);
+    h5::write_attr(g, "particle_material", r.particle_material);
+    h5::write_attr(g, "particle_diameter_m", r.particle_diameter_m);
+    h5::write_attr(g, "first_sample", r.first_sample);
+    h5::write_attr(g, "sample_count", r.sample_count);
+    h5::write_attr(g, "start_utc_ns", r.start_utc_ns);
+  }
+  runs.reset();
+  h5::write_attr(im.file, "complete", static_cast<std::int64_t>(1));
+
+  im.sensors.clear();
+  im.sensors_group.reset();
+  h5::check(H5Fflush(im.file, H5F_SCOPE_GLOBAL), im.context, "flush");
+  im.file.reset();
+  fsync_path(im.temp, false);
+  std::error_code ec;
+  fs::rename(im.temp, target_, ec);
+  if (ec) {
+    fs::remove(im.temp);
+    throw FormatError(im.context + ": cannot move finished file into place: " + ec.message());
+  }
+  fsync_path(target_.parent_path().empty() ? fs::path(".") : target_.parent_path(), true);
+  im.committed = true;
+}
+
+void write_recording(const fs::path& target, const SessionInfo& session,
+                     const std::vector<std::vector<float>>& samples_per_sensor) {
+  RecordingWriter w(target, session);
+  for (std::size_t i = 0; i < session.sensors.size(); ++i) {
+    std::size_t idx = w.add_sensor(session.sensors[i]);
+    if (i < samples_per_sensor.size()) w.append(idx, samples_per_sensor[i]);
+    if (i < session.gaps.size())
+      for (const auto& g : session.gaps[i]) w.add_gap(idx, g);
+  }
+  for (const auto& r : session.runs) w.add_run(r);
+  w.commit();
+}
+
+}  // namespace pdrig::daq
