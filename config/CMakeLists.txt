@@ -2,7 +2,9 @@ configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/config/version.hpp
 
 add_library(pdrig_config
   params.cpp
-  units.cpp)
+  units.cpp
+  analysis_config.cpp
+  session_manifest.cpp)
 add_library(pdrig::config ALIAS pdrig_config)
 target_include_directories(pdrig_config PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -169,6 +169,21 @@ std::vector<double> Params::numbers(std::string_view key) const {
   return out;
 }
 
+std::vector<std::string> Params::texts(std::string_view key) const {
+  const json& v = get(key);
+  if (!v.is_array()) fail(key, "expected an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : v) {
+    if (e.is_string())
+      out.push_back(e.get<std::string>());
+    else if (e.is_number_integer())
+      out.push_back(std::to_string(e.get<long long>()));
+    else
+      fail(key, "expected an array of strings or integers");
+  }
+  return out;
+}
+
 Params Params::child(std::string_view key) const {
   const json& v = get(key);
   if (!v.is_object()) fail(key, "expected an object");

@@ -51,6 +51,8 @@ class Params {
                         std::string fallback) const;
   bool flag_or(std::string_view key, bool fallback) const;
   std::vector<double> numbers(std::string_view key) const;
+  /// Array of strings; integers are accepted and converted ("channels": [2, 3, 4]).
+  std::vector<std::string> texts(std::string_view key) const;
 
   Params child(std::string_view key) const;
   std::optional<Params> optional_child(std::string_view key) const;

@@ -8,7 +8,11 @@ add_subdirectory(emulator)
 add_library(pdrig_daq
   hdf5_handle.cpp
   recording_writer.cpp
-  recording_reader.cpp)
+  recording_reader.cpp
+  study_table.cpp
+  emulated_session.cpp
+  session_input.cpp
+  session_convert.cpp)
 add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
   PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator

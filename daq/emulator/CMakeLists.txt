@@ -1,6 +1,8 @@
 # Bench emulator: synthetic gearbox vibration for sample sessions and demos.
 add_library(pdrig_daq_emulator
-  placeholder.cpp)
+  bench_emulator.cpp
+  damper_model.cpp
+  emulator_params.cpp)
 add_library(pdrig::daq_emulator ALIAS pdrig_daq_emulator)
 target_link_libraries(pdrig_daq_emulator
   PUBLIC pdrig::config)

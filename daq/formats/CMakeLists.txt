@@ -1,6 +1,10 @@
-# Importers: one file pair per format (text, MAT, WAV).
+# Importers: one file pair per format (text, MAT, WAV), open_file.cpp dispatches.
 add_library(pdrig_daq_formats
-  placeholder.cpp)
+  import_common.cpp
+  mat_source.cpp
+  open_file.cpp
+  text_source.cpp
+  wav_source.cpp)
 add_library(pdrig::daq_formats ALIAS pdrig_daq_formats)
 target_link_libraries(pdrig_daq_formats
   PUBLIC pdrig::config

@@ -1,3 +1,3 @@
 pdrig_test(test_config LABEL unit
-  SOURCES test_params.cpp test_units.cpp
+  SOURCES test_params.cpp test_units.cpp test_analysis_config.cpp
   LIBS pdrig::config)

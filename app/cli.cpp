@@ -1,0 +1,157 @@
+#include "app/cli.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "config/params.hpp"
+
+namespace pdrig::app {
+
+using config::ConfigError;
+
+po::options_description import_options() {
+  po::options_description d("Input file options");
+  d.add_options()
+    ("format", po::value<std::string>()->default_value("auto"), "auto | csv | mat | wav | hdf5")
+    ("rate", po::value<double>(), "sample rate [Hz]; required without a time column (MAT, headerless CSV); checked against it otherwise")
+    ("channels", po::value<std::string>(), "source channels in axis order: CSV column numbers (1-based) or header names, MAT variables (name or name:col), WAV channel numbers; e.g. 2,3,4")
+    ("axes", po::value<std::string>(), "axis names for the channels (default x,y,z)")
+    ("time-column", po::value<int>(), "CSV time column (1-based), 0 = none; default: detect")
+    ("unit", po::value<std::string>(), "raw unit: m/s^2 | mm/s^2 | g | V | mV | counts")
+    ("sensitivity", po::value<std::string>(), "sensor sensitivity, e.g. \"100 mV/g\" or \"10.2 mV/(m/s^2)\"")
+    ("offset", po::value<double>()->default_value(0.0), "zero-acceleration offset in the raw unit (e.g. 0.9 V bias)");
+  return d;
+}
+
+daq::ImportOptions import_options_from(const po::variables_map& vm) {
+  daq::ImportOptions o;
+  o.format = vm["format"].as<std::string>();
+  static const std::vector<std::string> formats{"auto", "csv", "mat", "wav", "hdf5"};
+  if (std::find(formats.begin(), formats.end(), o.format) == formats.end())
+    throw ConfigError("--format " + o.format + ": expected one of auto, csv, mat, wav, hdf5");
+  if (vm.count("rate")) {
+    o.sample_rate_hz = vm["rate"].as<double>();
+    if (!(*o.sample_rate_hz > 0) || !std::isfinite(*o.sample_rate_hz))
+      throw ConfigError("--rate " + std::to_string(*o.sample_rate_hz) + ": must be > 0 Hz");
+  }
+  if (vm.count("channels")) o.channels = split_list(vm["channels"].as<std::string>(), "--channels");
+  if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
+  if (!o.axes.empty() && !o.channels.empty() && o.axes.size() != o.channels.size())
+    throw ConfigError("--axes names " + std::to_string(o.axes.size()) + " axes for " +
+                      std::to_string(o.channels.size()) + " --channels");
+  if (o.axes.size() > 3) throw ConfigError("--axes: at most 3 axes");
+  if (vm.count("time-column")) {
+    int t = vm["time-column"].as<int>();
+    if (t < 0) throw ConfigError("--time-column " + std::to_string(t) + ": must be >= 0");
+    o.time_column = t;
+  }
+  if (vm.count("unit")) o.unit = vm["unit"].as<std::string>();
+  if (vm.count("sensitivity")) o.sensitivity = vm["sensitivity"].as<std::string>();
+  o.offset = vm["offset"].as<double>();
+  return o;
+}
+
+po::options_description run_options() {
+  po::options_description d("Run (test point) metadata for recorded files");
+  d.add_options()
+    ("speed-rpm", po::value<double>(), "driver shaft speed [rpm] (MAT files with an RPM variable supply it)")
+    ("fill", po::value<std::string>(), "particle filling rate: fraction 0..1 or percentage, e.g. 0.88 or 88%; 0 = no particles")
+    ("material", po::value<std::string>(), "particle material, e.g. tungsten")
+    ("particle-diameter-mm", po::value<double>(), "particle diameter [mm] (stored in m)")
+    ("sensor-id", po::value<std::string>()->default_value("sensor-1"), "sensor id in the session")
+    ("location", po::value<std::string>()->default_value(""), "sensor mounting location");
+  return d;
+}
+
+daq::RunDefaults run_defaults_from(const po::variables_map& vm) {
+  daq::RunDefaults r;
+  if (vm.count("speed-rpm")) {
+    r.speed_rpm = vm["speed-rpm"].as<double>();
+    if (!(r.speed_rpm >= 0) || !std::isfinite(r.speed_rpm))
+      throw ConfigError("--speed-rpm: must be >= 0");
+  }
+  if (vm.count("fill")) r.filling_rate = parse_fill(vm["fill"].as<std::string>(), "--fill");
+  if (vm.count("material")) r.particle_material = vm["material"].as<std::string>();
+  if (vm.count("particle-diameter-mm")) {
+    double d = vm["particle-diameter-mm"].as<double>();
+    if (!(d > 0)) throw ConfigError("--particle-diameter-mm: must be > 0");
+    r.particle_diameter_m = d * 1e-3;
+  }
+  r.sensor_id = vm["sensor-id"].as<std::string>();
+  r.location = vm["location"].as<std::string>();
+  return r;
+}
+
+std::optional<po::variables_map> parse(int argc, char** argv, const std::string& usage,
+                                       const po::options_description& options,
+                                       const po::positional_options_description& positional) {
+  po::options_description all;
+  all.add_options()("help,h", "show this help");
+  all.add(options);
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    if (vm.count("help")) {
+      std::cout << usage << "\n" << all << "\n";
+      return std::nullopt;
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw ConfigError(std::string(e.what()) + " (see " + argv[0] + " --help)");
+  }
+  return vm;
+}
+
+std::vector<std::string> split_list(const std::string& text, const std::string& option) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    auto b = item.find_first_not_of(" \t");
+    auto e = item.find_last_not_of(" \t");
+    if (b == std::string::npos) throw ConfigError(option + " \"" + text + "\": empty item in list");
+    out.push_back(item.substr(b, e - b + 1));
+  }
+  if (out.empty()) throw ConfigError(option + ": empty list");
+  return out;
+}
+
+std::vector<double> number_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  for (const auto& s : split_list(text, option)) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(s, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != s.size() || !std::isfinite(v))
+      throw ConfigError(option + " \"" + text + "\": '" + s + "' is not a number");
+    out.push_back(v);
+  }
+  return out;
+}
+
+double parse_fill(const std::string& text, const std::string& option) {
+  std::string s = text;
+  bool percent = !s.empty() && s.back() == '%';
+  if (percent) s.pop_back();
+  std::size_t used = 0;
+  double v = NAN;
+  try {
+    v = std::stod(s, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (used != s.size() || !std::isfinite(v))
+    throw ConfigError(option + " \"" + text + "\": expected a fraction (0.88) or a percentage (88%)");
+  if (percent) v /= 100.0;
+  if (v < 0 || v > 1)
+    throw ConfigError(option + " \"" + text + "\": filling rate must be within 0..1 (0-100 %)" +
+                      (percent ? "" : "; for a percentage write e.g. 88%"));
+  return v;
+}
+
+}  // namespace pdrig::app

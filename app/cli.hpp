@@ -1,0 +1,39 @@
+#pragma once
+// Command-line plumbing shared by the subcommands: option groups that several
+// commands accept (import, run metadata), --help handling and value parsing that
+// converts bench units (rpm, %) at the edge and names the option in errors.
+
+#include <boost/program_options.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/params.hpp"
+#include "daq/formats/import_options.hpp"
+#include "daq/session_input.hpp"
+
+namespace pdrig::app {
+
+namespace po = boost::program_options;
+
+/// --format --rate --channels --axes --time-column --unit --sensitivity --offset
+po::options_description import_options();
+daq::ImportOptions import_options_from(const po::variables_map& vm);
+
+/// --speed-rpm --fill --material --particle-diameter-mm --sensor-id --location
+po::options_description run_options();
+daq::RunDefaults run_defaults_from(const po::variables_map& vm);
+
+/// Parses argv (argv[0] = command). Returns nullopt after printing help for -h/--help.
+/// Throws config::ConfigError with a readable message on unknown or bad options.
+std::optional<po::variables_map> parse(int argc, char** argv, const std::string& usage,
+                                       const po::options_description& options,
+                                       const po::positional_options_description& positional);
+
+/// "a,b,c" -> {"a","b","c"}; empty items rejected.
+std::vector<std::string> split_list(const std::string& text, const std::string& option);
+std::vector<double> number_list(const std::string& text, const std::string& option);
+/// "0.88" or "88%" -> 0.88; values outside [0, 1] rejected.
+double parse_fill(const std::string& text, const std::string& option);
+
+}  // namespace pdrig::app

@@ -1,0 +1,65 @@
+#include "config/session_manifest.hpp"
+
+#include <limits>
+
+namespace pdrig::config {
+
+namespace {
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+RigConfig RigConfig::load(const Params& p) {
+  RigConfig r;
+  r.name = p.text_or("name", "");
+  if (p.has("driver_teeth")) r.driver_teeth = static_cast<int>(p.integer_in("driver_teeth", 1, 10000));
+  if (p.has("driven_teeth")) r.driven_teeth = static_cast<int>(p.integer_in("driven_teeth", 1, 10000));
+  p.finish();
+  return r;
+}
+
+SensorConfig SensorConfig::load(const Params& p) {
+  SensorConfig s;
+  s.id = p.text_or("id", s.id);
+  s.location = p.text_or("location", "");
+  if (p.has("sample_rate_hz")) s.sample_rate_hz = p.positive("sample_rate_hz");
+  s.channels = p.has("channels") ? p.texts("channels") : std::vector<std::string>{};
+  s.axes = p.has("axes") ? p.texts("axes") : std::vector<std::string>{};
+  if (!s.axes.empty() && !s.channels.empty() && s.axes.size() != s.channels.size())
+    p.fail("axes", "must name one axis per entry of channels (" + std::to_string(s.channels.size()) + ")");
+  if (s.axes.size() > 3) p.fail("axes", "at most 3 axes");
+  if (p.has("time_column")) s.time_column = static_cast<int>(p.integer_in("time_column", 0, 1000));
+  s.unit = p.text_or("unit", "");
+  s.sensitivity = p.text_or("sensitivity", "");
+  s.offset = p.number_or("offset", 0.0);
+  s.format = p.choice_or("format", {"auto", "csv", "mat", "wav", "hdf5"}, "auto");
+  p.finish();
+  return s;
+}
+
+SessionManifest SessionManifest::load_file(const std::filesystem::path& file) {
+  Params p = Params::load_file(file);
+  SessionManifest m;
+  m.session_id = p.text_or("session_id", file.stem().string());
+  m.description = p.text_or("description", "");
+  m.source = p.choice_or("source", {"measured", "simulated"}, "measured");
+  if (auto r = p.optional_child("rig")) m.rig = RigConfig::load(*r);
+  if (auto s = p.optional_child("sensor")) m.sensor = SensorConfig::load(*s);
+  const auto base = file.parent_path();
+  for (const Params& r : p.children("runs")) {
+    RunConfig run;
+    run.file = base / r.text("file");
+    run.label = r.text_or("label", run.file.stem().string());
+    run.speed_rpm = r.has("speed_rpm") ? r.number_in("speed_rpm", 0, 1e6) : nan;
+    run.filling_rate = r.has("filling_rate") ? r.number_in("filling_rate", 0, 1) : nan;
+    run.particle_material = r.text_or("particle_material", "");
+    run.particle_diameter_m = r.has("particle_diameter_m") ? r.positive("particle_diameter_m") : nan;
+    r.finish();
+    m.runs.push_back(std::move(run));
+  }
+  if (m.runs.empty()) p.fail("runs", "must list at least one run");
+  p.finish();
+  return m;
+}
+
+}  // namespace pdrig::config

@@ -1,0 +1,59 @@
+#pragma once
+// Session manifest: a JSON file that turns a set of recorded files (one per test
+// point) into one session, saying what the files do not: the rig, the sensor and
+// its calibration, and each run's speed and filling rate. `pdrig convert` and
+// `pdrig analyze` accept it in place of a list of files. Paths are relative to the
+// manifest's folder. Example: config/examples/adi-cbm-session.json.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/params.hpp"
+
+namespace pdrig::config {
+
+struct RigConfig {
+  std::string name;
+  int driver_teeth = 0;  ///< gear on the shaft whose speed runs state; 0 = unknown
+  int driven_teeth = 0;
+  static RigConfig load(const Params& p);
+};
+
+/// How the files' channels become calibrated axes (shared by all runs).
+struct SensorConfig {
+  std::string id = "sensor-1";
+  std::string location;
+  std::optional<double> sample_rate_hz;  ///< when the files do not carry it
+  std::vector<std::string> channels;     ///< see daq ImportOptions::channels
+  std::vector<std::string> axes;         ///< default x, y, z
+  std::optional<int> time_column;        ///< 1-based; 0 = none
+  std::string unit;                      ///< raw unit: m/s^2, g, V, mV, counts
+  std::string sensitivity;               ///< e.g. "100 mV/g"
+  double offset = 0;                     ///< zero-acceleration offset in the raw unit
+  std::string format = "auto";
+  static SensorConfig load(const Params& p);
+};
+
+struct RunConfig {
+  std::filesystem::path file;            ///< resolved against the manifest's folder
+  std::string label;                     ///< default: the file's stem
+  double speed_rpm;                      ///< NaN if unknown
+  double filling_rate;                   ///< fraction 0..1; NaN if not applicable
+  std::string particle_material;
+  double particle_diameter_m;            ///< NaN if none
+};
+
+struct SessionManifest {
+  std::string session_id;
+  std::string description;
+  std::string source = "measured";
+  RigConfig rig;
+  SensorConfig sensor;
+  std::vector<RunConfig> runs;
+
+  static SessionManifest load_file(const std::filesystem::path& file);
+};
+
+}  // namespace pdrig::config

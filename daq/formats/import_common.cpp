@@ -1,0 +1,97 @@
+#include "daq/formats/import_common.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <set>
+
+#include "config/params.hpp"
+
+namespace pdrig::daq::detail {
+
+config::Calibration calibration_for(const ImportOptions& opts) {
+  return config::make_calibration(opts.unit, opts.sensitivity, opts.offset,
+                                  "--unit/--sensitivity");
+}
+
+void check_rate_option(const ImportOptions& opts) {
+  if (!opts.sample_rate_hz) return;
+  const double r = *opts.sample_rate_hz;
+  if (!std::isfinite(r) || r <= 0)
+    throw config::ConfigError("--rate = " + format_number(r) + ": must be a finite rate > 0 Hz");
+}
+
+bool rates_agree(double given_hz, double file_rate_hz) {
+  return std::abs(given_hz - file_rate_hz) <= rate_tolerance * file_rate_hz;
+}
+
+void fill_common_info(SourceInfo& info, const std::filesystem::path& file, std::string format,
+                      const ImportOptions& opts, const config::Calibration& cal,
+                      std::size_t n_channels) {
+  info.origin = file.string();
+  info.format = std::move(format);
+  if (opts.axes.empty()) {
+    static const char* const defaults[] = {"x", "y", "z"};
+    info.axes.assign(defaults, defaults + n_channels);
+  } else {
+    if (opts.axes.size() != n_channels)
+      throw config::ConfigError("--axes = " + join(opts.axes, ",") + ": names " +
+                                std::to_string(opts.axes.size()) + " axes for " +
+                                std::to_string(n_channels) +
+                                " channels; expected one axis per channel");
+    std::set<std::string> seen;
+    for (const auto& a : opts.axes)
+      if (a.empty() || !seen.insert(a).second)
+        throw config::ConfigError("--axes = " + join(opts.axes, ",") +
+                                  ": axis names must be non-empty and distinct");
+    info.axes = opts.axes;
+  }
+  info.unit = cal.unit;
+  info.sensitivity_text = cal.sensitivity_text;
+  info.sensitivity.reset();
+  if (!opts.sensitivity.empty()) {
+    // The number as the user wrote it ("100" of "100 mV/g"); its unit is in sensitivity_text.
+    const char* b = opts.sensitivity.data();
+    const char* e = b + opts.sensitivity.size();
+    while (b < e && (*b == ' ' || *b == '\t')) ++b;
+    double v = 0;
+    if (auto r = std::from_chars(b, e, v); r.ec == std::errc()) info.sensitivity = v;
+  }
+}
+
+void check_channel_list(const std::vector<std::string>& channels) {
+  if (channels.size() > max_channels)
+    throw config::ConfigError("--channels = " + join(channels, ",") + ": " +
+                              std::to_string(channels.size()) + " channels, at most " +
+                              std::to_string(max_channels) + " (one per axis x, y, z)");
+  std::set<std::string> seen;
+  for (const auto& c : channels) {
+    if (c.empty()) throw config::ConfigError("--channels = " + join(channels, ",") + ": empty entry");
+    if (!seen.insert(c).second)
+      throw config::ConfigError("--channels = " + join(channels, ",") + ": \"" + c +
+                                "\" is given twice");
+  }
+}
+
+bool is_channel_number(std::string_view s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view separator) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += separator;
+    out += items[i];
+  }
+  return out;
+}
+
+std::string format_number(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace pdrig::daq::detail

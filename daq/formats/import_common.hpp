@@ -1,0 +1,52 @@
+#pragma once
+// Helpers shared by the file importers (text, MAT, WAV): the parts of SourceInfo
+// that come from ImportOptions rather than from the file, and message formatting.
+// Internal to pdrig_daq_formats; callers use open_file.hpp.
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/units.hpp"
+#include "daq/formats/import_options.hpp"
+#include "daq/sample_source.hpp"
+
+namespace pdrig::daq::detail {
+
+/// At most this many channels per source: one per axis x, y, z.
+inline constexpr std::size_t max_channels = 3;
+
+/// A given rate and a file's own rate agree when they differ by at most this fraction.
+inline constexpr double rate_tolerance = 1e-3;
+
+/// The calibration the user asked for: make_calibration(unit, sensitivity, offset).
+config::Calibration calibration_for(const ImportOptions& opts);
+
+/// Throws config::ConfigError unless opts.sample_rate_hz is unset or finite and > 0.
+void check_rate_option(const ImportOptions& opts);
+
+/// True when the two rates agree within rate_tolerance (relative to `file_rate_hz`).
+bool rates_agree(double given_hz, double file_rate_hz);
+
+/// Fills origin, format, axes, unit and sensitivity fields of `info` for
+/// `n_channels` chosen channels. Axes are opts.axes, or x, y, z in order; throws
+/// config::ConfigError if opts.axes does not name exactly one axis per channel.
+void fill_common_info(SourceInfo& info, const std::filesystem::path& file, std::string format,
+                      const ImportOptions& opts, const config::Calibration& cal,
+                      std::size_t n_channels);
+
+/// Throws config::ConfigError if more than max_channels are asked for or one repeats.
+void check_channel_list(const std::vector<std::string>& channels);
+
+/// True for "1", "12", ...: a 1-based channel number rather than a name.
+bool is_channel_number(std::string_view s);
+
+/// "a, b, c".
+std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");
+
+/// Shortest text that reads back to the same double (for messages and notes).
+std::string format_number(double v);
+
+}  // namespace pdrig::daq::detail

@@ -1,0 +1,29 @@
+#pragma once
+// Opening a recorded file as a SampleSource: the one header callers include.
+//
+// Format choice: opts.format "csv" (or "text"), "mat", "wav", "hdf5"; with "auto"
+// (or empty) the extension decides, case-insensitively:
+//   .csv .tsv .txt .dat -> text (text_source.hpp)
+//   .mat                -> MAT  (mat_source.hpp)
+//   .wav                -> WAV  (wav_source.hpp)
+//   .h5 .hdf5           -> not handled here: nullptr, the caller opens pdrig sessions
+// Anything else is a FormatError naming the file and the accepted choices.
+
+#include <filesystem>
+#include <memory>
+
+#include "daq/formats/import_options.hpp"
+#include "daq/formats/mat_source.hpp"
+#include "daq/formats/text_source.hpp"
+#include "daq/formats/wav_source.hpp"
+#include "daq/sample_source.hpp"
+
+namespace pdrig::daq {
+
+/// Dispatches on opts.format or the extension (see above). Returns nullptr for HDF5,
+/// which the caller handles; throws FormatError for unknown formats or extensions,
+/// and whatever the chosen importer throws.
+std::unique_ptr<SampleSource> open_recorded_file(const std::filesystem::path& file,
+                                                 const ImportOptions& opts);
+
+}  // namespace pdrig::daq
