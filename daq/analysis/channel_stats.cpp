@@ -64,6 +64,10 @@ void ChannelStats::push(std::span<const float> data) {
         cb += d * (static_cast<double>(i) - ic);
       }
       Axis& s = axes_[a];
+      // Neumaier: running sum of the block sums with its rounding error kept apart.
+      const double t = s.sum + sum;
+      s.sum_c += std::abs(s.sum) >= std::abs(sum) ? (s.sum - t) + sum : (sum - t) + s.sum;
+      s.sum = t;
       if (frames_ == 0) {
         s.mean = mb;
         s.m2 = m2b;
@@ -75,7 +79,7 @@ void ChannelStats::push(std::span<const float> data) {
         const double dx = mb - s.mean;
         const double dt = tb_mean - ta_mean;
         const double w = na * nbd / n;
-        s.mean += dx * (nbd / n);
+        s.mean = (s.sum + s.sum_c) / n;
         s.m2 += m2b + dx * dx * w;
         s.cxt += cb + dx * dt * w;
         s.min = std::min(s.min, lo);

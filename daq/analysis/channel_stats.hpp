@@ -3,10 +3,11 @@
 // run's trend (none | constant = the mean | linear = least-squares line against the
 // sample index), peak |x - trend|, crest factor = peak / RMS, and the vector RMS
 // sqrt(sum_axes rms^2). Units: those of the samples (crest factor dimensionless).
-// Numerics: each pushed block (<= 4096 frames) is reduced exactly in two passes
-// (block mean, then centred sums), and blocks are merged with the pairwise update of
-// Chan, Golub and LeVeque (1979), so a 0.9 V offset with 1e-4 V fluctuations over
-// 1e8 samples loses no digits to cancellation. Memory: O(n_axes).
+// Numerics: each pushed block (<= 4096 frames) is reduced in two passes (block mean,
+// then centred sums), blocks are merged with the pairwise update of Chan, Golub and
+// LeVeque (1979), and the mean comes from a compensated (Neumaier) sum of block sums,
+// so a 0.9 V offset with 1e-4 V fluctuations over 1e8 samples loses no digits to
+// cancellation (RMS to ~1e-12, mean to ~1e-16 relative). Memory: O(n_axes).
 
 #include <cstddef>
 #include <cstdint>
@@ -58,13 +59,16 @@ class ChannelStats {
   double crest_factor(std::size_t axis) const;
   /// Trend line removed (linear): x_j ~ mean + slope (t_j - t_mid), t in seconds.
   double slope_per_s(std::size_t axis) const;
+  /// All of the above; peak and crest_factor are NaN while needs_second_pass().
   AxisStats axis(std::size_t axis) const;
   double vector_rms() const;
 
  private:
   struct Axis {
     // Running block-merged moments over samples with index t = 0..n-1.
-    double mean = 0;    // of x
+    double mean = 0;    // of x, = (sum + sum_c) / n
+    double sum = 0;     // sum x, Neumaier-compensated with sum_c
+    double sum_c = 0;
     double m2 = 0;      // sum (x - mean)^2
     double cxt = 0;     // sum (x - mean)(t - t_mean)
     double min = 0;

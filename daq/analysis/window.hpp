@@ -1,8 +1,10 @@
 #pragma once
 // Spectral windows, periodic ("DFT-even") form for Welch segments of n samples:
 //   w[j] = sum_k a_k cos(k (2 pi j / n - pi)),  j = 0..n-1,
-// which is exactly how scipy.signal.get_window(name, n) (fftbins=True, scipy 1.10)
-// evaluates them, so the coefficients match scipy to the last bit on glibc.
+// evaluated exactly as scipy.signal.get_window(name, n) (fftbins=True, scipy 1.10)
+// does: same coefficients, same linspace, same order of additions. With numpy's cos
+// taken from the C library the values are bit-identical to scipy's; numpy's AVX-512
+// (SVML) cos, used on AVX-512 machines, differs by up to 1 ulp (<= 4.5e-16).
 // Coefficients (Harris 1978, Proc. IEEE 66(1); flat-top: the 5-term window of
 // scipy.signal.windows.flattop / MATLAB flattopwin, see Heinzel, Ruediger, Schilling
 // 2002, "Spectrum and spectral density estimation by the DFT"):

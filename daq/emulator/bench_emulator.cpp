@@ -108,7 +108,7 @@ void validate(const EmulatorConfig& c) {
   require(c.resonance_frequency_hz > 0 && c.resonance_frequency_hz < nyquist,
           "resonance_frequency_hz", c.resonance_frequency_hz, below.str());
   const GearFrequencies f = gear_frequencies(c.rig, c.speed_rpm);
-  const double highest = 3 * f.mesh_hz + std::max(f.driver_hz, f.driven_hz);
+  const double highest = 3 * f.mesh_hz + std::max(f.driver_shaft_hz, f.driven_shaft_hz);
   if (!(highest < nyquist)) {
     std::ostringstream os;
     os << "puts the highest line (3 fm + f1 = " << highest << " Hz) at or above fs/2 = "
@@ -137,14 +137,6 @@ void validate(const EmulatorConfig& c) {
           "must be > 0");
 }
 
-GearFrequencies gear_frequencies(const RigInfo& rig, double speed_rpm) {
-  GearFrequencies f;
-  f.driver_hz = speed_rpm / 60.0;
-  f.driven_hz = rig.driven_teeth > 0 ? f.driver_hz * rig.driver_teeth / rig.driven_teeth : 0.0;
-  f.mesh_hz = rig.driver_teeth * f.driver_hz;
-  return f;
-}
-
 std::vector<SpectralLine> emulator_lines(const EmulatorConfig& c) {
   validate(c);
   const GearFrequencies f = gear_frequencies(c.rig, c.speed_rpm);
@@ -162,13 +154,13 @@ std::vector<SpectralLine> emulator_lines(const EmulatorConfig& c) {
     const std::string name = "mesh" + std::to_string(k);
     const double fk = k * f.mesh_hz;
     lines.push_back({fk, carrier, name});
-    lines.push_back({fk - f.driver_hz, scaled(c.driver_modulation_index / 2), name + "-f1"});
-    lines.push_back({fk + f.driver_hz, scaled(c.driver_modulation_index / 2), name + "+f1"});
-    lines.push_back({fk - f.driven_hz, scaled(c.driven_modulation_index / 2), name + "-f2"});
-    lines.push_back({fk + f.driven_hz, scaled(c.driven_modulation_index / 2), name + "+f2"});
+    lines.push_back({fk - f.driver_shaft_hz, scaled(c.driver_modulation_index / 2), name + "-f1"});
+    lines.push_back({fk + f.driver_shaft_hz, scaled(c.driver_modulation_index / 2), name + "+f1"});
+    lines.push_back({fk - f.driven_shaft_hz, scaled(c.driven_modulation_index / 2), name + "-f2"});
+    lines.push_back({fk + f.driven_shaft_hz, scaled(c.driven_modulation_index / 2), name + "+f2"});
   }
   const double b = c.imbalance_amplitude_m_per_s2 * speed_ratio(c) * speed_ratio(c);
-  lines.push_back({f.driver_hz, {b, b, 0.0}, "shaft1x"});
+  lines.push_back({f.driver_shaft_hz, {b, b, 0.0}, "shaft1x"});
   return lines;
 }
 
@@ -212,8 +204,8 @@ BenchEmulator::BenchEmulator(EmulatorConfig config)
       mesh_cos_coef_[k][a] = amp * std::sin(mesh_phase_rad[k][a]);
     }
   }
-  driver_cycles_per_frame_ = f.driver_hz / fs;
-  driven_cycles_per_frame_ = f.driven_hz / fs;
+  driver_cycles_per_frame_ = f.driver_shaft_hz / fs;
+  driven_cycles_per_frame_ = f.driven_shaft_hz / fs;
   imbalance_m_per_s2_ = c.imbalance_amplitude_m_per_s2 * r * r;
 
   const Resonator res = make_resonator(c.resonance_frequency_hz, c.resonance_damping_ratio, fs);

@@ -59,6 +59,7 @@
 #include <string>
 #include <vector>
 
+#include "daq/analysis/gear_lines.hpp"  // GearFrequencies, gear_frequencies
 #include "daq/emulator/counter_normal.hpp"
 #include "daq/emulator/damper_model.hpp"
 #include "daq/sample_source.hpp"
@@ -95,14 +96,6 @@ struct EmulatorConfig {
 /// Throws config::ConfigError "emulator.<key> = <value>: <expected>" for the first bad
 /// field, including any spectral line or the resonance at or above fs / 2.
 void validate(const EmulatorConfig& config);
-
-/// Shaft and mesh frequencies [Hz] of a rig at a driver speed.
-struct GearFrequencies {
-  double driver_hz = 0;   ///< f1
-  double driven_hz = 0;   ///< f2
-  double mesh_hz = 0;     ///< fm
-};
-GearFrequencies gear_frequencies(const RigInfo& rig, double speed_rpm);
 
 /// One deterministic line of the model: frequency and peak amplitude per axis after the
 /// damper. When two lines share a frequency (z1 = z2), their amplitudes add as phasors.

@@ -96,12 +96,12 @@ TEST(EmulatorSpectrum, has_only_the_noise_floor_between_the_lines) {
       const double fk = k * f.mesh_hz;
       // Half-way between the carrier and its f2 sidebands, between the f2 and f1
       // sidebands, beyond the f1 sidebands, and half-way to the next harmonic.
-      for (double offset : {0.5 * f.driven_hz, 2 * f.driven_hz, 2 * f.driver_hz, 0.5 * f.mesh_hz}) {
+      for (double offset : {0.5 * f.driven_shaft_hz, 2 * f.driven_shaft_hz, 2 * f.driver_shaft_hz, 0.5 * f.mesh_hz}) {
         probes.push_back(fk + offset);
         probes.push_back(fk - offset);
       }
     }
-    probes.push_back(2 * f.driver_hz);  // no 2x shaft order in the model
+    probes.push_back(2 * f.driver_shaft_hz);  // no 2x shaft order in the model
     const auto lines = emulator_lines(c);
     const double weakest_x_line = lines[14].amplitude_m_per_s2[0];  // mesh3+f2
     for (double p : probes) {
