@@ -12,7 +12,9 @@ add_library(pdrig_daq
   study_table.cpp
   emulated_session.cpp
   session_input.cpp
-  session_convert.cpp)
+  session_convert.cpp
+  run_analysis.cpp
+  analysis_output.cpp)
 add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
   PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator

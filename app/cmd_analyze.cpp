@@ -1,0 +1,261 @@
+// pdrig analyze: RMS and spectra of every run of one or more sessions or recorded
+// files, the table by filling rate and speed, and the best filling rate per speed.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "app/cli.hpp"
+#include "app/progress.hpp"
+#include "daq/analysis_output.hpp"
+#include "daq/run_analysis.hpp"
+#include "daq/study_table.hpp"
+
+namespace pdrig::app {
+
+namespace {
+
+std::string fill_text(double phi) {
+  if (std::isnan(phi)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g %%", phi * 100.0);
+  return buf;
+}
+
+std::string speed_text(double rpm) {
+  if (std::isnan(rpm)) return "? rpm";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g rpm", rpm);
+  return buf;
+}
+
+void print_run(std::FILE* out, const daq::RunResult& r) {
+  std::fprintf(out, "\nrun %s: %s, fill %s, %.3g s at %g Hz, unit %s", r.run.label.c_str(),
+               speed_text(r.run.speed_rpm).c_str(), fill_text(r.run.filling_rate).c_str(),
+               r.duration_s, r.sample_rate_hz, r.unit.c_str());
+  if (r.gear) std::fprintf(out, ", mesh %.2f Hz", r.gear->mesh_hz);
+  if (r.gaps) std::fprintf(out, ", %zu gap(s), %lld samples lost", r.gaps, static_cast<long long>(r.lost_samples));
+  std::fprintf(out, "\n  %-6s %10s %10s %6s", "axis", "rms", "peak", "crest");
+  for (const auto& b : r.bands) {
+    char h[48];
+    std::snprintf(h, sizeof h, "rms %g-%g Hz", b.low_hz, b.high_hz);
+    std::fprintf(out, " %16s", h);
+    if (!b.velocity_rms.empty()) {
+      std::snprintf(h, sizeof h, "v-rms [mm/s]");
+      std::fprintf(out, " %12s", h);
+    }
+  }
+  std::fprintf(out, "  strongest peaks: frequency [Hz] amplitude [%s] (line)\n", r.unit.c_str());
+  for (std::size_t a = 0; a < r.axes.size(); ++a) {
+    const auto& ar = r.axes[a];
+    std::fprintf(out, "  %-6s %10.4g %10.4g %6.2f", ar.axis.c_str(), ar.stats.rms, ar.stats.peak,
+                 ar.stats.crest_factor);
+    for (const auto& b : r.bands) {
+      std::fprintf(out, " %16.4g", b.rms[a]);
+      if (!b.velocity_rms.empty()) std::fprintf(out, " %12.4g", b.velocity_rms[a] * 1e3);
+    }
+    std::fprintf(out, " ");
+    for (std::size_t p = 0; p < ar.peaks.size() && p < 4; ++p) {
+      const auto& pk = ar.peaks[p];
+      std::fprintf(out, " %.1f %.3g", pk.frequency_hz, pk.amplitude);
+      if (pk.line) std::fprintf(out, " (%s)", pk.line->label.c_str());
+      if (p + 1 < ar.peaks.size() && p < 3) std::fprintf(out, ";");
+    }
+    std::fprintf(out, "\n");
+  }
+  std::fprintf(out, "  %-6s %10.4g %10s %6s", "vector", r.vector_rms, "", "");
+  for (const auto& b : r.bands) {
+    std::fprintf(out, " %16.4g", b.vector_rms);
+    if (!b.velocity_rms.empty()) std::fprintf(out, " %12.4g", b.velocity_vector_rms * 1e3);
+  }
+  std::fprintf(out, "\n");
+}
+
+void print_table(std::FILE* out, const daq::StudyTable& t) {
+  std::fprintf(out, "\n%s [%s] by filling rate (rows) and speed (columns)\n", t.metric.c_str(),
+               t.unit.c_str());
+  std::fprintf(out, "  %12s", "filling rate");
+  for (double s : t.speeds_rpm) std::fprintf(out, " %11s", speed_text(s).c_str());
+  std::fprintf(out, "\n");
+  for (std::size_t r = 0; r < t.filling_rates.size(); ++r) {
+    std::fprintf(out, "  %12s", fill_text(t.filling_rates[r]).c_str());
+    for (std::size_t c = 0; c < t.speeds_rpm.size(); ++c) {
+      if (t.cells[r][c])
+        std::fprintf(out, " %11.4g", *t.cells[r][c]);
+      else
+        std::fprintf(out, " %11s", "-");
+    }
+    std::fprintf(out, "\n");
+  }
+  if (t.best.empty()) {
+    std::fprintf(out, "\nbest filling rate: no runs with particles (filling rate > 0) to compare\n");
+    return;
+  }
+  std::fprintf(out, "\nbest filling rate per speed (lowest %s):\n", t.metric.c_str());
+  for (const auto& b : t.best) {
+    std::fprintf(out, "  %10s: %s, %.4g %s", speed_text(b.speed_rpm).c_str(),
+                 fill_text(b.filling_rate).c_str(), b.value, t.unit.c_str());
+    if (b.reduction_db)
+      std::fprintf(out, ", %.2f dB / %.1f %% below the no-particle run (%.4g %s)\n",
+                   *b.reduction_db, *b.reduction_percent, *b.baseline, t.unit.c_str());
+    else
+      std::fprintf(out, " (no run without particles at this speed)\n");
+  }
+}
+
+void write_text_file(const std::filesystem::path& file, const std::vector<daq::RunResult>& runs,
+                     const daq::StudyTable& table) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw daq::FormatError(file.string() + ": cannot write");
+  for (const auto& r : runs) print_run(f, r);
+  print_table(f, table);
+  std::fclose(f);
+}
+
+}  // namespace
+
+int run_analyze(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig analyze FILE... [--json|--csv] [--out DIR] [--psd FILE] [options]\n\n"
+      "RMS (per axis, vector, band, velocity), peak, crest factor, Welch PSD and peaks of\n"
+      "every run; then the table metric by filling rate (rows) and speed (columns) and the\n"
+      "best filling rate per speed with its reduction against the no-particle run.\n"
+      "FILE: a pdrig session (.h5), a session manifest (.json) or recorded files (.csv,\n"
+      ".mat, .wav; one run each, described by the input and run options below).\n"
+      "Examples:\n"
+      "  pdrig analyze recordings/synthetic-bench-session.h5\n"
+      "  pdrig analyze config/examples/adi-cbm-session.json --json\n"
+      "  pdrig analyze ../shared/data/cwru-bearing/IR007_0.mat --rate 12000 --band 500:5000";
+  po::options_description opts;
+  opts.add_options()
+    ("input", po::value<std::vector<std::string>>()->multitoken(), "input files")
+    ("json", po::bool_switch(), "print the results as JSON (docs/analysis-json.md)")
+    ("csv", po::bool_switch(), "print one CSV row per run and axis")
+    ("out,o", po::value<std::string>(), "write analysis.txt, analysis.json, analysis.csv and spectra.h5 into this folder")
+    ("psd", po::value<std::string>(), "write the spectra to this file (.csv long format, else HDF5)")
+    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
+    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
+    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
+    ("overlap", po::value<double>(), "Welch segment overlap fraction [0, 1)")
+    ("average", po::value<std::string>(), "Welch averaging: mean | median")
+    ("detrend", po::value<std::string>(), "whole-run trend removed before RMS: none | constant | linear")
+    ("band", po::value<std::vector<std::string>>(), "band LO:HI [Hz] for band and velocity RMS (repeatable; replaces the configured bands)")
+    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms")
+    ("teeth", po::value<std::string>(), "driver,driven tooth counts for mesh-line marking (overrides the file's rig)")
+    ("quiet,q", po::bool_switch(), "no progress output");
+  opts.add(import_options()).add(run_options());
+  po::positional_options_description pos;
+  pos.add("input", -1);
+  auto vm = parse(argc, argv, usage, opts, pos);
+  if (!vm) return 0;
+  if (!vm->count("input")) throw config::ConfigError("no FILE given (see pdrig analyze --help)");
+  if ((*vm)["json"].as<bool>() && (*vm)["csv"].as<bool>())
+    throw config::ConfigError("--json and --csv exclude each other");
+
+  config::AnalysisConfig cfg;
+  if (vm->count("config")) {
+    config::Params p = config::Params::load_file((*vm)["config"].as<std::string>());
+    cfg = config::AnalysisConfig::load(p.child("analysis"));
+    p.finish();
+  }
+  auto pick = [](const std::string& v, const std::vector<std::string>& allowed, const char* opt) {
+    if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw config::ConfigError(std::string(opt) + " " + v + ": expected one of " + list);
+    }
+    return v;
+  };
+  if (vm->count("window")) cfg.welch.window = pick((*vm)["window"].as<std::string>(), config::window_names, "--window");
+  if (vm->count("average")) cfg.welch.average = pick((*vm)["average"].as<std::string>(), config::average_names, "--average");
+  if (vm->count("detrend")) cfg.detrend = pick((*vm)["detrend"].as<std::string>(), config::detrend_names, "--detrend");
+  if (vm->count("metric")) cfg.table_metric = pick((*vm)["metric"].as<std::string>(), config::table_metric_names, "--metric");
+  if (vm->count("nperseg")) cfg.welch.nperseg = (*vm)["nperseg"].as<std::size_t>();
+  if (vm->count("overlap")) {
+    cfg.welch.overlap = (*vm)["overlap"].as<double>();
+    if (!(cfg.welch.overlap >= 0 && cfg.welch.overlap < 1))
+      throw config::ConfigError("--overlap " + std::to_string(cfg.welch.overlap) + ": must be in [0, 1)");
+  }
+  if (vm->count("band")) {
+    cfg.bands.clear();
+    for (const auto& b : (*vm)["band"].as<std::vector<std::string>>()) {
+      auto colon = b.find(':');
+      auto v = colon == std::string::npos ? std::vector<double>{}
+                                          : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
+      if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
+        throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
+      cfg.bands.push_back({v[0], v[1]});
+    }
+  }
+  cfg.validate("command line");
+  std::optional<std::pair<int, int>> teeth;
+  if (vm->count("teeth")) {
+    auto t = number_list((*vm)["teeth"].as<std::string>(), "--teeth");
+    if (t.size() != 2 || t[0] < 1 || t[1] < 1 || t[0] != std::floor(t[0]) || t[1] != std::floor(t[1]))
+      throw config::ConfigError("--teeth: expected two positive integers DRIVER,DRIVEN, e.g. 30,90");
+    teeth = {static_cast<int>(t[0]), static_cast<int>(t[1])};
+  }
+
+  const auto import = import_options_from(*vm);
+  const auto defaults = run_defaults_from(*vm);
+  std::vector<daq::SessionInput> inputs;
+  for (const auto& f : (*vm)["input"].as<std::vector<std::string>>()) {
+    inputs.push_back(daq::open_session_input(f, import, defaults));
+    if (teeth) {
+      inputs.back().info.rig.driver_teeth = teeth->first;
+      inputs.back().info.rig.driven_teeth = teeth->second;
+    }
+  }
+
+  std::size_t total = 0;
+  for (const auto& in : inputs) total += in.info.runs.size();
+  Progress progress(!(*vm)["quiet"].as<bool>());
+  std::vector<daq::RunResult> results;
+  for (const auto& in : inputs)
+    for (std::size_t i = 0; i < in.info.runs.size(); ++i) {
+      progress.update("analysing run " + std::to_string(results.size() + 1) + "/" +
+                      std::to_string(total) + ": " + in.info.runs[i].label);
+      results.push_back(daq::analyze_run(in, i, cfg));
+    }
+  progress.done();
+  if (results.empty()) throw daq::FormatError("the inputs hold no runs");
+
+  std::vector<daq::StudyPoint> points;
+  for (const auto& r : results)
+    points.push_back({r.run.speed_rpm, r.run.filling_rate, r.metric(cfg.table_metric)});
+  const daq::StudyTable table =
+      daq::make_study_table(points, cfg.table_metric, daq::metric_unit(cfg.table_metric, results[0].unit));
+
+  if (vm->count("out")) {
+    std::filesystem::path dir = (*vm)["out"].as<std::string>();
+    std::filesystem::create_directories(dir);
+    write_text_file(dir / "analysis.txt", results, table);
+    std::ofstream(dir / "analysis.json") << daq::analysis_document(results, table, cfg).dump(1) << "\n";
+    std::ofstream csv(dir / "analysis.csv");
+    daq::write_csv(csv, results);
+    daq::write_spectra(dir / "spectra.h5", results);
+  }
+  if (vm->count("psd")) daq::write_spectra((*vm)["psd"].as<std::string>(), results);
+
+  if ((*vm)["json"].as<bool>()) {
+    std::cout << daq::analysis_document(results, table, cfg).dump(1) << "\n";
+  } else if ((*vm)["csv"].as<bool>()) {
+    daq::write_csv(std::cout, results);
+  } else {
+    for (const auto& in : inputs)
+      std::printf("%s: session %s, %zu run(s)%s\n", in.origin.c_str(), in.info.session_id.c_str(),
+                  in.info.runs.size(), in.info.synthetic ? " -- SYNTHETIC data (bench emulator)" : "");
+    const auto& p0 = results[0].psd;
+    std::printf("Welch: %s window, %zu samples per segment (%.3g Hz resolution), %zu overlap, %s average\n",
+                std::string(daq::window_name(p0.window)).c_str(), p0.nperseg, p0.bin_width_hz(),
+                p0.noverlap, std::string(daq::average_name(p0.average)).c_str());
+    for (const auto& r : results) print_run(stdout, r);
+    print_table(stdout, table);
+    if (vm->count("out"))
+      std::printf("\nwrote analysis.txt, analysis.json, analysis.csv, spectra.h5 to %s\n",
+                  (*vm)["out"].as<std::string>().c_str());
+  }
+  return 0;
+}
+
+}  // namespace pdrig::app

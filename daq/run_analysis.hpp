@@ -1,0 +1,84 @@
+#pragma once
+// Analysis of one run (test point): whole-run statistics (mean, RMS after the run's
+// trend, peak, crest factor), the Welch density PSD and the amplitude spectrum,
+// band RMS and velocity RMS per configured band, and the strongest spectral peaks
+// labelled with the gear-mesh line they sit on. Streaming: the run is read block
+// by block (twice only for a linear detrend's peak), so memory is bounded by the
+// Welch segment length, not by the run length.
+//
+// Peak amplitudes are corrected for the window's scalloping: the amplitude at the
+// peak's bin is divided by the window's gain at the interpolated offset from the bin
+// centre (window_gain), so a sine reads its amplitude between bins too (flat-top:
+// within 0.1 %).
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/analysis_config.hpp"
+#include "daq/analysis/band_rms.hpp"
+#include "daq/analysis/channel_stats.hpp"
+#include "daq/analysis/gear_lines.hpp"
+#include "daq/analysis/spectrum.hpp"
+#include "daq/analysis/welch.hpp"
+#include "daq/session_input.hpp"
+
+namespace pdrig::daq {
+
+struct SpectralPeak {
+  double frequency_hz = 0;        ///< interpolated
+  double amplitude = 0;           ///< peak amplitude in the sample unit, scalloping corrected
+  std::optional<GearLine> line;   ///< gear line within tolerance, when teeth and speed are known
+  double line_error_hz = 0;
+};
+
+struct BandResult {
+  double low_hz = 0, high_hz = 0;  ///< as used (high clipped to fs/2)
+  std::vector<double> rms;         ///< per axis, sample unit
+  double vector_rms = 0;
+  /// per axis and vector, m/s; empty / NaN unless the samples are in m/s^2
+  std::vector<double> velocity_rms;
+  double velocity_vector_rms = 0;
+};
+
+struct AxisResult {
+  std::string axis;
+  AxisStats stats;
+  std::vector<SpectralPeak> peaks;  ///< strongest first
+};
+
+struct RunResult {
+  std::string origin;              ///< input file
+  std::string session_id;
+  bool synthetic = false;
+  RunInfo run;
+  std::string unit;                ///< sample unit
+  double sample_rate_hz = 0;
+  std::int64_t frames = 0;
+  double duration_s = 0;
+  std::size_t gaps = 0;            ///< gap markers inside the run
+  std::int64_t lost_samples = 0;
+  std::vector<AxisResult> axes;
+  double vector_rms = 0;
+  std::vector<BandResult> bands;
+  std::optional<GearFrequencies> gear;
+  Spectrum psd;                    ///< density
+  AmplitudeSpectrum amplitude;
+
+  /// The table metric by name (config::table_metric_names); NaN if the axis is absent.
+  double metric(std::string_view name) const;
+};
+
+/// Welch options from the configuration for a run of `frames` frames; nperseg 0
+/// becomes the automatic choice (config/analysis_config.hpp). Throws
+/// config::ConfigError when the run is too short for one segment.
+WelchOptions welch_options(const config::WelchConfig& w, std::int64_t frames,
+                           const std::string& what);
+
+RunResult analyze_run(const SessionInput& input, std::size_t run, const config::AnalysisConfig& cfg);
+
+/// Unit of a table metric for samples in `unit`.
+std::string metric_unit(std::string_view metric, const std::string& unit);
+
+}  // namespace pdrig::daq
