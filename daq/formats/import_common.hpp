@@ -46,7 +46,7 @@ bool is_channel_number(std::string_view s);
 /// "a, b, c".
 std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");
 
-/// Shortest text that reads back to the same double (for messages and notes).
+/// Up to 9 significant digits, so 0.15 - 1e-17 prints as 0.15 (for messages and notes).
 std::string format_number(double v);
 
 }  // namespace pdrig::daq::detail

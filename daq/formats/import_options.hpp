@@ -19,9 +19,11 @@ struct ImportOptions {
   std::vector<std::string> channels;
   /// Axis names for the chosen channels; empty means x, y, z in order.
   std::vector<std::string> axes;
-  /// Text files: 1-based time column, 0 = none, unset = detect from the header
-  /// ("t", "time", "time [s]", ...) or, without header, from a strictly
-  /// increasing first column whose step matches sample_rate_hz if given.
+  /// Text files: 1-based time column, 0 = none, unset = detect: a header named
+  /// t / time (optionally with a unit: [s], (ms), _us, ...) or, without a header, a
+  /// first column that increases strictly with a uniform step over the first 256
+  /// rows (daq/formats/text_source.hpp). A detected time column whose rate disagrees
+  /// with sample_rate_hz is a "wrong rate" error, not silently a data channel.
   std::optional<int> time_column;
   /// Unit of the raw values: "m/s^2", "g", "mm/s^2", "V", "mV", or "" (unknown,
   /// WAV: full scale = 1). With a sensitivity, electrical units become m/s^2.

@@ -1,6 +1,7 @@
 #pragma once
-// MATLAB MAT files (v4, v5 with or without compression, v7.3 as matio reads them),
-// one signal per variable, e.g. CWRU bearing data (X097_DE_time, X097RPM).
+// MATLAB MAT files read with libmatio: v4 and v5 (compressed or not) are tested;
+// v7.3 (HDF5-based) is left to matio's own support and not covered by our tests.
+// One signal per variable, e.g. CWRU bearing data (X097_DE_time, X097RPM).
 //
 // Sample rate. A MAT file states none: opts.sample_rate_hz is required.
 //
