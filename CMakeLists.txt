@@ -26,6 +26,8 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(config)
 add_subdirectory(daq)
+add_subdirectory(sim)
+add_subdirectory(compare)
 add_subdirectory(app)
 
 if(PDRIG_BUILD_TESTS)

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "app/cli.hpp"
+#include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "daq/analysis_output.hpp"
 #include "daq/run_analysis.hpp"
@@ -257,5 +258,7 @@ int run_analyze(int argc, char** argv) {
   }
   return 0;
 }
+
+const Registration register_analyze{{"analyze", "RMS, spectra and the filling-rate table of sessions or recorded files", &run_analyze}};
 
 }  // namespace pdrig::app

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "app/cli.hpp"
+#include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "daq/session_convert.hpp"
 
@@ -49,5 +50,7 @@ int run_convert(int argc, char** argv) {
               static_cast<long long>(summary.frames), summary.bytes / 1048576.0);
   return 0;
 }
+
+const Registration register_convert{{"convert", "recorded files or a manifest -> one HDF5 session file", &run_convert}};
 
 }  // namespace pdrig::app

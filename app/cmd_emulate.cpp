@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "app/cli.hpp"
+#include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "daq/emulated_session.hpp"
 
@@ -49,5 +50,7 @@ int run_emulate(int argc, char** argv) {
               spec.base.sample_rate_hz);
   return 0;
 }
+
+const Registration register_emulate{{"emulate", "write a synthetic bench session (sample data, demos)", &run_emulate}};
 
 }  // namespace pdrig::app

@@ -1,18 +1,25 @@
 #include "app/commands.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 namespace pdrig::app {
 
-int run_analyze(int, char**);
-int run_convert(int, char**);
-int run_emulate(int, char**);
-
-const std::vector<Command>& commands() {
-  static const std::vector<Command> table = {
-      {"analyze", "RMS, spectra and the filling-rate table of sessions or recorded files", &run_analyze},
-      {"convert", "recorded files or a manifest -> one HDF5 session file", &run_convert},
-      {"emulate", "write a synthetic bench session (sample data, demos)", &run_emulate},
-  };
-  return table;
+namespace {
+// Function-local static: safe whatever the order of the other files' initialisers.
+std::vector<Command>& table() {
+  static std::vector<Command> t;
+  return t;
 }
+}  // namespace
+
+Registration::Registration(Command c) {
+  auto& t = table();
+  t.push_back(c);
+  std::sort(t.begin(), t.end(),
+            [](const Command& a, const Command& b) { return std::strcmp(a.name, b.name) < 0; });
+}
+
+const std::vector<Command>& commands() { return table(); }
 
 }  // namespace pdrig::app

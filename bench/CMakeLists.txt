@@ -1,5 +1,7 @@
-# Benchmark programs: one executable per benchmark, each compares against its peer in one run.
+# Benchmark programs: one executable per benchmark, each compares against its peer in
+# one run. Larger benchmarks live in sub-folders with their own CMakeLists.txt.
 
+# Peak memory of `pdrig analyze` on a long (default one-hour, 25.6 kHz) recording.
 add_executable(analyze_memory_bench analyze_memory_bench.cpp)
 target_link_libraries(analyze_memory_bench PRIVATE pdrig::daq)
 
@@ -10,3 +12,10 @@ target_link_libraries(welch_bench PRIVATE pdrig::daq_analysis)
 target_compile_definitions(welch_bench PRIVATE
   PDRIG_PYTHON="/usr/bin/python3"
   PDRIG_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+file(GLOB _bench_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(d IN LISTS _bench_dirs)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${d} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
