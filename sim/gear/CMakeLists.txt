@@ -1,0 +1,8 @@
+# Gear-pair dynamics: involute geometry, mesh stiffness, lumped 6-DOF model, integrator.
+add_library(pdrig_sim_gear
+  gear_geometry.cpp
+  mesh_stiffness.cpp
+  dormand_prince.cpp
+  gear_pair_model.cpp)
+add_library(pdrig::sim_gear ALIAS pdrig_sim_gear)
+target_link_libraries(pdrig_sim_gear PUBLIC pdrig::config Eigen3::Eigen)

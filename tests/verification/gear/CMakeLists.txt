@@ -1,0 +1,3 @@
+pdrig_test(test_gear_dynamics LABEL verification
+  SOURCES gear_pair_sdof.cpp gear_backlash_sweep.cpp
+  LIBS pdrig::sim_gear)

@@ -1,0 +1,101 @@
+// Primary resonance of the torsional mesh mode with backlash: the softening jump
+// (Kahraman & Singh, J. Sound Vib. 142(1), 1990, figs. 4-6). With a mean load the
+// teeth stay in contact while the alternating mesh deflection is below the static one,
+// W0 / k; near resonance they separate, the effective stiffness drops, the resonance
+// bends to lower frequency and the response becomes two-valued: a downward sweep stays
+// on the large-amplitude branch to below the linear resonance, an upward sweep on the
+// small one, and the two jump at different frequencies (hysteresis).
+// Checks, each with its reason:
+//  - far from resonance (r = 0.5 and 1.25, alternating deflection below W0/k: linear)
+//    both sweeps equal the linear closed form |d| = a r^2 / |(1 - r^2, 2 zeta r)| within
+//    1 % (the sampling and settling errors are below 1e-3; 1 % allows the weak effect of
+//    the sweep continuation);
+//  - the downward sweep's peak lies below r = 0.97 (softening; the linear peak is at
+//    r = 1 / sqrt(1 - 2 zeta^2) > 1) and exceeds the contact-loss amplitude W0/k;
+//  - somewhere in between the two sweeps differ by more than 30 % of the peak (jump);
+//  - with no backlash the same sweep is single-valued (sweeps agree within 1 %).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tests/verification/gear/gear_test_rig.hpp"
+
+using namespace pdrig::sim::gear;
+
+namespace {
+
+struct Sweep {
+  std::vector<double> r, up, down;
+};
+
+Sweep sweep(double backlash_m) {
+  const double k = 3e8, zeta = 0.05;
+  GearPairParams p = test::torsional_pair(k);
+  const double m_eq = GearPairModel(p).equivalent_mass_kg();
+  const double wn = std::sqrt(k / m_eq);
+  p.mesh_damping_n_s_per_m = 2 * zeta * std::sqrt(k * m_eq);
+  p.backlash_half_m = backlash_m;
+  const double static_deflection = 2e-6;  // W0 / k
+  p.load_torque_n_m = static_deflection * k * p.geometry.base_radius_m(2);
+  const double a = 0.2 * static_deflection;  // linear resonance peak 10 a = 2 W0/k: contact is lost
+  p.transmission_error = {{1, a, 0.0}};
+
+  Sweep s;
+  for (double r = 0.5; r <= 1.2501; r += 0.025) s.r.push_back(r);
+  auto run = [&](bool upward) {
+    std::vector<double> amp(s.r.size());
+    Eigen::VectorXd z = GearPairModel(p).static_state();
+    for (std::size_t n = 0; n < s.r.size(); ++n) {
+      const std::size_t i = upward ? n : s.r.size() - 1 - n;
+      GearPairParams q = p;
+      const double fm = s.r[i] * wn / (2 * M_PI);
+      q.driver_speed_rpm = fm * 60.0 / q.geometry.driver_teeth;
+      GearPairModel m(q);
+      double t = 0;  // each point restarts the excitation phase; the state carries over
+      test::run_delta(m, z, t, 1.0 / fm, 80, 10, 1e-8);
+      auto d = test::run_delta(m, z, t, 1.0 / fm, 4, 100, 1e-8);
+      amp[i] = (*std::max_element(d.begin(), d.end()) - *std::min_element(d.begin(), d.end())) / 2 / a;
+    }
+    return amp;
+  };
+  s.up = run(true);
+  s.down = run(false);
+  return s;
+}
+
+double linear(double r, double zeta) {
+  return r * r / std::sqrt((1 - r * r) * (1 - r * r) + (2 * zeta * r) * (2 * zeta * r));
+}
+
+}  // namespace
+
+TEST(GearBacklash, resonance_softens_and_jumps_between_sweep_directions) {
+  const Sweep s = sweep(5e-6);
+  for (std::size_t i : {std::size_t{0}, s.r.size() - 1}) {
+    EXPECT_NEAR(s.up[i] / linear(s.r[i], 0.05), 1.0, 0.01) << "r = " << s.r[i];
+    EXPECT_NEAR(s.down[i] / linear(s.r[i], 0.05), 1.0, 0.01) << "r = " << s.r[i];
+  }
+  const auto peak = std::max_element(s.down.begin(), s.down.end());
+  const double r_peak = s.r[peak - s.down.begin()];
+  EXPECT_LT(r_peak, 0.97);
+  EXPECT_GT(*peak, 5.0);  // alternating deflection > W0/k = 5 a: contact was lost
+  double jump = 0;
+  for (std::size_t i = 0; i < s.r.size(); ++i) jump = std::max(jump, std::abs(s.up[i] - s.down[i]));
+  EXPECT_GT(jump, 0.3 * *peak);
+  std::string table;
+  for (std::size_t i = 0; i < s.r.size(); ++i)
+    table += std::to_string(s.r[i]) + " up " + std::to_string(s.up[i]) + " down " + std::to_string(s.down[i]) + "\n";
+  RecordProperty("sweep", table);
+}
+
+TEST(GearBacklash, without_backlash_contact_never_opens_and_the_sweep_is_single_valued) {
+  // Without backlash the dead zone is the identity: the system is linear whatever the
+  // amplitude, so both directions give the same (linear) curve.
+  const Sweep s = sweep(0.0);
+  for (std::size_t i = 0; i < s.r.size(); ++i) {
+    EXPECT_NEAR(s.up[i] / s.down[i], 1.0, 0.01) << "r = " << s.r[i];
+    EXPECT_NEAR(s.up[i] / linear(s.r[i], 0.05), 1.0, 0.01) << "r = " << s.r[i];
+  }
+}
