@@ -1,0 +1,65 @@
+// `pdrig sim` on the gear-only baseline case: the simulated session reads back as a
+// session (source = simulated) whose spectra carry the mesh harmonics the case
+// excites, and bad cases fail naming the key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "daq/recording_reader.hpp"
+#include "tests/support/temp_dir.hpp"
+
+using nlohmann::json;
+using pdrig::test::run_command;
+
+namespace {
+const std::string pdrig_exe = PDRIG_BINARY;
+const std::string case_file = std::string(PDRIG_SOURCE_DIR) + "/config/sim/gear-baseline.json";
+}  // namespace
+
+TEST(SimCli, gear_baseline_writes_a_simulated_session_with_mesh_harmonics) {
+  pdrig::test::TempDir dir;
+  const std::string out = (dir / "sim.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + case_file + " --speed-rpm 300,600 --out " + out);
+  pdrig::daq::RecordingReader r(out);
+  EXPECT_EQ(r.session().source, "simulated");
+  ASSERT_EQ(r.session().runs.size(), 2u);
+  EXPECT_EQ(r.session().rig.driver_teeth, 30);
+  json a = json::parse(run_command(pdrig_exe + " analyze --json --quiet " + out));
+  for (const json& run : a["runs"]) {
+    // The transmission error excites orders 1-3 of the mesh frequency (z1 n / 60): the
+    // y axis (along the line of action) must show peaks labelled as mesh harmonics, at
+    // their frequency within one bin.
+    const double fm = 30 * run["speed_rpm"].get<double>() / 60;
+    EXPECT_NEAR(run["gear"]["mesh_hz"].get<double>(), fm, 1e-9);
+    int mesh_peaks = 0;
+    for (const json& p : run["axes"][1]["peaks"])
+      if (p["line"].is_string() && p["line"].get<std::string>().find("GMF") != std::string::npos &&
+          p["line"].get<std::string>().find("f") == std::string::npos) {
+        ++mesh_peaks;
+        EXPECT_NEAR(p["frequency_hz"].get<double>(), p["line_frequency_hz"].get<double>(),
+                    run["welch"]["resolution_hz"].get<double>());
+      }
+    EXPECT_GE(mesh_peaks, 2) << run["label"];
+  }
+}
+
+TEST(SimCli, particles_without_coupling_and_bad_keys_are_refused) {
+  pdrig::test::TempDir dir;
+  int code = 0;
+  std::string msg = run_command(pdrig_exe + " sim --config " + case_file + " --fill 88% --out " +
+                                    (dir / "x.h5").string() + " 2>&1", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(msg.find("coupling"), std::string::npos) << msg;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.h5"));
+
+  std::ifstream in(case_file);
+  json c = json::parse(in);
+  c["gear_pair"]["driver"]["mass_kg"] = -1;
+  const auto bad = dir / "bad.json";
+  std::ofstream(bad) << c.dump();
+  msg = run_command(pdrig_exe + " sim --config " + bad.string() + " --out " + (dir / "y.h5").string() + " 2>&1", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(msg.find("gear_pair.driver.mass_kg = -1: must be > 0"), std::string::npos) << msg;
+}
