@@ -34,16 +34,39 @@ FftwArray<T> fftw_array(std::size_t n) {
   return FftwArray<T>(p);
 }
 
+// Owns a plan; destruction goes through the planner lock.
+class FftwPlan {
+ public:
+  FftwPlan() = default;
+  FftwPlan(const FftwPlan&) = delete;
+  FftwPlan& operator=(const FftwPlan&) = delete;
+  ~FftwPlan() {
+    if (p_ == nullptr) return;
+    std::lock_guard lock(fftw_planner_mutex());
+    fftw_destroy_plan(p_);
+  }
+  fftw_plan get() const { return p_; }
+  /// Plans a real-to-complex DFT of n points from `in` to `out`, keeping it.
+  void plan_r2c(int n, double* in, fftw_complex* out, unsigned flags) {
+    std::lock_guard lock(fftw_planner_mutex());
+    assert(p_ == nullptr);
+    p_ = fftw_plan_dft_r2c_1d(n, in, out, flags);
+  }
+
+ private:
+  fftw_plan p_ = nullptr;
+};
+
 // Frames added to the sample buffer beyond one segment before it is compacted: large
 // enough that the memmove of the < nperseg retained samples is amortised.
 constexpr std::size_t buffer_slack_frames = 16384;
 
-// The per-sample kernels are compiled twice, for AVX2 and for the x86-64 baseline, and
+// The per-sample kernels are compiled for AVX-512, AVX2 and the x86-64 baseline, and
 // picked at load time (GNU ifunc). Both variants do the same operations in the same
 // order (no FMA contraction in ISO C++ mode, no reassociation), so they give
 // bit-identical results; only the vector width differs.
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) && !defined(__clang__)
-#define PDRIG_KERNEL __attribute__((target_clones("avx2", "default")))
+#define PDRIG_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define PDRIG_KERNEL
 #endif
@@ -115,6 +138,13 @@ PDRIG_KERNEL void store_power(const double* __restrict x, std::size_t nbins,
   for (std::size_t k = 0; k < nbins; ++k) p[k] = x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
 }
 
+template <std::size_t Axes>
+void deinterleave_fixed(const float* __restrict src, std::size_t frames, float* __restrict dst,
+                        std::size_t stride) {
+  for (std::size_t i = 0; i < frames; ++i)
+    for (std::size_t a = 0; a < Axes; ++a) dst[a * stride + i] = src[i * Axes + a];
+}
+
 double median_bias(std::size_t n) {
   // scipy.signal._spectral_py._median_bias
   double bias = 1.0;
@@ -168,7 +198,7 @@ struct WelchAccumulator::Impl {
   std::vector<WindowBin> w_bins;
   std::vector<double> v_dft;  // DFT of w_j (j - (n-1)/2), (re, im) pairs; linear only
   double ramp_squares = 0;    // sum_j (j - (n-1)/2)^2
-  fftw_plan plan = nullptr;
+  FftwPlan plan;  // declared after in/out: destroyed before them
 
   // De-interleaved samples, axis a at [a * cap, a * cap + fill); buffer index 0 is
   // stream frame buf_begin.
@@ -207,15 +237,12 @@ struct WelchAccumulator::Impl {
     std::copy(w.begin(), w.end(), window.get());
     in = fftw_array<double>(n);
     out = fftw_array<fftw_complex>(nbins);
-    {
-      std::lock_guard lock(fftw_planner_mutex());
-      plan = fftw_plan_dft_r2c_1d(static_cast<int>(n), in.get(), out.get(), FFTW_MEASURE);
-    }
-    if (plan == nullptr) throw std::runtime_error("welch: FFTW could not plan a real DFT of " +
+    plan.plan_r2c(static_cast<int>(n), in.get(), out.get(), FFTW_MEASURE);
+    if (plan.get() == nullptr) throw std::runtime_error("welch: FFTW could not plan a real DFT of " +
                                                   std::to_string(n) + " points");
     auto dft_of = [&](auto&& value_at) {
       for (std::size_t j = 0; j < n; ++j) in[j] = value_at(j);
-      fftw_execute(plan);
+      fftw_execute(plan.get());
       std::vector<double> d(2 * nbins);
       std::memcpy(d.data(), out.get(), sizeof(double) * 2 * nbins);
       return d;
@@ -235,11 +262,6 @@ struct WelchAccumulator::Impl {
     buf.assign(n_axes * cap, 0.0f);
     shift.assign(n_axes, 0.0);
     if (opt.average == Average::mean) power_sum.assign(n_axes * 2 * nbins, 0.0);
-  }
-
-  ~Impl() {
-    std::lock_guard lock(fftw_planner_mutex());
-    if (plan != nullptr) fftw_destroy_plan(plan);
   }
 
   void compact() {
@@ -271,7 +293,7 @@ struct WelchAccumulator::Impl {
         const double sum = window_segment(x, window.get(), shift[a], n, in.get());
         if (opt.detrend == Detrend::constant) mean = sum / static_cast<double>(n);
       }
-      fftw_execute(plan);
+      fftw_execute(plan.get());
       if (opt.detrend != Detrend::none) {
         for (const auto& wb : w_bins) {
           x_dft[2 * wb.k] -= mean * wb.re;
@@ -285,6 +307,18 @@ struct WelchAccumulator::Impl {
         store_power(x_dft, nbins, &per_segment.back()[a * nbins]);
     }
     ++segments;
+  }
+
+  // One pass over the interleaved frames (each input cache line is read once).
+  void deinterleave(const float* src, std::size_t frames_in, float* dst) {
+    switch (n_axes) {
+      case 1: std::memcpy(dst, src, frames_in * sizeof(float)); return;
+      case 2: deinterleave_fixed<2>(src, frames_in, dst, cap); return;
+      case 3: deinterleave_fixed<3>(src, frames_in, dst, cap); return;
+      default:
+        for (std::size_t i = 0; i < frames_in; ++i)
+          for (std::size_t a = 0; a < n_axes; ++a) dst[a * cap + i] = src[i * n_axes + a];
+    }
   }
 
   void push(std::span<const float> data) {
@@ -302,15 +336,7 @@ struct WelchAccumulator::Impl {
     while (left > 0) {
       if (fill == cap) compact();
       const std::size_t take = std::min(cap - fill, left);
-      if (n_axes == 1) {
-        std::memcpy(&buf[fill], p, take * sizeof(float));
-      } else {
-        for (std::size_t a = 0; a < n_axes; ++a) {
-          float* dst = &buf[a * cap + fill];
-          const float* src = p + a;
-          for (std::size_t i = 0; i < take; ++i) dst[i] = src[i * n_axes];
-        }
-      }
+      deinterleave(p, take, &buf[fill]);
       fill += take;
       frames += take;
       p += take * n_axes;

@@ -61,9 +61,9 @@ class WelchAccumulator {
   WelchAccumulator& operator=(const WelchAccumulator&) = delete;
 
   /// Frames interleaved axis by axis (frame k holds n_axes values). The size must be a
-  /// multiple of n_axes (std::invalid_argument otherwise). Memory stays bounded by
-  /// about 4 n_axes (2 nperseg + 16384) bytes of sample buffer for mean averaging,
-  /// whatever the block size.
+  /// multiple of n_axes (std::invalid_argument otherwise). Whatever the block size,
+  /// the sample buffer is 4 n_axes (nperseg + max(nperseg, 16384)) bytes (295 kB for
+  /// 8192 and 3 axes), plus 16 (nperseg/2 + 1) n_axes bytes of sums for mean averaging.
   void push(std::span<const float> interleaved_frames);
 
   /// The spectrum of the complete segments pushed so far. Throws std::runtime_error
