@@ -24,7 +24,12 @@ void write_emulated_session(const std::filesystem::path& out, const EmulatedSess
       "SYNTHETIC data from the pdrig bench emulator (daq/emulator/bench_emulator.hpp), not bench "
       "measurements: gear-mesh harmonics with shaft-order sidebands, imbalance, a structural "
       "resonance and noise, with a damper attenuation that is best at 88 % filling rate.";
-  s.source = "measured";
+  s.source = spec.source;
+  if (spec.source == "simulated") {
+    s.session_id = "emulator-simulation-stand-in";
+    s.description = "STAND-IN for simulator output, made by the bench emulator (not the pdrig simulator). " +
+                    s.description;
+  }
   s.synthetic = true;
   s.software_version = config::software_version;
   s.start_utc_ns = spec.start_utc_ns;

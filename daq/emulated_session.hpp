@@ -23,6 +23,9 @@ struct EmulatedSessionSpec {
   std::int64_t start_utc_ns = 1'767'225'600'000'000'000;  ///< 2026-01-01T00:00:00Z: reproducible files
   std::string particle_material = "tungsten";
   double particle_diameter_m = 0.002;
+  /// Root attribute `source`: "simulated" makes a clearly labelled emulator stand-in for
+  /// simulator output (tests and demos of pdrig compare/report); the file stays synthetic.
+  std::string source = "measured";
 };
 
 /// Writes the session atomically; progress(run, runs) after each run.

@@ -39,7 +39,7 @@ double GearPairModel::mesh_force_n(double t, const Eigen::VectorXd& z) const {
 }
 
 void GearPairModel::rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
-                        const Eigen::Vector2d& fext) const {
+                        const Eigen::Vector2d& fext, double text) const {
   if (dz.size() != 2 * dof_count) dz.resize(2 * dof_count);
   const double fm = mesh_frequency_hz();
   const double phase = fm > 0 ? t * fm - std::floor(t * fm) : 0.0;
@@ -59,7 +59,7 @@ void GearPairModel::rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
   dz[dof_count + y2] = lateral(p_.driven, y2, w);
   const double t1 = rb1_ * p_.load_torque_n_m / rb2_ - p_.motor_stiffness_n_m_per_rad * z[th1] -
                     p_.motor_damping_n_m_s_per_rad * v[th1];
-  dz[dof_count + th1] = (t1 - rb1_ * w) / p_.driver.inertia_kg_m2;
+  dz[dof_count + th1] = (t1 - rb1_ * w + text) / p_.driver.inertia_kg_m2;
   dz[dof_count + th2] = (rb2_ * w - p_.load_torque_n_m) / p_.driven.inertia_kg_m2;
 }
 

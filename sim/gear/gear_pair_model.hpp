@@ -10,12 +10,12 @@
 // side switching at the pitch point once per mesh cycle (phase s_p).
 //   m1 x1'' + c_b x1' + k_b x1 = -mu s W        m2 x2'' + c_b x2' + k_b x2 = +mu s W
 //   m1 y1'' + c_b y1' + k_b y1 = -W + F_p,y     m2 y2'' + c_b y2' + k_b y2 = +W
-//   I1 th1'' = T_1 - r_b1 W                      I2 th2'' = r_b2 W - T_L
+//   I1 th1'' = T_1 - r_b1 W + T_p                I2 th2'' = r_b2 W - T_L
 // T_L the load torque on the driven gear, T_1 = r_b1 T_L / r_b2 - k_mot th1 - c_mot th1'
 // the motor holding the input speed (a torsional spring-damper to the ideal speed
 // source; k_mot = c_mot = 0 gives a free driver). F_p is an external force on gear 1's
 // centre (the particle damper's resultant when gear 1 carries the damper; the coupling
-// supplies it). The undamped torsional mesh mode of the free pair with rigid bearings
+// supplies it, with its torque T_p). The undamped torsional mesh mode of the free pair with rigid bearings
 // has omega^2 = k (r_b1^2 / I1 + r_b2^2 / I2) = k / m_eq.
 
 #include <Eigen/Dense>
@@ -61,9 +61,11 @@ class GearPairModel {
   /// Equivalent mass of the torsional mesh mode, I1 I2 / (I1 r_b2^2 + I2 r_b1^2) [kg].
   double equivalent_mass_kg() const;
 
-  /// State z = [q; q'] (12 values). External force on gear 1's centre, (x, y) [N].
+  /// State z = [q; q'] (12 values). External load on gear 1 (the damper's resultant):
+  /// force on its centre (x, y) [N] and torque about its axis in its sense of rotation [N m].
   void rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
-           const Eigen::Vector2d& external_force_n = Eigen::Vector2d::Zero()) const;
+           const Eigen::Vector2d& external_force_n = Eigen::Vector2d::Zero(),
+           double external_torque_n_m = 0) const;
 
   double dynamic_transmission_error_m(double t, const Eigen::VectorXd& z) const;
   double mesh_force_n(double t, const Eigen::VectorXd& z) const;

@@ -1,0 +1,91 @@
+// pdrig report: the HTML report of a session (optionally against a simulated session),
+// with its numbers as JSON and CSV and each figure as SVG (compare/report.hpp).
+#include <cstdio>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "compare/report.hpp"
+
+namespace pdrig::app {
+
+int run_report(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig report SESSION.h5 [--sim SIM.h5] --out DIR [options]\n\n"
+      "Writes DIR/report.html: one self-contained page (inline SVG, no network needed, prints\n"
+      "to PDF from the browser) with spectra per speed (with and without particles; measured\n"
+      "dashed, simulated solid; mesh harmonics marked), RMS against filling rate, the tables\n"
+      "and the provenance; plus report.json, CSV tables and figures/*.svg (docs/report.md).\n"
+      "Example:\n"
+      "  pdrig report recordings/synthetic-bench-session.h5 --sim sim.h5 --out out/report";
+  po::options_description opts;
+  opts.add_options()
+    ("session", po::value<std::vector<std::string>>()->multitoken(), "SESSION.h5 (the measured session)")
+    ("sim", po::value<std::string>(), "simulated session to compare with")
+    ("out,o", po::value<std::string>(), "output folder (created if missing)")
+    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
+    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
+    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
+    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms")
+    ("axis", po::value<std::string>()->default_value("x"), "axis whose spectra are drawn")
+    ("max-hz", po::value<double>(), "upper frequency of the spectrum figures [Hz] (default: Nyquist)")
+    ("range-db", po::value<double>()->default_value(80.0), "spectrum figures span this far below the highest peak [dB]")
+    ("band", po::value<std::string>(), "comparison band LO:HI [Hz] (default 10 Hz to the common Nyquist)")
+    ("title", po::value<std::string>(), "report title")
+    ("quiet,q", po::bool_switch(), "no progress output");
+  po::positional_options_description pos;
+  pos.add("session", -1);
+  auto vm = parse(argc, argv, usage, opts, pos);
+  if (!vm) return 0;
+  if (!vm->count("session") || (*vm)["session"].as<std::vector<std::string>>().size() != 1)
+    throw config::ConfigError("expected one SESSION.h5 (see pdrig report --help)");
+  if (!vm->count("out")) throw config::ConfigError("--out DIR is required");
+
+  config::AnalysisConfig cfg;
+  if (vm->count("config")) {
+    config::Params p = config::Params::load_file((*vm)["config"].as<std::string>());
+    cfg = config::AnalysisConfig::load(p.child("analysis"));
+    p.finish();
+  }
+  if (vm->count("window")) cfg.welch.window = (*vm)["window"].as<std::string>();
+  if (vm->count("nperseg")) cfg.welch.nperseg = (*vm)["nperseg"].as<std::size_t>();
+  if (vm->count("metric")) cfg.table_metric = (*vm)["metric"].as<std::string>();
+  cfg.validate("command line");
+
+  compare::ReportOptions o;
+  o.axis = (*vm)["axis"].as<std::string>();
+  if (vm->count("max-hz")) {
+    o.spectrum_max_hz = (*vm)["max-hz"].as<double>();
+    if (!(o.spectrum_max_hz > 0)) throw config::ConfigError("--max-hz " + std::to_string(o.spectrum_max_hz) + ": must be > 0");
+  }
+  o.spectrum_range_db = (*vm)["range-db"].as<double>();
+  if (vm->count("title")) o.title = (*vm)["title"].as<std::string>();
+  o.compare.mesh_harmonics = cfg.mesh_harmonics;
+  if (vm->count("band")) {
+    const std::string b = (*vm)["band"].as<std::string>();
+    const auto colon = b.find(':');
+    const auto v = colon == std::string::npos ? std::vector<double>{}
+                                              : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
+    if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
+      throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
+    o.compare.band_low_hz = v[0];
+    o.compare.band_high_hz = v[1];
+  }
+
+  const std::string session = (*vm)["session"].as<std::vector<std::string>>()[0];
+  std::optional<std::filesystem::path> sim;
+  if (vm->count("sim")) sim = (*vm)["sim"].as<std::string>();
+  Progress progress(!(*vm)["quiet"].as<bool>());
+  const auto html = compare::write_report(session, sim, (*vm)["out"].as<std::string>(), cfg, o,
+                                          [&](std::size_t i, std::size_t n, const std::string& label) {
+                                            progress.update("analysing run " + std::to_string(i) + "/" +
+                                                            std::to_string(n) + ": " + label);
+                                          });
+  progress.done();
+  std::printf("wrote report %s\n", html.c_str());
+  return 0;
+}
+
+const Registration register_report{{"report", "HTML report of a session (optionally against a simulation)", &run_report}};
+
+}  // namespace pdrig::app
