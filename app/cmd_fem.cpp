@@ -1,0 +1,163 @@
+// pdrig fem: the finite-element gear body (sim/fem). `pdrig fem modal` reads a mesh, holds a
+// node set or puts bearing springs at it, and prints the lowest natural frequencies.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "sim/fem/assembly.hpp"
+#include "sim/fem/mesh_io.hpp"
+#include "sim/fem/modal.hpp"
+#include "sim/fem/vtk_writer.hpp"
+
+namespace pdrig::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+sim::fem::Material parse_material(const std::string& text) {
+  const auto v = number_list(text, "--material");
+  if (v.size() != 3) throw config::ConfigError("--material " + text + ": expected E_Pa,nu,rho_kg_per_m3 (e.g. 2.06e11,0.3,7850)");
+  sim::fem::Material m{v[0], v[1], v[2]};
+  try {
+    m.check();
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError("--material " + text + ": " + e.what());
+  }
+  return m;
+}
+
+int run_fem_modal(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig fem modal --mesh FILE (.msh|.inp) --fix SET --material E,nu,rho [options]\n\n"
+      "Lowest natural frequencies of a tetrahedral (C3D4/C3D10) mesh: linear elasticity,\n"
+      "consistent mass, shift-invert Lanczos. --fix SET clamps a node set (all three\n"
+      "displacements); --bearing SET --bearing-stiffness KR,KA puts radial/axial bearing\n"
+      "springs [N/m, totals] on a node set instead (axis: z through the origin).\n"
+      "Material in SI: Young's modulus [Pa], Poisson ratio, density [kg/m^3].";
+  po::options_description opts;
+  opts.add_options()
+    ("mesh", po::value<std::string>(), "mesh file (.msh Gmsh v4, .inp Abaqus/CalculiX)")
+    ("modes", po::value<int>()->default_value(20), "number of modes")
+    ("fix", po::value<std::string>(), "node set to clamp (comma-separated list for several)")
+    ("bearing", po::value<std::string>(), "node set carrying bearing springs")
+    ("bearing-stiffness", po::value<std::string>(), "KR,KA total radial and axial stiffness [N/m]")
+    ("material", po::value<std::string>(), "E_Pa,nu,rho_kg_per_m3")
+    ("solver", po::value<std::string>()->default_value("cholmod"), "cholmod | eigen_ldlt")
+    ("tolerance", po::value<double>()->default_value(1e-10), "Lanczos relative tolerance on the Ritz values")
+    ("subspace", po::value<int>()->default_value(0), "Lanczos basis size (0: max(2N+1, N+20))")
+    ("json", po::bool_switch(), "print JSON instead of a table")
+    ("vtk", po::value<std::string>(), "write mode shapes to this legacy .vtk file (ParaView)")
+    ("quiet,q", po::bool_switch(), "no progress output");
+  auto vm = parse(argc, argv, usage, opts, {});
+  if (!vm) return 0;
+  if (!vm->count("mesh")) throw config::ConfigError("--mesh FILE is required");
+  if (!vm->count("material")) throw config::ConfigError("--material E,nu,rho is required (no default material)");
+  if (!vm->count("fix") && !vm->count("bearing"))
+    throw config::ConfigError("--fix SET or --bearing SET is required (a free body has rigid modes at 0 Hz)");
+  if (vm->count("bearing") != vm->count("bearing-stiffness"))
+    throw config::ConfigError("--bearing and --bearing-stiffness go together");
+  const auto material = parse_material((*vm)["material"].as<std::string>());
+  const int modes = (*vm)["modes"].as<int>();
+  if (modes < 1) throw config::ConfigError("--modes " + std::to_string(modes) + ": must be >= 1");
+
+  Progress progress(!(*vm)["quiet"].as<bool>());
+  const auto t0 = Clock::now();
+  progress.update("reading mesh");
+  const auto mesh = sim::fem::read_mesh((*vm)["mesh"].as<std::string>());
+  const double read_s = since(t0);
+  std::vector<int> fixed;
+  if (vm->count("fix"))
+    for (const auto& name : split_list((*vm)["fix"].as<std::string>(), "--fix")) {
+      const auto& s = mesh.node_set(name);
+      fixed.insert(fixed.end(), s.begin(), s.end());
+    }
+  const auto t1 = Clock::now();
+  auto sys = sim::fem::assemble(mesh, material, sim::fem::DofMap::fix_nodes(mesh.node_count(), fixed),
+                                [&](std::size_t i, std::size_t n) {
+                                  progress.update("assembling " + std::to_string(i) + "/" + std::to_string(n));
+                                });
+  if (vm->count("bearing")) {
+    const auto k = number_list((*vm)["bearing-stiffness"].as<std::string>(), "--bearing-stiffness");
+    if (k.size() != 2) throw config::ConfigError("--bearing-stiffness: expected KR,KA [N/m]");
+    sim::fem::add_springs(sys, sim::fem::bearing_springs(mesh, mesh.node_set((*vm)["bearing"].as<std::string>()), k[0], k[1]));
+  }
+  const double assemble_s = since(t1);
+  sim::fem::ModalOptions opt;
+  opt.modes = modes;
+  opt.solver = sim::fem::linear_solver_from_name((*vm)["solver"].as<std::string>());
+  opt.tolerance = (*vm)["tolerance"].as<double>();
+  opt.subspace = (*vm)["subspace"].as<int>();
+  progress.update("solving " + std::to_string(modes) + " modes (" + std::to_string(sys.dofs.free_count()) + " DOF)");
+  const auto r = sim::fem::solve_modes(sys, mesh, opt);
+  progress.done();
+  const double total_s = since(t0);
+
+  if (vm->count("vtk")) {
+    std::vector<sim::fem::NodeField> fields;
+    for (int i = 0; i < modes; ++i) {
+      char name[64];
+      std::snprintf(name, sizeof name, "mode_%d_%.1fHz", i + 1, r.frequencies_hz[i]);
+      fields.push_back({name, sys.dofs.expand(r.shapes.col(i))});
+    }
+    sim::fem::write_vtk(mesh, fields, (*vm)["vtk"].as<std::string>());
+  }
+  static const char* dir[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  if ((*vm)["json"].as<bool>()) {
+    nlohmann::json j;
+    j["mesh"] = {{"file", mesh.source}, {"element_type", sim::fem::element_type_name(mesh.type)},
+                 {"nodes", mesh.node_count()}, {"elements", mesh.element_count()},
+                 {"free_dofs", sys.dofs.free_count()}};
+    j["material"] = {{"youngs_modulus_pa", material.youngs_modulus_pa}, {"poisson_ratio", material.poisson_ratio},
+                     {"density_kg_per_m3", material.density_kg_per_m3}};
+    j["modes"] = nlohmann::json::array();
+    for (int i = 0; i < modes; ++i) {
+      nlohmann::json m{{"mode", i + 1}, {"frequency_hz", r.frequencies_hz[i]},
+                       {"eigenvalue_rad2_per_s2", r.eigenvalues_rad2_per_s2[i]}};
+      for (int d = 0; d < 6; ++d) m["effective_mass"][dir[d]] = r.effective_mass(i, d);
+      j["modes"].push_back(m);
+    }
+    for (int d = 0; d < 6; ++d) j["total_mass"][dir[d]] = r.total_mass[d];
+    j["effective_mass_unit"] = "kg (x, y, z), kg m^2 (rx, ry, rz about the origin)";
+    j["timing_s"] = {{"read", read_s}, {"assemble", assemble_s}, {"factor", r.factor_seconds},
+                     {"lanczos", r.lanczos_seconds}, {"total", total_s}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu nodes, %zu %s elements, %zu free DOF\n", mesh.source.c_str(), mesh.node_count(),
+              mesh.element_count(), sim::fem::element_type_name(mesh.type), sys.dofs.free_count());
+  std::printf("times [s]: read %.2f, assemble %.2f, factor %.2f, Lanczos %.2f (%d restarts, %d solves), total %.2f\n",
+              read_s, assemble_s, r.factor_seconds, r.lanczos_seconds, r.iterations, r.operations, total_s);
+  std::printf("%5s %14s %9s %9s %9s\n", "mode", "frequency_hz", "m_eff_x", "m_eff_y", "m_eff_z");
+  for (int i = 0; i < modes; ++i)
+    std::printf("%5d %14.4f %8.2f%% %8.2f%% %8.2f%%\n", i + 1, r.frequencies_hz[i],
+                100 * r.effective_mass(i, 0) / r.total_mass[0], 100 * r.effective_mass(i, 1) / r.total_mass[1],
+                100 * r.effective_mass(i, 2) / r.total_mass[2]);
+  return 0;
+}
+
+int run_fem(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig fem <action> [options]   (pdrig fem <action> --help)\n\n"
+      "actions:\n"
+      "  modal     natural frequencies and mode shapes of a mesh\n";
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::cout << usage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string action = argv[1];
+  if (action == "modal") return run_fem_modal(argc - 1, argv + 1);
+  throw config::ConfigError("fem: unknown action '" + action + "'\n" + usage);
+}
+
+}  // namespace
+
+const Registration register_fem{{"fem", "finite-element gear body: modal analysis", &run_fem}};
+
+}  // namespace pdrig::app

@@ -1,0 +1,43 @@
+#pragma once
+// Scoped use of the Gmsh library (global state, not thread-safe): one session at a time,
+// quiet, finalised on exit. Internal to sim/fem.
+#include <mutex>
+#include <string>
+
+#include <gmsh.h>
+
+#include "sim/fem/mesh.hpp"
+
+namespace pdrig::sim::fem::detail {
+
+class GmshSession {
+ public:
+  GmshSession() : lock_(mutex()) {
+    gmsh::initialize(0, nullptr, false);
+    gmsh::option::setNumber("General.Terminal", 0);
+    gmsh::option::setNumber("General.Verbosity", 1);
+  }
+  ~GmshSession() { gmsh::finalize(); }
+  GmshSession(const GmshSession&) = delete;
+  GmshSession& operator=(const GmshSession&) = delete;
+
+  /// Throws MeshError(context + Gmsh's last error) if Gmsh logged an error.
+  static void check(const std::string& context) {
+    std::string err;
+    gmsh::logger::getLastError(err);
+    if (!err.empty()) throw MeshError(context + ": " + err);
+  }
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+};
+
+/// The mesh of the current Gmsh model: 3-D elements (Tet4/Tet10, other types rejected) and
+/// physical groups as node sets (all dimensions) and element sets (volumes).
+Mesh mesh_from_gmsh_model(const std::string& source);
+
+}  // namespace pdrig::sim::fem::detail

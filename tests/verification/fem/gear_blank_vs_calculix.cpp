@@ -1,0 +1,60 @@
+// The gear blank of ../shared/bench/calculix (steel disk, bore clamped, four lightening holes)
+// meshed by gmsh into C3D10 and solved by CalculiX (ccx) and by pdrig on the same mesh file:
+// the lowest 20 frequencies must agree within 0.1 % (the issue's acceptance figure; the two
+// codes differ only in quadrature of the curved quadratic elements and the eigen-solver
+// tolerance, both far below it). CI uses h = 0.02 m (3.8k nodes, ccx ~10 s); the 107k-DOF
+// mesh (h = 0.008 m) runs in bench/fem/fem_modal_bench. The pdrig side goes through the
+// `pdrig fem modal --json` command, so the CLI is checked end to end.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/temp_dir.hpp"
+
+namespace {
+
+std::vector<double> ccx_frequencies(const std::filesystem::path& dat) {
+  std::ifstream is(dat);
+  std::string line;
+  bool in = false;
+  std::vector<double> f;
+  const std::regex row(R"(^\s*(\d+)\s+([0-9.E+-]+)\s+([0-9.E+-]+)\s+([0-9.E+-]+)\s+([0-9.E+-]+)\s*$)");
+  while (std::getline(is, line)) {
+    if (line.find("E I G E N V A L U E   O U T P U T") != std::string::npos) in = true;
+    if (in && line.find("P A R T I C I P A T I O N") != std::string::npos) break;
+    std::smatch m;
+    if (in && std::regex_match(line, m, row)) f.push_back(std::stod(m[4]));
+  }
+  return f;
+}
+
+TEST(GearBlankVsCalculix, first_20_frequencies_agree_within_0_1_percent) {
+  pdrig::test::TempDir dir;
+  const std::filesystem::path peer = std::filesystem::path(PDRIG_SHARED_DIR) / "bench" / "calculix";
+  for (const char* f : {"gear_blank.geo", "run_ccx.sh"}) std::filesystem::copy_file(peer / f, dir / f);
+  // The peer's own script meshes, runs ccx and keeps mesh.inp / modal.dat in keep/.
+  const std::string out = pdrig::test::run_command("cd " + dir.path().string() +
+                                                   " && OMP_NUM_THREADS=2 bash run_ccx.sh 0.02 " + (dir / "keep").string());
+  const auto fc = ccx_frequencies(dir / "keep" / "modal.dat");
+  ASSERT_EQ(fc.size(), 20u) << out;
+  const std::string json = pdrig::test::run_command(std::string(PDRIG_BINARY) + " fem modal --mesh " +
+                                                    (dir / "keep" / "mesh.inp").string() +
+                                                    " --fix bore --material 2.06e11,0.3,7850 --modes 20 --json -q");
+  const auto j = nlohmann::json::parse(json);
+  ASSERT_EQ(j["modes"].size(), 20u);
+  EXPECT_EQ(j["mesh"]["element_type"], "tet10");
+  double worst = 0;
+  for (int i = 0; i < 20; ++i) {
+    const double f = j["modes"][i]["frequency_hz"].get<double>();
+    const double rel = std::abs(f - fc[i]) / fc[i];
+    worst = std::max(worst, rel);
+    EXPECT_LT(rel, 1e-3) << "mode " << i + 1 << ": pdrig " << f << " Hz, ccx " << fc[i] << " Hz";
+  }
+  std::printf("gear blank h=0.02: largest relative difference to CalculiX %.2e\n", worst);
+}
+
+}  // namespace
