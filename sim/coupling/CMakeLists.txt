@@ -1,0 +1,5 @@
+# Co-simulation loop of the gear pair and the damper (PHYSICS.md section 7).
+add_library(pdrig_sim_coupling
+  coupled_simulation.cpp)
+add_library(pdrig::sim_coupling ALIAS pdrig_sim_coupling)
+target_link_libraries(pdrig_sim_coupling PUBLIC pdrig::sim_gear)

@@ -1,0 +1,98 @@
+#include "sim/coupling/coupled_simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/gear/dormand_prince.hpp"
+
+namespace pdrig::sim::coupling {
+
+using gear::dof_count;
+
+namespace {
+
+GearMotion motion_of(const gear::GearPairModel& m, double t, const Eigen::VectorXd& z,
+                     const Eigen::VectorXd& dz) {
+  GearMotion g;
+  g.t_s = t;
+  g.centre_m = {z[gear::x1], z[gear::y1]};
+  g.centre_velocity_m_per_s = {z[dof_count + gear::x1], z[dof_count + gear::y1]};
+  g.centre_acceleration_m_per_s2 = {dz[dof_count + gear::x1], dz[dof_count + gear::y1]};
+  const double omega0 = m.params().driver_speed_rpm * 2 * M_PI / 60;
+  g.angle_rad = omega0 * t + z[gear::th1];
+  g.speed_rad_per_s = omega0 + z[dof_count + gear::th1];
+  g.angular_acceleration_rad_per_s2 = dz[dof_count + gear::th1];
+  return g;
+}
+
+}  // namespace
+
+CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper, const CoupledOptions& o,
+                          const std::function<void(double, double)>& progress) {
+  const double dtc = o.coupling_interval_s;
+  if (!(dtc > 0) || !(o.sample_rate_hz > 0) || !(o.duration_s > 0) || o.warmup_s < 0)
+    throw std::invalid_argument("coupled simulation: interval, rate and duration must be > 0");
+  const double per_sample = 1.0 / (o.sample_rate_hz * dtc);
+  const long long intervals_per_sample = std::llround(per_sample);
+  if (intervals_per_sample < 1 || std::abs(per_sample - intervals_per_sample) > 1e-9 * per_sample)
+    throw std::invalid_argument("coupled simulation: the output period must be a whole number of coupling intervals");
+
+  DamperLoad load;  // of the previous interval
+  gear::DormandPrince dp(
+      [&m, &load](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { m.rhs(t, y, dy, load.force_n, load.torque_n_m); },
+      {o.rtol, 1e-15, 0.125 / m.mesh_frequency_hz()});
+  Eigen::VectorXd z = m.static_state(), dz(2 * dof_count);
+  double t = 0;
+  m.rhs(t, z, dz, load.force_n, load.torque_n_m);
+  GearMotion before = motion_of(m, t, z, dz);
+
+  CoupledResult r;
+  r.sample_rate_hz = o.sample_rate_hz;
+  const long long warm = std::llround(o.warmup_s / dtc);
+  const long long total = warm + std::llround(o.duration_s * o.sample_rate_hz) * intervals_per_sample;
+  const int xd = o.sensor_gear == 1 ? gear::x1 : gear::x2, yd = o.sensor_gear == 1 ? gear::y1 : gear::y2;
+  using clock = std::chrono::steady_clock;
+  double stored0 = 0;
+  for (long long i = 0; i < total; ++i) {
+    if (i == warm) stored0 = damper.stored_energy_j();
+    const double t1 = (i + 1) * dtc;
+    auto c0 = clock::now();
+    double a = t;
+    for (double j : m.stiffness_jumps(t, t1)) {
+      dp.advance(a, j, z);
+      a = j;
+    }
+    dp.advance(a, t1, z);
+    m.rhs(t1, z, dz, load.force_n, load.torque_n_m);
+    const GearMotion after = motion_of(m, t1, z, dz);
+    auto c1 = clock::now();
+    const DamperLoad applied = load;
+    load = damper.advance(before, after);
+    auto c2 = clock::now();
+    r.gear_seconds += std::chrono::duration<double>(c1 - c0).count();
+    r.damper_seconds += std::chrono::duration<double>(c2 - c1).count();
+    if (i >= warm) {
+      // Work of the load applied during this interval (trapezoid on the velocities).
+      const Eigen::Vector2d v = 0.5 * (before.centre_velocity_m_per_s + after.centre_velocity_m_per_s);
+      const double w = 0.5 * (before.speed_rad_per_s + after.speed_rad_per_s);
+      r.work_on_gear_j += (applied.force_n.dot(v) + applied.torque_n_m * w) * dtc;
+      r.dissipated_j += load.dissipated_j;
+      if ((i - warm + 1) % intervals_per_sample == 0) {
+        r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + xd]));
+        r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + yd]));
+        r.acceleration_xyz.push_back(0.0f);
+        r.damper_force_n.push_back(load.force_n[0]);
+        r.damper_force_n.push_back(load.force_n[1]);
+        r.damper_torque_n_m.push_back(load.torque_n_m);
+        if (progress) progress((i - warm + 1) * dtc, o.duration_s);
+      }
+    }
+    before = after;
+    t = t1;
+  }
+  r.stored_change_j = damper.stored_energy_j() - stored0;
+  return r;
+}
+
+}  // namespace pdrig::sim::coupling

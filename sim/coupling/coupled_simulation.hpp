@@ -1,0 +1,45 @@
+#pragma once
+// Co-simulation of the gear pair and the damper (PHYSICS.md section 7), staggered
+// with a fixed coupling interval dt_c: over [t, t + dt_c] the gear model (with its own
+// adaptive integrator) advances under the damper load of the previous interval; the
+// damper then advances over the same interval following the gear's motion and returns
+// its mean load for the next one. The scheme is first order in dt_c (the load lags by
+// one interval), which the convergence test checks. Energy bookkeeping: the work the
+// damper load does on the gear, the energy the damper dissipated and its stored energy
+// are accumulated; over a steady stretch the damper's dissipation equals the work the
+// gear does on it.
+
+#include <functional>
+#include <vector>
+
+#include "sim/coupling/damper_subsystem.hpp"
+#include "sim/gear/gear_pair_model.hpp"
+
+namespace pdrig::sim::coupling {
+
+struct CoupledOptions {
+  double coupling_interval_s = 1e-4;
+  double sample_rate_hz = 6400;        ///< output; 1/rate must be a multiple of the interval
+  double duration_s = 1.0;             ///< recorded, after the warm-up
+  double warmup_s = 0.0;
+  int sensor_gear = 1;                 ///< whose centre acceleration is recorded
+  double rtol = 1e-7;
+};
+
+struct CoupledResult {
+  double sample_rate_hz = 0;
+  std::vector<float> acceleration_xyz;       ///< sensor gear centre, x, y, z (= 0)
+  std::vector<double> damper_force_n;        ///< interleaved x, y, per sample (mean of its interval)
+  std::vector<double> damper_torque_n_m;
+  double work_on_gear_j = 0;                 ///< by the damper load, recorded stretch
+  double dissipated_j = 0;                   ///< by the damper, recorded stretch
+  double stored_change_j = 0;                ///< damper stored energy, end - start of the recording
+  double gear_seconds = 0, damper_seconds = 0;  ///< wall time split
+};
+
+/// The damper sits in gear 1 (the driver). progress(simulated_s, total_s).
+CoupledResult run_coupled(const gear::GearPairModel& model, DamperSubsystem& damper,
+                          const CoupledOptions& options,
+                          const std::function<void(double, double)>& progress = {});
+
+}  // namespace pdrig::sim::coupling

@@ -1,0 +1,43 @@
+#pragma once
+// The interface between the gear dynamics and whatever sits in the gear's lightening
+// hole (PHYSICS.md section 7). Per coupling interval the gear model hands over the
+// rigid motion of the damper gear at the interval's start and end; the subsystem
+// advances over the interval following that motion and returns the mean load it put
+// on the gear over the interval and the energy it dissipated. Gear-fixed quantities
+// use the inertial x (across) / y (along the line of action) axes of the gear model.
+// Units: SI.
+
+#include <Eigen/Dense>
+
+namespace pdrig::sim::coupling {
+
+/// Rigid motion of the damper gear at one instant.
+struct GearMotion {
+  double t_s = 0;
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();            ///< centre displacement (x, y)
+  Eigen::Vector2d centre_velocity_m_per_s = Eigen::Vector2d::Zero();
+  Eigen::Vector2d centre_acceleration_m_per_s2 = Eigen::Vector2d::Zero();
+  double angle_rad = 0;                ///< total rotation angle (nominal + vibration)
+  double speed_rad_per_s = 0;          ///< total angular velocity
+  double angular_acceleration_rad_per_s2 = 0;
+};
+
+/// Mean load on the gear over an interval, from the damper.
+struct DamperLoad {
+  Eigen::Vector2d force_n = Eigen::Vector2d::Zero();   ///< on the gear centre, (x, y)
+  double torque_n_m = 0;                               ///< about the gear axis, in its sense of rotation
+  double dissipated_j = 0;                             ///< during the interval
+};
+
+class DamperSubsystem {
+ public:
+  virtual ~DamperSubsystem() = default;
+  /// Advances over [start.t_s, end.t_s] following the gear motion (interpolated
+  /// linearly in between); returns the interval's mean load on the gear.
+  virtual DamperLoad advance(const GearMotion& start, const GearMotion& end) = 0;
+  /// Energy stored in the subsystem now (kinetic relative to the ground + elastic) [J],
+  /// for the loop's energy bookkeeping.
+  virtual double stored_energy_j() const = 0;
+};
+
+}  // namespace pdrig::sim::coupling

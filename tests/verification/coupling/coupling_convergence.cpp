@@ -1,0 +1,176 @@
+// The co-simulation loop against a monolithic solution. The damper here is a
+// tuned-mass absorber in the gear centre (mass m_d on a spring k_d and dashpot c_d in
+// x and y), so the coupled system is a plain ODE that one adaptive integrator solves
+// to 1e-10: the reference. The staggered loop lags the load by one interval, so its
+// error must fall at first order in the coupling interval: halving dt_c twice, the
+// observed order must lie in [0.8, 1.3] (a second-order effect would show > 1.7, a
+// broken exchange no convergence at all). Energy: the work the gear does on the
+// absorber equals what the dashpot dissipates plus the change of stored energy, up to
+// the loop's O(dt_c) error, which must vanish in the limit (see the last check).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/coupling/coupled_simulation.hpp"
+#include "sim/gear/dormand_prince.hpp"
+
+using namespace pdrig::sim;
+
+namespace {
+
+struct Absorber {
+  double m = 2.0, k = 0, c = 0;
+};
+
+gear::GearPairParams pair_params() {
+  gear::GearPairParams p;
+  p.geometry.module_m = 3e-3;
+  p.geometry.driver_teeth = 30;
+  p.geometry.driven_teeth = 90;
+  p.geometry.pressure_angle_rad = 20 * M_PI / 180;
+  p.geometry.face_width_m = 0.02;
+  p.stiffness = gear::MeshStiffness::constant(2e8);
+  p.mesh_damping_n_s_per_m = 500;
+  p.transmission_error = {{1, 5e-6, 0.0}, {2, 2e-6, 0.5}};
+  p.driver = {3.0, 3e-3, 2e8, 800, false};
+  p.driven = {20.0, 0.2, 5e8, 2000, false};
+  p.driver_speed_rpm = 600;  // mesh 300 Hz
+  p.load_torque_n_m = 20;
+  p.motor_stiffness_n_m_per_rad = 1e3;
+  p.motor_damping_n_m_s_per_rad = 2;
+  return p;
+}
+
+/// Absorber in the loop: integrates its own 4 states with RK4 substeps, following the
+/// gear centre motion interpolated linearly (position and velocity) over the interval.
+class AbsorberSubsystem final : public coupling::DamperSubsystem {
+ public:
+  explicit AbsorberSubsystem(Absorber a) : a_(a) {}
+  coupling::DamperLoad advance(const coupling::GearMotion& s, const coupling::GearMotion& e) override {
+    const int n = 8;
+    const double h = (e.t_s - s.t_s) / n;
+    Eigen::Vector2d fsum = Eigen::Vector2d::Zero();
+    double diss = 0;
+    auto gear_at = [&](double f, Eigen::Vector2d& u, Eigen::Vector2d& v) {
+      u = s.centre_m + f * (e.centre_m - s.centre_m);
+      v = s.centre_velocity_m_per_s + f * (e.centre_velocity_m_per_s - s.centre_velocity_m_per_s);
+    };
+    auto deriv = [&](double f, const Eigen::Vector4d& y) {
+      Eigen::Vector2d u, v;
+      gear_at(f, u, v);
+      const Eigen::Vector2d force = a_.k * (u - y.head<2>()) + a_.c * (v - y.tail<2>());
+      Eigen::Vector4d d;
+      d << y.tail<2>(), force / a_.m;
+      return d;
+    };
+    for (int i = 0; i < n; ++i) {
+      const double f0 = double(i) / n, f1 = double(i + 1) / n, fm = 0.5 * (f0 + f1);
+      Eigen::Vector2d u, v;
+      gear_at(fm, u, v);
+      const Eigen::Vector4d k1 = deriv(f0, y_);
+      const Eigen::Vector4d k2 = deriv(fm, y_ + 0.5 * h * k1);
+      const Eigen::Vector4d k3 = deriv(fm, y_ + 0.5 * h * k2);
+      const Eigen::Vector4d k4 = deriv(f1, y_ + h * k3);
+      const Eigen::Vector4d mid = y_ + 0.5 * h * k1;  // for the midpoint load estimate
+      y_ += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      const Eigen::Vector2d rel_v = v - 0.5 * (mid.tail<2>() + y_.tail<2>());
+      const Eigen::Vector2d force_on_absorber = a_.k * (u - 0.5 * (mid.head<2>() + y_.head<2>())) + a_.c * rel_v;
+      fsum -= force_on_absorber;  // reaction on the gear
+      diss += a_.c * rel_v.squaredNorm() * h;
+    }
+    coupling::DamperLoad l;
+    l.force_n = fsum / n;
+    l.dissipated_j = diss;
+    last_gear_u_ = e.centre_m;
+    last_gear_v_ = e.centre_velocity_m_per_s;
+    return l;
+  }
+  double stored_energy_j() const override {
+    return 0.5 * a_.m * y_.tail<2>().squaredNorm() + 0.5 * a_.k * (last_gear_u_ - y_.head<2>()).squaredNorm();
+  }
+  Eigen::Vector4d y_ = Eigen::Vector4d::Zero();
+
+ private:
+  Absorber a_;
+  Eigen::Vector2d last_gear_u_ = Eigen::Vector2d::Zero(), last_gear_v_ = Eigen::Vector2d::Zero();
+};
+
+/// Monolithic reference: gear pair + absorber as one ODE, sampled at the output rate.
+std::vector<double> monolithic(const gear::GearPairModel& m, Absorber a, double warmup, double duration, double fs) {
+  const int n = gear::dof_count;
+  gear::DormandPrince dp(
+      [&](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+        Eigen::VectorXd z = y.head(2 * n), dz(2 * n);
+        const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
+        const Eigen::Vector2d ud(y[2 * n], y[2 * n + 1]), vd(y[2 * n + 2], y[2 * n + 3]);
+        const Eigen::Vector2d f = a.k * (u - ud) + a.c * (v - vd);
+        m.rhs(t, z, dz, -f, 0);
+        dy.resize(y.size());
+        dy.head(2 * n) = dz;
+        dy.segment<2>(2 * n) = vd;
+        dy.segment<2>(2 * n + 2) = f / a.m;
+      },
+      {1e-11, 1e-18, 1e-5});
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * n + 4);
+  y.head(2 * n) = m.static_state();
+  dp.advance(0, warmup, y);
+  std::vector<double> out;
+  Eigen::VectorXd dz(2 * n);
+  for (int k = 1; k <= std::lround(duration * fs); ++k) {
+    const double t0 = warmup + (k - 1) / fs, t1 = warmup + k / fs;
+    dp.advance(t0, t1, y);
+    const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
+    const Eigen::Vector2d f = a.k * (u - y.segment<2>(2 * n)) + a.c * (v - y.segment<2>(2 * n + 2));
+    Eigen::VectorXd z = y.head(2 * n);
+    m.rhs(t1, z, dz, -f, 0);
+    out.push_back(dz[n + gear::y1]);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Coupling, staggered_loop_converges_at_first_order_to_the_monolithic_solution) {
+  gear::GearPairModel m(pair_params());
+  Absorber a;
+  a.k = a.m * std::pow(2 * M_PI * 300, 2);  // tuned to the mesh frequency
+  a.c = 2 * 0.1 * std::sqrt(a.k * a.m);
+  const double fs = 6400, warmup = 0.05, duration = 0.05;
+  const auto ref = monolithic(m, a, warmup, duration, fs);
+  double ref_rms = 0;
+  for (double v : ref) ref_rms += v * v;
+  ref_rms = std::sqrt(ref_rms / ref.size());
+
+  std::vector<double> err, energy_error;
+  for (double dtc : {1.0 / (fs * 8), 1.0 / (fs * 16), 1.0 / (fs * 32)}) {
+    AbsorberSubsystem sub(a);
+    coupling::CoupledOptions o;
+    o.coupling_interval_s = dtc;
+    o.sample_rate_hz = fs;
+    o.warmup_s = warmup;
+    o.duration_s = duration;
+    o.rtol = 1e-10;
+    auto r = coupling::run_coupled(m, sub, o);
+    ASSERT_EQ(r.acceleration_xyz.size(), 3 * ref.size());
+    double e2 = 0;
+    for (std::size_t k = 0; k < ref.size(); ++k) e2 += std::pow(r.acceleration_xyz[3 * k + 1] - ref[k], 2);
+    err.push_back(std::sqrt(e2 / ref.size()) / ref_rms);
+    // Work done on the absorber by the gear = -work on the gear.
+    energy_error.push_back(std::abs(-r.work_on_gear_j - r.dissipated_j - r.stored_change_j) / r.dissipated_j);
+  }
+  const double order1 = std::log2(err[0] / err[1]), order2 = std::log2(err[1] / err[2]);
+  EXPECT_LT(err[2], 0.05) << "relative RMS error at the finest interval";
+  EXPECT_GT(order1, 0.8);
+  EXPECT_LT(order1, 1.3);
+  EXPECT_GT(order2, 0.8);
+  EXPECT_LT(order2, 1.3);
+  // The energy residual is the loop's O(dt_c) lag too: it halves with the interval, and
+  // its Richardson extrapolation to dt_c -> 0 closes the balance to 0.2 % (what the
+  // absorber's RK4 substeps and the trapezoid work quadrature leave).
+  const double e_order = std::log2(energy_error[1] / energy_error[2]);
+  EXPECT_GT(e_order, 0.8);
+  EXPECT_LT(e_order, 1.3);
+  EXPECT_LT(std::abs(2 * energy_error[2] - energy_error[1]), 2e-3);
+  RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
+}
