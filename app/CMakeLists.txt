@@ -5,10 +5,12 @@ add_executable(pdrig
   commands.cpp
   cli.cpp
   ${PDRIG_COMMAND_SOURCES})
-target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::config Boost::program_options)
+target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::config Boost::program_options HDF5::HDF5)
 # Libraries added by later folders (sim, compare) link here when present.
 foreach(lib IN ITEMS pdrig::sim pdrig::compare)
   if(TARGET ${lib})
     target_link_libraries(pdrig PRIVATE ${lib})
   endif()
 endforeach()
+# The acquisition daemon (pdrig serve): app/server/*.cpp and the embedded dashboard.
+include(server/server.cmake)

@@ -4,6 +4,7 @@
 add_subdirectory(formats)
 add_subdirectory(analysis)
 add_subdirectory(emulator)
+add_subdirectory(stream)
 
 add_library(pdrig_daq
   hdf5_handle.cpp
@@ -17,5 +18,5 @@ add_library(pdrig_daq
   analysis_output.cpp)
 add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
-  PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator
+  PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator pdrig::daq_stream
   PRIVATE HDF5::HDF5 Threads::Threads)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <stdexcept>
 #include <vector>
 
 #include "daq/hdf5_handle.hpp"
@@ -67,6 +68,43 @@ void fsync_path(const fs::path& p, bool directory) {
   }
 }
 
+h5::Handle gap_row_type() {
+  Handle type(H5Tcreate(H5T_COMPOUND, sizeof(layout::GapRow)), H5Tclose);
+  H5Tinsert(type, "sample_index", HOFFSET(layout::GapRow, sample_index), H5T_NATIVE_INT64);
+  H5Tinsert(type, "lost_samples", HOFFSET(layout::GapRow, lost_samples), H5T_NATIVE_INT64);
+  Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(str, layout::gap_reason_chars);
+  H5Tset_strpad(str, H5T_STR_NULLPAD);
+  H5Tinsert(type, "reason", HOFFSET(layout::GapRow, reason), str);
+  return type;
+}
+
+layout::GapRow gap_row(const Gap& g) {
+  layout::GapRow r{};
+  r.sample_index = g.sample_index;
+  r.lost_samples = g.lost_samples;
+  std::strncpy(r.reason, g.reason.c_str(), layout::gap_reason_chars - 1);
+  return r;
+}
+
+void write_run_attrs(hid_t g, const RunInfo& r) {
+  h5::write_attr(g, "label", r.label);
+  h5::write_attr(g, "sensor_id", r.sensor_id);
+  h5::write_attr(g, "speed_rpm", r.speed_rpm);
+  h5::write_attr(g, "filling_rate", r.filling_rate);
+  h5::write_attr(g, "particle_material", r.particle_material);
+  h5::write_attr(g, "particle_diameter_m", r.particle_diameter_m);
+  h5::write_attr(g, "first_sample", r.first_sample);
+  h5::write_attr(g, "sample_count", r.sample_count);
+  h5::write_attr(g, "start_utc_ns", r.start_utc_ns);
+}
+
+std::string run_name(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "run_%04zu", i);
+  return name;
+}
+
 }  // namespace
 
 struct RecordingWriter::Impl {
@@ -77,6 +115,16 @@ struct RecordingWriter::Impl {
     std::vector<float> buffer;  // frames not yet written, interleaved
     std::int64_t written = 0;   // frames in the dataset
     std::vector<Gap> gaps;
+    // live mode
+    Handle gaps_dataset;
+    std::size_t gaps_written = 0;
+    bool t0_dirty = false;
+  };
+  struct LiveRun {
+    RunInfo info;
+    std::size_t sensor = 0;
+    bool stopped = false;
+    bool final_written = false;
   };
 
   fs::path temp;
@@ -86,6 +134,57 @@ struct RecordingWriter::Impl {
   std::vector<Sensor> sensors;
   std::vector<RunInfo> runs;
   bool committed = false;
+  WriteMode mode = WriteMode::atomic;
+  Handle runs_group;              // live mode: created up front
+  std::vector<LiveRun> live_runs;
+
+  std::size_t sensor_of(const std::string& id) const {
+    for (std::size_t i = 0; i < sensors.size(); ++i)
+      if (sensors[i].info.id == id) return i;
+    throw FormatError(context + ": run for unknown sensor id '" + id + "'");
+  }
+
+  /// Live flush: everything buffered goes to the file, then one H5Fflush.
+  void live_flush() {
+    for (auto& s : sensors) {
+      write_buffer(s);
+      const std::string ctx = context + ": sensor " + s.info.id;
+      if (s.gaps_written < s.gaps.size()) {
+        std::vector<layout::GapRow> rows;
+        for (std::size_t i = s.gaps_written; i < s.gaps.size(); ++i) rows.push_back(gap_row(s.gaps[i]));
+        const hsize_t old_n = s.gaps_written, add = rows.size();
+        hsize_t dims[1] = {old_n + add};
+        h5::check(H5Dset_extent(s.gaps_dataset, dims), ctx, "extend gaps");
+        Handle fspace(H5Dget_space(s.gaps_dataset), H5Sclose);
+        hsize_t start[1] = {old_n}, count[1] = {add};
+        h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), ctx, "select gaps");
+        Handle mspace(H5Screate_simple(1, count, nullptr), H5Sclose);
+        Handle type = gap_row_type();
+        h5::check(H5Dwrite(s.gaps_dataset, type, mspace, fspace, H5P_DEFAULT, rows.data()), ctx, "write gaps");
+        s.gaps_written = s.gaps.size();
+      }
+      h5::write_attr(s.group, "sample_count", s.written);
+      if (s.t0_dirty) {
+        h5::write_attr(s.group, "t0_utc_ns", s.info.t0_utc_ns);
+        h5::write_attr(s.dataset, "t0_utc_ns", s.info.t0_utc_ns);
+        s.t0_dirty = false;
+      }
+    }
+    for (std::size_t i = 0; i < live_runs.size(); ++i) {
+      LiveRun& r = live_runs[i];
+      if (r.final_written) continue;
+      RunInfo info = r.info;
+      if (!r.stopped) info.sample_count = sensors[r.sensor].written - info.first_sample;
+      const std::string name = run_name(i);
+      Handle g = h5::exists(runs_group, name) ? h5::open_group(runs_group, name, context)
+                                              : h5::create_group(runs_group, name, context);
+      write_run_attrs(g, info);
+      h5::write_attr(g, "stopped", static_cast<std::int64_t>(r.stopped ? 1 : 0));
+      r.final_written = r.stopped;
+    }
+    h5::write_attr(runs_group, "count", static_cast<std::int64_t>(live_runs.size()));
+    h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), context, "flush");
+  }
 
   void write_buffer(Sensor& s) {
     const std::size_t n_axes = s.info.axes.size();
@@ -107,20 +206,27 @@ struct RecordingWriter::Impl {
   }
 };
 
-RecordingWriter::RecordingWriter(fs::path target, const SessionInfo& session)
+RecordingWriter::RecordingWriter(fs::path target, const SessionInfo& session, WriteMode mode)
     : target_(std::move(target)), impl_(std::make_unique<Impl>()) {
   h5::quiet_errors();
   auto& im = *impl_;
+  im.mode = mode;
   im.context = target_.string();
   fs::path dir = target_.parent_path().empty() ? fs::path(".") : target_.parent_path();
   if (!fs::is_directory(dir))
     throw FormatError(im.context + ": output folder " + dir.string() + " does not exist");
-  std::string temp_name = ".";  // hidden sibling: same filesystem, so rename() is atomic
-  temp_name += target_.filename().string();
-  temp_name += ".partial-";
-  temp_name += std::to_string(::getpid());
-  im.temp = dir / temp_name;
-  im.file = Handle(h5::check(H5Fcreate(im.temp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+  if (mode == WriteMode::live) {
+    if (fs::exists(target_)) throw FormatError(im.context + ": file exists; a live recording never overwrites");
+    im.temp = target_;
+  } else {
+    std::string temp_name = ".";  // hidden sibling: same filesystem, so rename() is atomic
+    temp_name += target_.filename().string();
+    temp_name += ".partial-";
+    temp_name += std::to_string(::getpid());
+    im.temp = dir / temp_name;
+  }
+  im.file = Handle(h5::check(H5Fcreate(im.temp.c_str(), mode == WriteMode::live ? H5F_ACC_EXCL : H5F_ACC_TRUNC,
+                                       H5P_DEFAULT, H5P_DEFAULT),
                              im.context, "create file"),
                    H5Fclose);
   hid_t root = im.file;
@@ -141,10 +247,27 @@ RecordingWriter::RecordingWriter(fs::path target, const SessionInfo& session)
     h5::write_attr(rig, "driven_teeth", static_cast<std::int64_t>(session.rig.driven_teeth));
   }
   im.sensors_group = h5::create_group(root, layout::sensors_group, im.context);
+  if (mode == WriteMode::live) {
+    h5::write_attr(root, "complete", static_cast<std::int64_t>(0));
+    im.runs_group = h5::create_group(root, layout::runs_group, im.context);
+    h5::write_attr(im.runs_group, "count", static_cast<std::int64_t>(0));
+    h5::check(H5Fflush(im.file, H5F_SCOPE_GLOBAL), im.context, "flush");
+  }
 }
 
 RecordingWriter::~RecordingWriter() {
   if (!impl_ || impl_->committed) return;
+  if (impl_->mode == WriteMode::live) {
+    try {
+      impl_->live_flush();
+    } catch (...) {  // the file keeps the state of the last good flush
+    }
+    impl_->sensors.clear();
+    impl_->runs_group.reset();
+    impl_->sensors_group.reset();
+    impl_->file.reset();
+    return;
+  }
   impl_->sensors.clear();
   impl_->sensors_group.reset();
   impl_->file.reset();
@@ -194,7 +317,21 @@ std::size_t RecordingWriter::add_sensor(const SensorInfo& sensor) {
   h5::write_attr(s.dataset, "axis", join(sensor.axes));
   h5::write_attr(s.dataset, "t0_utc_ns", sensor.t0_utc_ns);
   s.buffer.reserve(layout::chunk_frames * n_axes);
+  if (im.mode == WriteMode::live) {
+    hsize_t gdims[1] = {0}, gmax[1] = {H5S_UNLIMITED}, gchunk[1] = {64};
+    Handle gspace(H5Screate_simple(1, gdims, gmax), H5Sclose);
+    Handle gdcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(gdcpl, 1, gchunk);
+    Handle type = gap_row_type();
+    s.gaps_dataset = Handle(h5::check(H5Dcreate2(s.group, layout::gaps_dataset, type, gspace, H5P_DEFAULT,
+                                                 gdcpl, H5P_DEFAULT),
+                                      im.context, "create gaps table"),
+                            H5Dclose);
+    h5::write_attr(s.gaps_dataset, "unit", std::string("samples"));
+    h5::write_attr(s.group, "sample_count", static_cast<std::int64_t>(0));
+  }
   im.sensors.push_back(std::move(s));
+  if (im.mode == WriteMode::live) h5::check(H5Fflush(im.file, H5F_SCOPE_GLOBAL), im.context, "flush");
   return im.sensors.size() - 1;
 }
 
@@ -205,6 +342,10 @@ void RecordingWriter::append(std::size_t sensor, std::span<const float> frames) 
     throw FormatError(impl_->context + ": sensor " + s.info.id + ": append of " +
                       std::to_string(frames.size()) + " values is not whole frames of " +
                       std::to_string(n_axes));
+  if (impl_->mode == WriteMode::live) {  // HDF5 is touched only in flush()
+    s.buffer.insert(s.buffer.end(), frames.begin(), frames.end());
+    return;
+  }
   const std::size_t chunk_values = layout::chunk_frames * n_axes;
   while (!frames.empty()) {
     std::size_t take = std::min(frames.size(), chunk_values - s.buffer.size());
@@ -223,9 +364,69 @@ void RecordingWriter::add_gap(std::size_t sensor, const Gap& gap) {
   impl_->sensors.at(sensor).gaps.push_back(gap);
 }
 
-void RecordingWriter::add_run(const RunInfo& run) { impl_->runs.push_back(run); }
+void RecordingWriter::add_run(const RunInfo& run) {
+  if (impl_->mode == WriteMode::live) {
+    std::size_t i = start_run(run);
+    stop_run(i, run.first_sample + run.sample_count);
+    return;
+  }
+  impl_->runs.push_back(run);
+}
+
+std::size_t RecordingWriter::start_run(const RunInfo& run) {
+  auto& im = *impl_;
+  if (im.mode != WriteMode::live) throw std::logic_error("RecordingWriter::start_run needs live mode");
+  Impl::LiveRun r;
+  r.info = run;
+  r.sensor = im.sensor_of(run.sensor_id);
+  const std::int64_t have = frames(r.sensor);
+  if (run.first_sample < 0 || run.first_sample > have)
+    throw FormatError(im.context + ": run '" + run.label + "' starts at frame " + std::to_string(run.first_sample) +
+                      " beyond the " + std::to_string(have) + " frames of sensor " + run.sensor_id);
+  r.info.sample_count = 0;
+  im.live_runs.push_back(std::move(r));
+  return im.live_runs.size() - 1;
+}
+
+void RecordingWriter::stop_run(std::size_t run, std::int64_t end_sample) {
+  auto& im = *impl_;
+  Impl::LiveRun& r = im.live_runs.at(run);
+  if (r.stopped) throw FormatError(im.context + ": run '" + r.info.label + "' is already stopped");
+  const std::int64_t have = frames(r.sensor);
+  if (end_sample < r.info.first_sample || end_sample > have)
+    throw FormatError(im.context + ": run '" + r.info.label + "' cannot end at frame " + std::to_string(end_sample) +
+                      " (starts at " + std::to_string(r.info.first_sample) + ", " + std::to_string(have) +
+                      " frames recorded)");
+  r.info.sample_count = end_sample - r.info.first_sample;
+  r.stopped = true;
+}
+
+bool RecordingWriter::run_open(std::size_t run) const { return !impl_->live_runs.at(run).stopped; }
+
+void RecordingWriter::set_sensor_t0(std::size_t sensor, std::int64_t t0_utc_ns) {
+  auto& s = impl_->sensors.at(sensor);
+  s.info.t0_utc_ns = t0_utc_ns;
+  if (impl_->mode == WriteMode::live) {
+    s.t0_dirty = true;
+  } else {
+    h5::write_attr(s.group, "t0_utc_ns", t0_utc_ns);
+    h5::write_attr(s.dataset, "t0_utc_ns", t0_utc_ns);
+  }
+}
+
+std::int64_t RecordingWriter::buffered_frames() const {
+  std::int64_t n = 0;
+  for (const auto& s : impl_->sensors) n += static_cast<std::int64_t>(s.buffer.size() / s.info.axes.size());
+  return n;
+}
+
+WriteMode RecordingWriter::mode() const { return impl_->mode; }
 
 void RecordingWriter::flush() {
+  if (impl_->mode == WriteMode::live) {
+    impl_->live_flush();
+    return;
+  }
   for (auto& s : impl_->sensors) impl_->write_buffer(s);
   h5::check(H5Fflush(impl_->file, H5F_SCOPE_GLOBAL), impl_->context, "flush");
 }
@@ -233,28 +434,32 @@ void RecordingWriter::flush() {
 void RecordingWriter::commit() {
   auto& im = *impl_;
   if (im.committed) return;
+  if (im.mode == WriteMode::live) {
+    for (std::size_t i = 0; i < im.live_runs.size(); ++i)
+      if (!im.live_runs[i].stopped) stop_run(i, frames(im.live_runs[i].sensor));
+    im.live_flush();
+    h5::write_attr(im.file, "complete", static_cast<std::int64_t>(1));
+    im.sensors.clear();
+    im.runs_group.reset();
+    im.sensors_group.reset();
+    h5::check(H5Fflush(im.file, H5F_SCOPE_GLOBAL), im.context, "flush");
+    im.file.reset();
+    fsync_path(target_, false);
+    im.committed = true;
+    return;
+  }
   for (auto& s : im.sensors) {
     im.write_buffer(s);
     h5::write_attr(s.group, "sample_count", s.written);
     // Gaps table, even when empty, so readers need no special case.
-    Handle type(H5Tcreate(H5T_COMPOUND, sizeof(layout::GapRow)), H5Tclose);
-    H5Tinsert(type, "sample_index", HOFFSET(layout::GapRow, sample_index), H5T_NATIVE_INT64);
-    H5Tinsert(type, "lost_samples", HOFFSET(layout::GapRow, lost_samples), H5T_NATIVE_INT64);
-    Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(str, layout::gap_reason_chars);
-    H5Tset_strpad(str, H5T_STR_NULLPAD);
-    H5Tinsert(type, "reason", HOFFSET(layout::GapRow, reason), str);
+    Handle type = gap_row_type();
     std::vector<layout::GapRow> rows;
     for (const auto& g : s.gaps) {
       if (g.sample_index < 0 || g.sample_index > s.written || g.lost_samples < 0)
         throw FormatError(im.context + ": sensor " + s.info.id + ": gap at sample " +
                           std::to_string(g.sample_index) + " lies outside the " +
                           std::to_string(s.written) + " recorded frames");
-      layout::GapRow r{};
-      r.sample_index = g.sample_index;
-      r.lost_samples = g.lost_samples;
-      std::strncpy(r.reason, g.reason.c_str(), layout::gap_reason_chars - 1);
-      rows.push_back(r);
+      rows.push_back(gap_row(g));
     }
     hsize_t n = rows.size();
     Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
@@ -280,18 +485,8 @@ void RecordingWriter::commit() {
       throw FormatError(what + ": samples [" + std::to_string(r.first_sample) + ", " +
                         std::to_string(r.first_sample + r.sample_count) + ") exceed the " +
                         std::to_string(s->written) + " recorded frames");
-    char name[32];
-    std::snprintf(name, sizeof name, "run_%04zu", i);
-    Handle g = h5::create_group(runs, name, im.context);
-    h5::write_attr(g, "label", r.label);
-    h5::write_attr(g, "sensor_id", r.sensor_id);
-    h5::write_attr(g, "speed_rpm", r.speed_rpm);
-    h5::write_attr(g, "filling_rate", r.filling_rate);
-    h5::write_attr(g, "particle_material", r.particle_material);
-    h5::write_attr(g, "particle_diameter_m", r.particle_diameter_m);
-    h5::write_attr(g, "first_sample", r.first_sample);
-    h5::write_attr(g, "sample_count", r.sample_count);
-    h5::write_attr(g, "start_utc_ns", r.start_utc_ns);
+    Handle g = h5::create_group(runs, run_name(i), im.context);
+    write_run_attrs(g, r);
   }
   runs.reset();
   h5::write_attr(im.file, "complete", static_cast<std::int64_t>(1));

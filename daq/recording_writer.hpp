@@ -2,9 +2,17 @@
 // RecordingWriter: writes one bench session to an HDF5 file in the layout of
 // docs/recording-format.md. Samples are appended in blocks to chunked, compressed
 // float32 datasets of shape [frames, axes]; runs and gaps are tables written at
-// commit(). Writing is atomic: everything goes to a hidden sibling file that is
-// renamed onto the target only by commit(), so a failed or interrupted write never
-// leaves a half-written output. Not thread-safe: one writer per thread.
+// commit(). Two modes:
+// - atomic (offline convert): everything goes to a hidden sibling file that is renamed
+//   onto the target only by commit(), so a failed or interrupted write never leaves a
+//   half-written output.
+// - live (the acquisition daemon): the file is written in place. append() and
+//   add_gap() only buffer in memory; flush() writes the buffers, the gaps, every run
+//   started so far (open runs with the sample count reached) and then flushes HDF5, so
+//   HDF5 touches the file only inside flush() and a process killed between two
+//   flushes leaves the state of the last flush on disk (root attribute complete = 0).
+//   commit() stops open runs, sets complete = 1 and closes; no rename.
+// Not thread-safe: one writer per thread.
 
 #include <cstdint>
 #include <filesystem>
@@ -16,12 +24,18 @@
 
 namespace pdrig::daq {
 
+enum class WriteMode { atomic, live };
+
 class RecordingWriter {
  public:
-  /// Opens a temporary file next to `target`; session.sensors/runs/gaps are
-  /// ignored here (add them with add_sensor/add_run/add_gap).
-  RecordingWriter(std::filesystem::path target, const SessionInfo& session);
-  ~RecordingWriter();  // without commit(): closes and deletes the temporary file
+  /// atomic: opens a temporary file next to `target`; live: creates `target` itself
+  /// (it must not exist yet). session.sensors/runs/gaps are ignored here (add them
+  /// with add_sensor/add_run/add_gap, or start_run/stop_run in live mode).
+  RecordingWriter(std::filesystem::path target, const SessionInfo& session,
+                  WriteMode mode = WriteMode::atomic);
+  /// Without commit(): atomic mode closes and deletes the temporary file; live mode
+  /// closes the file as it is (complete = 0, the samples up to the last flush valid).
+  ~RecordingWriter();
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
@@ -35,10 +49,26 @@ class RecordingWriter {
   void add_gap(std::size_t sensor, const Gap& gap);
   /// Run sample ranges must lie inside the sensor's frames at commit().
   void add_run(const RunInfo& run);
-  /// Writes buffered samples to the file and flushes HDF5 metadata.
+  /// Writes buffered samples to the file and flushes HDF5 metadata (live mode: also
+  /// the gaps and runs so far).
   void flush();
-  /// Writes runs and gaps, closes, fsyncs and renames onto the target.
+  /// Writes runs and gaps, closes, fsyncs and renames onto the target (live mode:
+  /// stops open runs at the current end, sets complete = 1, closes in place).
   void commit();
+
+  /// Live mode: opens a run at run.first_sample (<= frames(sensor)); its group is
+  /// written at the next flush with sample_count = frames reached so far and the
+  /// attribute stopped = 0, updated at every flush. Returns the run index.
+  std::size_t start_run(const RunInfo& run);
+  /// Live mode: ends an open run at frame `end_sample` (exclusive); stopped = 1.
+  void stop_run(std::size_t run, std::int64_t end_sample);
+  /// True while the run is open (live mode).
+  bool run_open(std::size_t run) const;
+  /// Sets a sensor's t0_utc_ns (live mode: known only when the first frame arrives).
+  void set_sensor_t0(std::size_t sensor, std::int64_t t0_utc_ns);
+  /// Frames appended but not yet written to the file.
+  std::int64_t buffered_frames() const;
+  WriteMode mode() const;
 
   const std::filesystem::path& target() const { return target_; }
 

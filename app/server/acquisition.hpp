@@ -1,0 +1,94 @@
+#pragma once
+// Acquisition: the daemon's StreamSink. Checks each decoded message against the
+// configured sensors, runs the per-sensor IntegrityTracker, feeds the live analysis and
+// queues samples, gap markers and run commands per sensor (bounded in bytes) for the
+// recorder thread, which appends them to one live HDF5 session file and flushes at
+// least every flush_interval_s. Nothing is dropped silently: TCP senders are held back
+// when a queue is full; UDP messages that find it full are counted and recorded as a
+// udp_overrun gap.
+// Threading: offer()/on_*() run on the stream io thread; command(), status(),
+// metrics() and live() on the HTTP thread; the recorder on its own thread. If the
+// recorder fails (unwritable folder, disk full) it logs, counts and closes the file
+// as incomplete; acquisition and live analysis keep running.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <nlohmann/json.hpp>
+
+#include "app/server/daemon_config.hpp"
+#include "app/server/log.hpp"
+#include "daq/stream/control.hpp"
+#include "daq/stream/integrity.hpp"
+#include "daq/stream/live_analysis.hpp"
+#include "daq/stream/stream_listener.hpp"
+
+namespace pdrig::app::server {
+
+class Acquisition final : public daq::stream::StreamSink {
+ public:
+  Acquisition(DaemonConfig config, Logger& log);
+  ~Acquisition() override;
+
+  /// Creates the session file and starts the recorder thread. A failure is logged
+  /// and counted; acquisition runs on without recording.
+  void start();
+  /// Drains the queues into the file and closes it cleanly (complete = 1).
+  void stop();
+
+  daq::stream::Admit offer(daq::stream::Frame& frame, std::uint64_t connection, const std::string& peer,
+                           bool datagram) override;
+  void on_malformed(const std::string& peer, const std::string& error) override;
+  void on_connection(std::uint64_t connection, const std::string& peer, bool opened) override;
+
+  /// Run start/stop from the API; no sensor_id = every sensor. Throws
+  /// config::ConfigError for an unknown sensor.
+  nlohmann::json command(const daq::stream::RunCommand& c);
+  nlohmann::json status() const;
+  std::string metrics() const;
+  /// Live snapshot of one sensor; throws config::ConfigError for an unknown id.
+  nlohmann::json live(const std::string& sensor_id, std::size_t trace_frames, std::size_t max_bins) const;
+  void count_api_error() { api_errors_++; }
+  std::string session_file() const;
+
+ private:
+  struct Item {
+    enum class Kind { block, gap, command } kind = Kind::block;
+    daq::stream::SampleBlock block;
+    std::int64_t lost_samples = 0;
+    std::string reason;
+    daq::stream::RunCommand command;
+    std::size_t bytes() const { return block.samples.size() * sizeof(float) + 64; }
+  };
+  struct Sensor;
+  struct RunRow {
+    daq::RunInfo info;
+    bool open = true;
+  };
+
+  void push_items(Sensor& s, std::vector<daq::stream::TrackedItem>& items);
+  void push(Sensor& s, Item&& item);  // caller holds mutex_
+  void recorder_main();
+  Sensor* find(const std::string& id) const;
+
+  DaemonConfig config_;
+  Logger& log_;
+  std::vector<std::unique_ptr<Sensor>> sensors_;
+
+  mutable std::mutex mutex_;  // queues, runs_, session_file_, recorder state
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  std::thread recorder_;
+  std::string session_file_;
+  std::string recorder_state_ = "not started";  // recording | failed: ... | closed
+  std::vector<RunRow> runs_;
+
+  std::atomic<std::uint64_t> malformed_{0}, unknown_sensor_{0}, rejected_{0}, connections_total_{0},
+      connected_{0}, api_errors_{0}, recorder_errors_{0}, bytes_written_{0}, not_recorded_samples_{0},
+      control_errors_{0};
+};
+
+}  // namespace pdrig::app::server

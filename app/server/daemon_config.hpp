@@ -1,0 +1,36 @@
+#pragma once
+// Configuration of `pdrig serve` (sample: config/rig.json), read through
+// config::Params so an error names the file, the key, the value and what was
+// expected, and unknown keys are rejected.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "daq/session.hpp"
+
+namespace pdrig::app::server {
+
+struct DaemonConfig {
+  std::string session_prefix = "session";
+  std::string description;
+  std::filesystem::path recording_folder;
+  double flush_interval_s = 0.5;          ///< <= 1 s: a crash loses at most this much
+  daq::RigInfo rig;
+  std::vector<daq::SensorInfo> sensors;   ///< t0_utc_ns set from the first frame
+  std::string address = "127.0.0.1";
+  int binary_tcp_port = 5555, text_tcp_port = 5556, udp_port = 5557, http_port = 8080;
+  std::string token;                      ///< required when address is not loopback
+  std::size_t max_connections = 256;
+  double idle_timeout_s = 30;
+  std::size_t queue_bytes_per_sensor = 16u << 20;
+  std::size_t udp_reorder_window = 8;     ///< blocks
+  double live_history_s = 4, live_rms_window_s = 1;
+  std::size_t live_nperseg = 1024;
+  double shutdown_grace_s = 2;
+};
+
+DaemonConfig load_daemon_config(const std::filesystem::path& file);
+bool is_loopback(const std::string& address);
+
+}  // namespace pdrig::app::server

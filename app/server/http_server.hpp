@@ -1,0 +1,48 @@
+#pragma once
+// The daemon's HTTP server (Boost.Beast, HTTP/1.1 keep-alive) on its own io_context
+// thread, so a slow browser or a spectrum computation never stalls the sensor sockets.
+// Routes (docs/stream-protocol.md, "Control API"):
+//   GET  /                  dashboard (app/web, embedded at build time)
+//   GET  /api/status        sensors, counters, runs (JSON)
+//   GET  /api/live?sensor=  live RMS, trace and Welch PSD of one sensor (JSON)
+//   POST /api/runs/start    JSON body: label, speed_rpm, filling_rate, particle_material,
+//   POST /api/runs/stop       particle_diameter_m, sensor_id (optional)
+//   GET  /metrics           Prometheus text format
+// When a token is configured, /api/ and /metrics need "Authorization: Bearer <token>".
+// Requests are bounded (headers 8 KiB, body 64 KiB, 15 s to arrive); errors are JSON
+// {"error": "..."} with 400/401/404/405/413, counted in pdrig_api_errors_total.
+
+#include <utility>  // before Asio: Boost 1.74 awaitable.hpp uses std::exchange unincluded
+
+#include <boost/asio.hpp>
+#include <memory>
+#include <string>
+
+#include "app/server/acquisition.hpp"
+
+namespace pdrig::app::server {
+
+class HttpServer {
+ public:
+  HttpServer(boost::asio::io_context& io, Acquisition& acq, Logger& log, const std::string& address, int port,
+             std::string token);
+  ~HttpServer();
+  int port() const;
+  void stop();
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// Embedded dashboard files (generated from app/web/ at build time): path -> content.
+struct WebAsset {
+  const char* path;
+  const char* content_type;
+  const char* body;
+  std::size_t size;
+};
+const WebAsset* find_web_asset(const std::string& path);
+
+}  // namespace pdrig::app::server

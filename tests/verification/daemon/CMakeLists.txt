@@ -1,0 +1,14 @@
+pdrig_test(test_daemon_round_trip LABEL verification
+  SOURCES test_daemon_round_trip.cpp
+  LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_round_trip pdrig)
+pdrig_test(test_daemon_faults LABEL verification
+  SOURCES test_daemon_faults.cpp
+  LIBS pdrig::daq_stream Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_faults pdrig)
+# The decoders' libFuzzer target lives in tests/fuzz/ (built with clang).
+add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_BINARY_DIR}/tests/fuzz)
+pdrig_test(test_dashboard_browser LABEL verification
+  SOURCES test_dashboard_browser.cpp
+  LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_dashboard_browser pdrig)

@@ -1,0 +1,90 @@
+// Drives Debian's headless chromium over the DevTools protocol (Node 20's built-in
+// WebSocket, no npm packages) against the daemon's dashboard while a replay streams:
+// checks that live numbers appear and change, then fills the run form and clicks
+// "start run" and "stop run" with real mouse events, and waits for the run to show up
+// in the runs table. Prints one JSON line with what it saw; exits non-zero on failure.
+// usage: node --experimental-websocket dashboard_cdp.mjs URL USER_DATA_DIR
+import { spawn } from 'node:child_process';
+
+const [url, profile] = process.argv.slice(2);
+const chrome = spawn('/usr/bin/chromium', [
+  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+  '--disable-sync', '--no-first-run', '--disable-extensions', '--remote-debugging-port=0',
+  '--user-data-dir=' + profile, 'about:blank'], { stdio: ['ignore', 'ignore', 'pipe'] });
+const fail = (msg) => { console.log(JSON.stringify({ ok: false, error: msg })); chrome.kill('SIGKILL'); process.exit(1); };
+setTimeout(() => fail('timeout'), 60000).unref();
+
+const wsUrl = await new Promise((resolve) => {
+  let buf = '';
+  chrome.stderr.on('data', (d) => {
+    buf += d;
+    const m = buf.match(/DevTools listening on (ws:\/\/\S+)/);
+    if (m) resolve(m[1]);
+  });
+});
+const ws = new WebSocket(wsUrl);
+await new Promise((r) => ws.addEventListener('open', r));
+let nextId = 1;
+const pending = new Map();
+ws.addEventListener('message', (ev) => {
+  const msg = JSON.parse(ev.data);
+  if (msg.id && pending.has(msg.id)) {
+    const { resolve, reject } = pending.get(msg.id);
+    pending.delete(msg.id);
+    msg.error ? reject(new Error(JSON.stringify(msg.error))) : resolve(msg.result);
+  }
+});
+const send = (method, params = {}, sessionId) => new Promise((resolve, reject) => {
+  const id = nextId++;
+  pending.set(id, { resolve, reject });
+  ws.send(JSON.stringify({ id, method, params, sessionId }));
+});
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+const { targetId } = await send('Target.createTarget', { url: 'about:blank' });
+const { sessionId } = await send('Target.attachToTarget', { targetId, flatten: true });
+const page = (m, p) => send(m, p, sessionId);
+const evaluate = async (expr) => (await page('Runtime.evaluate', { expression: expr, returnByValue: true })).result.value;
+await page('Page.enable');
+await page('Page.navigate', { url });
+
+async function waitFor(expr, what, ms = 15000) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    const v = await evaluate(expr);
+    if (v) return v;
+    await sleep(100);
+  }
+  fail('waiting for ' + what);
+}
+async function click(id) {
+  const r = await evaluate(`(() => { const b = document.getElementById('${id}').getBoundingClientRect();
+    return {x: b.x + b.width / 2, y: b.y + b.height / 2}; })()`);
+  for (const type of ['mousePressed', 'mouseReleased'])
+    await page('Input.dispatchMouseEvent', { type, x: r.x, y: r.y, button: 'left', clickCount: 1 });
+}
+async function typeInto(id, text) {
+  await evaluate(`(() => { const e = document.getElementById('${id}'); e.focus(); e.select(); })()`);
+  await page('Input.insertText', { text });
+}
+
+const frames1 = Number(await waitFor(`(document.getElementById('live-frames') || {}).textContent`, 'live frames'));
+const rms1 = await waitFor(`(document.getElementById('vector-rms') || {}).textContent`, 'vector RMS');
+const psdPoints = await waitFor(`document.querySelectorAll('#psd polyline').length`, 'PSD plot');
+await sleep(1500);
+const frames2 = Number(await evaluate(`document.getElementById('live-frames').textContent`));
+const rms2 = await evaluate(`document.getElementById('vector-rms').textContent`);
+const rate = await waitFor(`(document.querySelector('#sensors .measured-rate') || {}).textContent`, 'measured rate');
+if (!(frames2 > frames1)) fail(`live frame count did not grow: ${frames1} -> ${frames2}`);
+
+await typeInto('run-label', 'browser-run');
+await typeInto('run-speed', '450');
+await typeInto('run-fill', '87');
+await click('run-start');
+await waitFor(`[...document.querySelectorAll('#runs tbody tr')].some(r => r.textContent.includes('browser-run') && r.textContent.includes('open'))`, 'open run in the table');
+await sleep(600);
+await click('run-stop');
+await waitFor(`[...document.querySelectorAll('#runs tbody tr')].some(r => r.textContent.includes('browser-run') && r.textContent.includes('done'))`, 'stopped run in the table');
+console.log(JSON.stringify({ ok: true, frames1, frames2, rms1, rms2, psd_lines: psdPoints, measured_rate: rate }));
+chrome.kill('SIGKILL');
+process.exit(0);
