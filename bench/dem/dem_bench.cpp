@@ -1,0 +1,209 @@
+// DEM throughput on the damper workload (issue 4), pdrig beside LIGGGHTS in one run.
+// Workload (../shared/bench/liggghts/RESULTS.md): capped cylinder 70 x 130 mm (STL, 11,616
+// triangles) or its 10 mm periodic slice, 2 mm tungsten spheres from the settled bed,
+// mesh orbiting the gear axis at 300 rpm (cavity centre at 0.10 m) plus 0.05 mm vibration
+// along y at the 30-tooth mesh frequency, gravity -y, Hertz-Mindlin with history, e 0.5,
+// mu 0.3, skin 0.4 mm, rigid-body initial velocities. Timed: nprod steps after nwarm.
+// Prints particle-steps/s, contacts per particle, physical seconds per wall hour and peak
+// RSS for pdrig at 1 and 2 threads and LIGGGHTS at 1 and 2 MPI ranks, and the ratios.
+#include <omp.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "sim/dem/contact/contact_law.hpp"
+#include "sim/dem/engine.hpp"
+#include "sim/dem/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace pdrig::sim::dem;
+
+namespace {
+
+struct Args {
+  std::string geom = "full";
+  double stiffness = 1.0;
+  double rpm = 300;
+  int nwarm = 100, nprod = 300;
+  bool liggghts = true;
+};
+
+struct Rate {
+  double psteps_per_s = 0, contacts_per_particle = 0, rss_mb = 0;
+  long long builds = 0;
+};
+
+double dt_for(double scale) { return scale == 1.0 ? 2.66e-7 : 2.66e-7 / std::sqrt(scale); }
+
+Rate run_pdrig(const Args& a, int threads, const fs::path& liggghts_dir) {
+  omp_set_num_threads(threads);
+  MaterialTable mats;
+  const int w = mats.add({"tungsten", 3.24e11, 0.28, 19350.0});
+  const int al = mats.add({"aluminium", 7.1e10, 0.33, 2810.0});
+  mats.set_pair(w, w, {0.5, 0.3, 0.0});
+  mats.set_pair(w, al, {0.5, 0.3, 0.0});
+  mats.set_stiffness_scale(a.stiffness);
+  EngineOptions opt;
+  opt.dt_s = dt_for(a.stiffness);
+  opt.skin_m = 4e-4;
+  opt.gravity_m_per_s2 = Vec3(0, -9.81, 0);
+  if (a.geom == "slice") { opt.periodic_z = true; opt.z_lo_m = 0; opt.z_hi_m = 0.01; }
+  Engine eng(std::move(mats), make_contact_law("hertz_mindlin", pdrig::config::Params::from_json(nlohmann::json::object(), "bench")), opt);
+  eng.set_walls(load_stl(liggghts_dir / ("damper_" + a.geom + ".stl")), al);
+  FrameMotion fm;
+  fm.kind = FrameKind::inertial;
+  fm.speed_rad_per_s = a.rpm * 2 * std::numbers::pi / 60;
+  fm.vibration_amplitude_m = 5e-5;
+  fm.vibration_frequency_hz = 30 * a.rpm / 60;
+  fm.vibration_direction = Vec3::UnitY();
+  eng.set_frame(fm);
+  for (auto p : read_liggghts_dump(liggghts_dir / ("settled_" + a.geom + ".txt"), w)) {
+    p.velocity_m_per_s = Vec3(0, 0, fm.speed_rad_per_s).cross(p.position_m);
+    eng.add_particle(p);
+  }
+  eng.step(a.nwarm);
+  const long long b0 = eng.stats().list_builds;
+  const auto t0 = std::chrono::steady_clock::now();
+  eng.step(a.nprod);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Rate r;
+  r.psteps_per_s = eng.size() * static_cast<double>(a.nprod) / s;
+  r.contacts_per_particle = 2.0 * eng.stats().pair_contacts / eng.size();
+  r.builds = eng.stats().list_builds - b0;
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  r.rss_mb = u.ru_maxrss / 1024.0;
+  return r;
+}
+
+// LIGGGHTS from the same positions: the settled text becomes a data file (read_data
+// instead of the restart), everything else is the peer's own in.prod.
+Rate run_liggghts(const Args& a, int ranks, const fs::path& src, const fs::path& tmp, std::size_t* natoms) {
+  fs::create_directories(tmp);
+  fs::copy_file(src / ("damper_" + a.geom + ".stl"), tmp / ("damper_" + a.geom + ".stl"), fs::copy_options::overwrite_existing);
+  const fs::path data = tmp / ("settled_" + a.geom + ".data");
+  if (!fs::exists(data)) {
+    const auto parts = read_liggghts_dump(src / ("settled_" + a.geom + ".txt"), 0);
+    std::ofstream o(data);
+    o.precision(15);
+    o << "LIGGGHTS data from settled_" << a.geom << ".txt\n\n" << parts.size() << " atoms\n2 atom types\n\n"
+      << "-0.145 0.145 xlo xhi\n-0.145 0.145 ylo yhi\n0 " << (a.geom == "slice" ? 0.01 : 0.13) << " zlo zhi\n\nAtoms\n\n";
+    for (std::size_t i = 0; i < parts.size(); ++i)
+      o << i + 1 << " 1 " << 2 * parts[i].radius_m << " 19350 " << parts[i].position_m.x() << ' ' << parts[i].position_m.y()
+        << ' ' << parts[i].position_m.z() << '\n';
+  }
+  {
+    std::ifstream in(src / "in.prod");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string s = std::regex_replace(ss.str(), std::regex("read_restart\\s+settled_\\$\\{geom\\}\\.restart"),
+                                       "read_data       settled_${geom}.data");
+    std::ofstream(tmp / "in.prod") << s;
+  }
+  const std::string tag = a.geom + "_np" + std::to_string(ranks);
+  const std::string bz = a.geom == "slice" ? "p" : "f";
+  char es[32], dts[32];
+  std::snprintf(es, sizeof es, "%g", a.stiffness);
+  std::snprintf(dts, sizeof dts, "%.6g", dt_for(a.stiffness));
+  const std::string cmd = "cd '" + tmp.string() + "' && mpirun --allow-run-as-root --bind-to core -np " +
+                          std::to_string(ranks) + " sh -c \"/usr/bin/time -v -o mem_" + tag +
+                          ".rank\\${OMPI_COMM_WORLD_RANK} liggghts -in in.prod -var geom " + a.geom + " -var stl damper_" +
+                          a.geom + ".stl -var bz " + bz + " -var Es " + es + " -var dt " + dts + " -var rpm " +
+                          std::to_string(static_cast<int>(a.rpm)) + " -var model hertz -var nwarm " + std::to_string(a.nwarm) +
+                          " -var nprod " + std::to_string(a.nprod) + " -var px 1 -var py 1 -var pz " + std::to_string(ranks) +
+                          " -log log_" + tag + "\" > out_" + tag + " 2>&1";
+  Rate r;
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "liggghts failed: see %s/out_%s\n", tmp.c_str(), tag.c_str());
+    return r;
+  }
+  std::ifstream log(tmp / ("log_" + tag));
+  std::string line, last_loop;
+  std::vector<double> cn;
+  const std::regex loop("Loop time of ([0-9.eE+-]+) on .* for ([0-9]+) steps with ([0-9]+) atoms");
+  std::smatch m;
+  double loop_s = 0;
+  std::string prev;
+  while (std::getline(log, line)) {
+    if (std::regex_search(line, m, loop)) {
+      loop_s = std::stod(m[1]);
+      *natoms = std::stoull(m[3]);
+    }
+    std::istringstream s(line);
+    long step, atoms;
+    double ke, c;
+    if (s >> step >> atoms >> ke >> c) cn.push_back(c);
+  }
+  r.psteps_per_s = *natoms * static_cast<double>(a.nprod) / loop_s;
+  r.contacts_per_particle = cn.empty() ? 0 : cn.back();
+  for (int k = 0; k < ranks; ++k) {
+    std::ifstream mem(tmp / ("mem_" + tag + ".rank" + std::to_string(k)));
+    while (std::getline(mem, line))
+      if (line.find("Maximum resident set size") != std::string::npos)
+        r.rss_mb += std::stod(line.substr(line.find(':') + 1)) / 1024.0;
+  }
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) { std::fprintf(stderr, "%s needs a value\n", k.c_str()); std::exit(2); }
+      return argv[++i];
+    };
+    if (k == "--geom") a.geom = next();
+    else if (k == "--stiffness") a.stiffness = std::stod(next());
+    else if (k == "--rpm") a.rpm = std::stod(next());
+    else if (k == "--nwarm") a.nwarm = std::stoi(next());
+    else if (k == "--nprod") a.nprod = std::stoi(next());
+    else if (k == "--no-liggghts") a.liggghts = false;
+    else if (k == "--help" || k == "-h") {
+      std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n");
+      return 0;
+    } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
+  }
+  if (a.geom != "full" && a.geom != "slice") { std::fprintf(stderr, "--geom must be full or slice\n"); return 2; }
+  const fs::path src = fs::path(PDRIG_SHARED_DIR) / "bench" / "liggghts";
+  const fs::path tmp = fs::temp_directory_path() / ("pdrig-dem-bench-" + std::to_string(getpid()));
+  const double dt = dt_for(a.stiffness);
+  std::printf("workload: %s damper, E scale %g, dt %.3g s, %g rpm, nwarm %d, nprod %d (timed)\n", a.geom.c_str(),
+              a.stiffness, dt, a.rpm, a.nwarm, a.nprod);
+  std::printf("%-10s %-8s %14s %12s %10s %10s\n", "code", "cores", "psteps/s", "contacts/p", "phys s/h", "RSS MB");
+  Rate p[2], l[2];
+  for (int t = 1; t <= 2; ++t) {
+    p[t - 1] = run_pdrig(a, t, src);
+    std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f  (%lld list builds)\n", "pdrig", t, p[t - 1].psteps_per_s,
+                p[t - 1].contacts_per_particle, p[t - 1].psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600,
+                p[t - 1].rss_mb, p[t - 1].builds);
+    std::fflush(stdout);
+  }
+  if (a.liggghts) {
+    std::size_t n = 0;
+    for (int t = 1; t <= 2; ++t) {
+      l[t - 1] = run_liggghts(a, t, src, tmp, &n);
+      std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f\n", "liggghts", t, l[t - 1].psteps_per_s,
+                  l[t - 1].contacts_per_particle, l[t - 1].psteps_per_s / std::max<std::size_t>(n, 1) * dt * 3600, l[t - 1].rss_mb);
+      std::fflush(stdout);
+    }
+    for (int t = 1; t <= 2; ++t)
+      std::printf("ratio pdrig/liggghts at %d core(s): %.2f\n", t, p[t - 1].psteps_per_s / l[t - 1].psteps_per_s);
+    fs::remove_all(tmp);
+  }
+  std::printf("(pdrig RSS is the peak of this process over its runs; LIGGGHTS RSS summed over ranks)\n");
+  return 0;
+}

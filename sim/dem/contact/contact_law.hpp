@@ -1,0 +1,63 @@
+#pragma once
+// Contact-law extension point (STYLE.md "Adding a contact model"). A law turns the geometry
+// and relative motion of one contact into the force and rolling torque on body i, updates
+// the contact's history (tangential spring) and reports the energy it stores and dissipates
+// in this step, so the engine can close the energy balance. SI units throughout.
+//
+// Conventions: n is the unit normal pointing from body j (or the wall) to body i;
+// v_rel is the velocity of i's material point at the contact minus j's; omega_rel is
+// omega_i - omega_j. The force returned acts on i; j receives its negative.
+// Threading: evaluate() is const and called concurrently for different contacts.
+#include <memory>
+#include <string>
+
+#include "config/params.hpp"
+#include "sim/dem/material.hpp"
+#include "sim/dem/vec3.hpp"
+
+namespace pdrig::sim::dem {
+
+struct ContactGeometry {
+  Vec3 normal;            // unit, j -> i
+  double overlap_m = 0;   // > 0 in contact
+  Vec3 v_rel_m_per_s;     // contact-point velocity of i relative to j
+  Vec3 omega_rel_rad_per_s;
+  double r_star_m = 0;
+  double m_star_kg = 0;
+  const PairConstants* pair = nullptr;
+};
+
+/// Per-contact state that lives as long as the contact (survives neighbour-list rebuilds).
+struct ContactHistory {
+  Vec3 tangential_m = Vec3::Zero();  // accumulated tangential spring displacement (i relative to j)
+  double tangential_energy_j = 0;    // elastic energy stored in the tangential spring after the last step
+};
+
+struct ContactForce {
+  Vec3 force_n = Vec3::Zero();         // on i
+  Vec3 rolling_torque_nm = Vec3::Zero();  // on i (j receives the negative)
+  double normal_force_n = 0;           // signed normal component (incl. damping), + repulsive
+  double elastic_energy_j = 0;         // stored now (normal + tangential spring)
+  double dissipated_normal_j = 0;      // this step, by the normal dashpot
+  double dissipated_friction_j = 0;    // this step, tangential dashpot, Coulomb slip, stiffness change
+  double dissipated_rolling_j = 0;     // this step, rolling resistance
+};
+
+class ContactLaw {
+ public:
+  virtual ~ContactLaw() = default;
+  virtual ContactForce evaluate(const ContactGeometry& g, ContactHistory& h, double dt_s) const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Shared tail of both laws: tangential spring-dashpot with Coulomb limit and the constant
+/// directional rolling torque. `s_t` and `c_t` are the tangential stiffness and damping.
+ContactForce finish_tangential_and_rolling(const ContactGeometry& g, ContactHistory& h, double dt_s,
+                                           double f_normal_n, double s_t, double c_t);
+
+/// Builds the law named `name` from its parameter object (registry.cpp).
+std::unique_ptr<ContactLaw> make_contact_law(const std::string& name, const config::Params& params);
+/// Names in the registry, for messages and docs.
+std::string contact_law_names();
+
+}  // namespace pdrig::sim::dem

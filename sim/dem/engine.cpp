@@ -1,0 +1,778 @@
+// DEM engine implementation; model and sources in engine.hpp and contact/*.cpp.
+#include "sim/dem/engine.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "sim/dem/contact/kernels.hpp"
+#include "sim/dem/sphere_triangle.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace pdrig::sim::dem {
+
+namespace {
+inline Vec3 rot_z(double c, double s, const Vec3& v) {
+  return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+}
+int thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+// Below this many particles the fork/join cost of a parallel region exceeds the work
+// (and on a loaded machine idle threads wait long), so small systems run serially.
+constexpr std::ptrdiff_t kParallelMin = 1024;
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+}  // namespace
+
+Engine::Engine(MaterialTable materials, std::unique_ptr<ContactLaw> law, EngineOptions options)
+    : materials_(std::move(materials)), law_(std::move(law)), opt_(options) {
+  if (!law_) throw std::invalid_argument("dem engine: no contact law");
+  if (!(opt_.dt_s > 0)) throw std::invalid_argument("dem engine: dt_s must be > 0");
+  if (!(opt_.skin_m >= 0)) throw std::invalid_argument("dem engine: skin_m must be >= 0");
+  if (opt_.periodic_z && !(opt_.z_hi_m > opt_.z_lo_m))
+    throw std::invalid_argument("dem engine: periodic_z needs z_hi_m > z_lo_m");
+}
+
+Engine::~Engine() = default;
+
+int Engine::add_particle(const ParticleState& p) {
+  if (!(p.radius_m > 0)) throw std::invalid_argument("dem particle: radius_m must be > 0");
+  if (p.material < 0 || p.material >= materials_.size())
+    throw std::invalid_argument("dem particle: material index out of range");
+  const Material& m = materials_.material(p.material);
+  const double mass = m.density_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius_m, 3);
+  pos_.push_back(p.position_m);
+  vel_.push_back(p.velocity_m_per_s);
+  omega_.push_back(p.omega_rad_per_s);
+  force_.push_back(Vec3::Zero());
+  torque_.push_back(Vec3::Zero());
+  pos_build_.push_back(p.position_m);
+  body_build_.push_back(p.position_m);
+  radius_.push_back(p.radius_m);
+  mass_.push_back(mass);
+  inv_mass_.push_back(1.0 / mass);
+  inv_inertia_.push_back(1.0 / (0.4 * mass * p.radius_m * p.radius_m));
+  material_.push_back(p.material);
+  const int id = static_cast<int>(id_.size());
+  id_.push_back(id);
+  wall_slots_.emplace_back();
+  wall_count_.push_back(0);
+  max_radius_ = std::max(max_radius_, p.radius_m);
+  lists_valid_ = forces_valid_ = energies_valid_ = false;
+  have_mech0_ = false;
+  return id;
+}
+
+std::size_t Engine::index_of(int id) const {
+  for (std::size_t i = 0; i < id_.size(); ++i)
+    if (id_[i] == id) return i;
+  throw std::out_of_range("dem engine: no particle with id " + std::to_string(id));
+}
+
+void Engine::set_walls(WallMesh mesh, int material) {
+  mesh.validate("dem walls");
+  if (material < 0 || material >= materials_.size()) throw std::invalid_argument("dem walls: bad material");
+  mesh_ = std::move(mesh);
+  wall_material_ = material;
+  tri_centroid_.clear();
+  for (const auto& t : mesh_.triangles)
+    tri_centroid_.push_back((mesh_.vertices_m[t[0]] + mesh_.vertices_m[t[1]] + mesh_.vertices_m[t[2]]) / 3.0);
+  loads_.force_n.assign(mesh_.size(), Vec3::Zero());
+  loads_.moment_nm.assign(mesh_.size(), Vec3::Zero());
+  grid_n_ = {0, 0, 0};
+  lists_valid_ = forces_valid_ = false;
+}
+
+void Engine::set_frame(const FrameMotion& motion) {
+  frame_ = motion;
+  if (frame_.vibration_direction.norm() > 0) frame_.vibration_direction.normalize();
+  update_mesh_transform();
+  lists_valid_ = forces_valid_ = energies_valid_ = false;
+}
+
+double Engine::rayleigh_time_s() const {
+  double t = INFINITY;
+  for (std::size_t i = 0; i < pos_.size(); ++i) {
+    const Material& m = materials_.material(material_[i]);
+    t = std::min(t, dem::rayleigh_time_s(radius_[i], materials_.scaled_youngs_modulus_pa(material_[i]),
+                                         m.poisson_ratio, m.density_kg_per_m3));
+  }
+  return t;
+}
+
+void Engine::update_mesh_transform() {
+  const double w = frame_.speed_rad_per_s;
+  const double wv = 2.0 * std::numbers::pi * frame_.vibration_frequency_hz;
+  const Vec3 u = frame_.vibration_amplitude_m * std::sin(wv * time_s_) * frame_.vibration_direction;
+  const Vec3 u_dot = frame_.vibration_amplitude_m * wv * std::cos(wv * time_s_) * frame_.vibration_direction;
+  const Vec3 u_ddot = -wv * wv * u;
+  if (frame_.kind == FrameKind::inertial) {
+    mesh_angle_ = w * time_s_;
+    mesh_omega_ = w;
+    mesh_u_ = u;
+    mesh_u_dot_ = u_dot;
+    frame_body_accel_ = opt_.gravity_m_per_s2;
+  } else {
+    mesh_angle_ = 0;
+    mesh_omega_ = 0;
+    mesh_u_ = Vec3::Zero();
+    mesh_u_dot_ = Vec3::Zero();
+    const double th = w * time_s_;
+    // Inertial vectors seen in the frame: R(-theta) v.
+    frame_body_accel_ = rot_z(std::cos(th), -std::sin(th), opt_.gravity_m_per_s2 - u_ddot);
+  }
+  mesh_cos_ = std::cos(mesh_angle_);
+  mesh_sin_ = std::sin(mesh_angle_);
+}
+
+Vec3 Engine::to_body(const Vec3& x) const {
+  const Vec3& o = frame_.axis_origin_m;
+  return o + rot_z(mesh_cos_, -mesh_sin_, x - o - mesh_u_);
+}
+Vec3 Engine::from_body(const Vec3& x) const {
+  const Vec3& o = frame_.axis_origin_m;
+  return o + rot_z(mesh_cos_, mesh_sin_, x - o) + mesh_u_;
+}
+
+std::vector<Vec3> Engine::wall_vertices_now() const {
+  std::vector<Vec3> v;
+  v.reserve(mesh_.vertices_m.size());
+  for (const Vec3& x : mesh_.vertices_m) v.push_back(from_body(x));
+  return v;
+}
+
+Vec3 Engine::min_image(Vec3 d) const {
+  if (opt_.periodic_z) {
+    const double l = opt_.z_hi_m - opt_.z_lo_m;
+    d.z() -= l * std::nearbyint(d.z() / l);
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------
+// Cell grid over the particles; re-sorting and list building.
+
+namespace {
+struct CellGrid {
+  Vec3 lo;
+  double cell = 0;
+  std::array<int, 3> n{1, 1, 1};
+  bool periodic_z = false;
+  std::vector<int> start, items, cell_of;
+  long long count() const { return static_cast<long long>(n[0]) * n[1] * n[2]; }
+  std::array<int, 3> coords(const Vec3& x) const {
+    std::array<int, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      int v = static_cast<int>(std::floor((x[k] - lo[k]) / cell));
+      if (k == 2 && periodic_z) v = ((v % n[2]) + n[2]) % n[2];
+      c[k] = std::clamp(v, 0, n[k] - 1);
+    }
+    return c;
+  }
+  int flat(const std::array<int, 3>& c) const { return (c[2] * n[1] + c[1]) * n[0] + c[0]; }
+};
+
+CellGrid make_grid(const std::vector<Vec3>& pos, double cell, bool periodic, double zlo, double zhi) {
+  CellGrid g;
+  g.periodic_z = periodic;
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (const Vec3& p : pos) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (pos.empty()) lo = hi = Vec3::Zero();
+  // Keep the cell count bounded for sparse systems (cells never smaller than asked).
+  const Vec3 ext = (hi - lo).cwiseMax(Vec3::Constant(cell));
+  while ((ext.x() / cell + 1) * (ext.y() / cell + 1) * (ext.z() / cell + 1) > 8.0 * pos.size() + 1000) cell *= 1.26;
+  g.cell = cell;
+  g.lo = lo;
+  for (int k = 0; k < 3; ++k) g.n[k] = std::max(1, static_cast<int>(std::floor((hi[k] - lo[k]) / cell)) + 1);
+  if (periodic) {
+    const double l = zhi - zlo;
+    g.n[2] = std::max(1, static_cast<int>(std::floor(l / cell)));
+    g.lo.z() = zlo;
+    g.cell = cell;  // x, y use cell; z uses l / n[2] >= cell
+  }
+  return g;
+}
+}  // namespace
+
+void Engine::resort() {
+  const std::size_t n = pos_.size();
+  const double cell = 2.0 * max_radius_ + opt_.skin_m;
+  CellGrid g = make_grid(pos_, cell, false, 0, 0);
+  std::vector<int> key(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = g.flat(g.coords(pos_[i]));
+  std::vector<int> perm(n);  // new -> old
+  for (std::size_t i = 0; i < n; ++i) perm[i] = static_cast<int>(i);
+  std::stable_sort(perm.begin(), perm.end(), [&](int a, int b) { return key[a] < key[b]; });
+  auto apply = [&](auto& v) {
+    auto old = v;
+    for (std::size_t i = 0; i < n; ++i) v[i] = old[perm[i]];
+  };
+  apply(pos_); apply(vel_); apply(omega_); apply(force_); apply(torque_);
+  apply(pos_build_); apply(body_build_); apply(radius_); apply(inv_mass_); apply(inv_inertia_);
+  apply(mass_); apply(material_); apply(id_); apply(wall_slots_); apply(wall_count_);
+  // Remap the pair history into the new numbering (kept in nbr_* with old indices).
+  std::vector<int> inv(n);
+  for (std::size_t i = 0; i < n; ++i) inv[perm[i]] = static_cast<int>(i);
+  // Re-express the old list as (new_i, new_j, hist) with new_i < new_j, sorted.
+  struct Entry { int a, b; ContactHistory h; };
+  std::vector<Entry> entries;
+  for (std::size_t oi = 0; oi + 1 < nbr_offset_.size(); ++oi)
+    for (int p = nbr_offset_[oi]; p < nbr_offset_[oi + 1]; ++p) {
+      const ContactHistory& h = pair_hist_[p];
+      if (h.tangential_m.isZero(0) && h.tangential_energy_j == 0) continue;
+      int a = inv[oi], b = inv[nbr_j_[p]];
+      ContactHistory hh = h;
+      if (a > b) { std::swap(a, b); hh.tangential_m = -hh.tangential_m; }
+      entries.push_back({a, b, hh});
+    }
+  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  nbr_offset_.assign(n + 1, 0);
+  nbr_j_.clear();
+  pair_hist_.clear();
+  for (const Entry& e : entries) ++nbr_offset_[e.a + 1];
+  for (std::size_t i = 0; i < n; ++i) nbr_offset_[i + 1] += nbr_offset_[i];
+  for (const Entry& e : entries) { nbr_j_.push_back(e.b); pair_hist_.push_back(e.h); }
+  ++stats_.resorts;
+}
+
+void Engine::build_lists() {
+  const std::size_t n = pos_.size();
+  if (opt_.resort_interval > 0 && (builds_since_resort_ % opt_.resort_interval) == 0) resort();
+  ++builds_since_resort_;
+  const double cutoff_cell = 2.0 * max_radius_ + opt_.skin_m;
+  CellGrid g = make_grid(pos_, cutoff_cell, opt_.periodic_z, opt_.z_lo_m, opt_.z_hi_m);
+  if (opt_.periodic_z && g.n[2] < 3) g.n[2] = 1;  // too short for 3 cells: search all along z
+  const double zcell = opt_.periodic_z ? (opt_.z_hi_m - opt_.z_lo_m) / g.n[2] : g.cell;
+  auto coords = [&](const Vec3& x) {
+    std::array<int, 3> c;
+    for (int k = 0; k < 3; ++k) {
+      const double cs = k == 2 ? zcell : g.cell;
+      int v = static_cast<int>(std::floor((x[k] - g.lo[k]) / cs));
+      if (k == 2 && opt_.periodic_z) v = ((v % g.n[2]) + g.n[2]) % g.n[2];
+      c[k] = std::clamp(v, 0, g.n[k] - 1);
+    }
+    return c;
+  };
+  const long long ncell = g.count();
+  std::vector<int> cell_of(n), start(ncell + 1, 0), items(n);
+  for (std::size_t i = 0; i < n; ++i) { cell_of[i] = g.flat(coords(pos_[i])); ++start[cell_of[i] + 1]; }
+  for (long long c = 0; c < ncell; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<int>(i);
+  }
+
+  // Old list (current numbering) for the history lookup.
+  std::vector<int> old_offset = std::move(nbr_offset_), old_j = std::move(nbr_j_);
+  std::vector<ContactHistory> old_hist = std::move(pair_hist_);
+  if (old_offset.size() != n + 1) old_offset.assign(n + 1, 0);
+
+  const int nt = thread_count();
+  std::vector<std::vector<int>> local_j(nt), local_count(nt);
+  std::vector<std::vector<ContactHistory>> local_h(nt);
+  const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
+  const int zr = (opt_.periodic_z && g.n[2] < 3) ? 0 : 1;
+#pragma omp parallel num_threads(nt) if (nn >= kParallelMin)
+  {
+    const int t = thread_id();
+    const int tt = 
+#ifdef _OPENMP
+        omp_get_num_threads();
+#else
+        1;
+#endif
+    const std::ptrdiff_t b = nn * t / tt, e = nn * (t + 1) / tt;
+    auto& lj = local_j[t];
+    auto& lc = local_count[t];
+    auto& lh = local_h[t];
+    std::vector<int> tmp;
+    for (std::ptrdiff_t i = b; i < e; ++i) {
+      tmp.clear();
+      const auto c = coords(pos_[i]);
+      for (int dz = -zr; dz <= zr; ++dz) {
+        int cz = c[2] + dz;
+        if (opt_.periodic_z) {
+          if (zr == 0) cz = 0;
+          cz = ((cz % g.n[2]) + g.n[2]) % g.n[2];
+          if (g.n[2] == 1 && dz != 0) continue;
+          if (g.n[2] == 2 && dz == 1) continue;  // avoid visiting the same cell twice
+        } else if (cz < 0 || cz >= g.n[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int cy = c[1] + dy;
+          if (cy < 0 || cy >= g.n[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int cx = c[0] + dx;
+            if (cx < 0 || cx >= g.n[0]) continue;
+            const int cell = (cz * g.n[1] + cy) * g.n[0] + cx;
+            for (int q = start[cell]; q < start[cell + 1]; ++q) {
+              const int j = items[q];
+              if (j <= i) continue;
+              const double rc = radius_[i] + radius_[j] + opt_.skin_m;
+              if (min_image(pos_[j] - pos_[i]).squaredNorm() < rc * rc) tmp.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(tmp.begin(), tmp.end());
+      lc.push_back(static_cast<int>(tmp.size()));
+      const int* ob = old_j.data() + old_offset[i];
+      const int* oe = old_j.data() + old_offset[i + 1];
+      for (int j : tmp) {
+        lj.push_back(j);
+        const int* it = std::lower_bound(ob, oe, j);
+        lh.push_back(it != oe && *it == j ? old_hist[it - old_j.data()] : ContactHistory{});
+      }
+    }
+  }
+  nbr_offset_.assign(n + 1, 0);
+  std::size_t total = 0;
+  for (int t = 0; t < nt; ++t) total += local_j[t].size();
+  nbr_j_.reserve(total);
+  pair_hist_.reserve(total);
+  std::size_t i = 0;
+  for (int t = 0; t < nt; ++t) {
+    for (int c : local_count[t]) { nbr_offset_[i + 1] = nbr_offset_[i] + c; ++i; }
+    nbr_j_.insert(nbr_j_.end(), local_j[t].begin(), local_j[t].end());
+    pair_hist_.insert(pair_hist_.end(), local_h[t].begin(), local_h[t].end());
+  }
+  assert(i == n);
+  pair_fj_.assign(total, Vec3::Zero());
+  pair_tj_.assign(total, Vec3::Zero());
+  pair_active_.assign(total, 1);  // the first force pass clears pairs that are not touching
+  // Partner (transpose) lists in increasing pair order: fixed gather order.
+  partner_offset_.assign(n + 1, 0);
+  for (int j : nbr_j_) ++partner_offset_[j + 1];
+  for (std::size_t k = 0; k < n; ++k) partner_offset_[k + 1] += partner_offset_[k];
+  partner_pair_.assign(total, 0);
+  {
+    std::vector<int> fill(partner_offset_.begin(), partner_offset_.end() - 1);
+    for (std::size_t p = 0; p < total; ++p) partner_pair_[fill[nbr_j_[p]]++] = static_cast<int>(p);
+  }
+  stats_.neighbour_pairs = static_cast<long long>(total);
+
+  // Wall candidates (body frame).
+  cand_offset_.assign(n + 1, 0);
+  cand_tri_.clear();
+  if (!mesh_.triangles.empty()) {
+    if (grid_n_[0] == 0) build_triangle_grid();
+    std::vector<std::vector<int>> lt(nt), lcnt(nt);
+#pragma omp parallel num_threads(nt) if (nn >= kParallelMin)
+    {
+      const int t = thread_id();
+#ifdef _OPENMP
+      const int tt = omp_get_num_threads();
+#else
+      const int tt = 1;
+#endif
+      const std::ptrdiff_t b = nn * t / tt, e = nn * (t + 1) / tt;
+      for (std::ptrdiff_t k = b; k < e; ++k) {
+        const Vec3 pb = to_body(pos_[k]);
+        body_build_[k] = pb;
+        int cnt = 0;
+        std::array<int, 3> c;
+        bool inside = true;
+        for (int d = 0; d < 3; ++d) {
+          c[d] = static_cast<int>(std::floor((pb[d] - grid_lo_[d]) / grid_cell_));
+          if (c[d] < 0 || c[d] >= grid_n_[d]) inside = false;
+        }
+        if (inside) {
+          const int cell = (c[2] * grid_n_[1] + c[1]) * grid_n_[0] + c[0];
+          const double reach = radius_[k] + opt_.skin_m;
+          for (int q = grid_offset_[cell]; q < grid_offset_[cell + 1]; ++q) {
+            const int tri = grid_tri_[q];
+            const auto& tv = mesh_.triangles[tri];
+            const ClosestPoint cp = closest_point_on_triangle(pb, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]],
+                                                              mesh_.vertices_m[tv[2]]);
+            if ((cp.point - pb).squaredNorm() < reach * reach) { lt[t].push_back(tri); ++cnt; }
+          }
+        }
+        lcnt[t].push_back(cnt);
+      }
+    }
+    std::size_t k = 0;
+    for (int t = 0; t < nt; ++t) {
+      for (int c : lcnt[t]) { cand_offset_[k + 1] = cand_offset_[k] + c; ++k; }
+      cand_tri_.insert(cand_tri_.end(), lt[t].begin(), lt[t].end());
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) pos_build_[k] = pos_[k];
+  lists_valid_ = true;
+  ++stats_.list_builds;
+}
+
+void Engine::build_triangle_grid() {
+  // Uniform grid in the body frame; each triangle goes into every cell its box, grown by
+  // the largest radius plus the skin, touches.
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (const Vec3& v : mesh_.vertices_m) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+  const double grow = max_radius_ + opt_.skin_m;
+  lo -= Vec3::Constant(grow);
+  hi += Vec3::Constant(grow);
+  double cell = std::max(2.0 * max_radius_ + opt_.skin_m, 1e-9);
+  const Vec3 ext = hi - lo;
+  while ((ext.x() / cell + 1) * (ext.y() / cell + 1) * (ext.z() / cell + 1) > 4e6) cell *= 1.26;
+  grid_cell_ = cell;
+  grid_lo_ = lo;
+  for (int d = 0; d < 3; ++d) grid_n_[d] = std::max(1, static_cast<int>(std::ceil(ext[d] / cell)));
+  const long long nc = static_cast<long long>(grid_n_[0]) * grid_n_[1] * grid_n_[2];
+  std::vector<std::vector<int>> cells(nc);
+  for (std::size_t t = 0; t < mesh_.size(); ++t) {
+    const auto& tv = mesh_.triangles[t];
+    Vec3 a = mesh_.vertices_m[tv[0]].cwiseMin(mesh_.vertices_m[tv[1]]).cwiseMin(mesh_.vertices_m[tv[2]]);
+    Vec3 b = mesh_.vertices_m[tv[0]].cwiseMax(mesh_.vertices_m[tv[1]]).cwiseMax(mesh_.vertices_m[tv[2]]);
+    a -= Vec3::Constant(grow);
+    b += Vec3::Constant(grow);
+    std::array<int, 3> c0, c1;
+    for (int d = 0; d < 3; ++d) {
+      c0[d] = std::clamp(static_cast<int>(std::floor((a[d] - lo[d]) / cell)), 0, grid_n_[d] - 1);
+      c1[d] = std::clamp(static_cast<int>(std::floor((b[d] - lo[d]) / cell)), 0, grid_n_[d] - 1);
+    }
+    for (int z = c0[2]; z <= c1[2]; ++z)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int x = c0[0]; x <= c1[0]; ++x)
+          cells[(static_cast<long long>(z) * grid_n_[1] + y) * grid_n_[0] + x].push_back(static_cast<int>(t));
+  }
+  grid_offset_.assign(nc + 1, 0);
+  grid_tri_.clear();
+  for (long long c = 0; c < nc; ++c) {
+    grid_offset_[c + 1] = grid_offset_[c] + static_cast<int>(cells[c].size());
+    grid_tri_.insert(grid_tri_.end(), cells[c].begin(), cells[c].end());
+  }
+}
+
+// ---------------------------------------------------------------------------------
+// Forces.
+
+void Engine::wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, double& d_r, double& w_wall) {
+  struct Hit { int tri; TriangleRegion region; Vec3 q; double dist; };
+  Hit hits[32];
+  int nh = 0;
+  const Vec3 pb = to_body(pos_[i]);
+  const double r = radius_[i];
+  for (int q = cand_offset_[i]; q < cand_offset_[i + 1]; ++q) {
+    const int tri = cand_tri_[q];
+    const auto& tv = mesh_.triangles[tri];
+    const ClosestPoint cp = closest_point_on_triangle(pb, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]],
+                                                      mesh_.vertices_m[tv[2]]);
+    const double d2 = (pb - cp.point).squaredNorm();
+    if (d2 < r * r && nh < 32) hits[nh++] = {tri, cp.region, cp.point, std::sqrt(d2)};
+  }
+  // Faces first, then edges, then vertices; an edge or vertex contact whose point lies on
+  // a triangle already accepted is the same contact seen from a neighbour (shared edge or
+  // vertex) or is covered by a face contact: it is dropped, so nothing counts twice.
+  std::sort(hits, hits + nh, [](const Hit& a, const Hit& b) {
+    return a.region != b.region ? a.region < b.region : a.tri < b.tri;
+  });
+  const double tol2 = std::pow(1e-9 * r + 1e-15, 2);
+  int accepted[kWallSlots];
+  int na = 0;
+  for (int h = 0; h < nh && na < kWallSlots; ++h) {
+    bool dup = false;
+    if (hits[h].region != TriangleRegion::face)
+      for (int a = 0; a < na && !dup; ++a) {
+        const auto& tv = mesh_.triangles[hits[accepted[a]].tri];
+        const ClosestPoint cp = closest_point_on_triangle(hits[h].q, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]],
+                                                          mesh_.vertices_m[tv[2]]);
+        if ((cp.point - hits[h].q).squaredNorm() <= tol2) dup = true;
+      }
+    if (!dup) accepted[na++] = h;
+  }
+  // Match histories by triangle.
+  std::array<WallSlot, kWallSlots> next;
+  const auto& prev = wall_slots_[i];
+  const int np = wall_count_[i];
+  const double c = mesh_cos_, s = mesh_sin_;
+  const PairConstants& pc = materials_.pair(material_[i], wall_material_);
+  const Vec3 w_mesh(0, 0, mesh_omega_);
+  for (int a = 0; a < na; ++a) {
+    const Hit& h = hits[accepted[a]];
+    WallSlot& slot = next[a];
+    slot.triangle = h.tri;
+    for (int p = 0; p < np; ++p)
+      if (prev[p].triangle == h.tri) { slot.history = prev[p].history; break; }
+    const Vec3 n = rot_z(c, s, (pb - h.q) / h.dist);
+    const Vec3 point = from_body(h.q);
+    const Vec3 lever = point - pos_[i];
+    const Vec3 v_wall = w_mesh.cross(point - frame_.axis_origin_m - mesh_u_) + mesh_u_dot_;
+    ContactGeometry g;
+    g.normal = n;
+    g.overlap_m = r - h.dist;
+    g.v_rel_m_per_s = vel_[i] + omega_[i].cross(lever) - v_wall;
+    g.omega_rel_rad_per_s = omega_[i] - w_mesh;
+    g.r_star_m = r;
+    g.m_star_kg = mass_[i];
+    g.pair = &pc;
+    const ContactForce f = law_->evaluate(g, slot.history, opt_.dt_s);
+    force_[i] += f.force_n;
+    torque_[i] += lever.cross(f.force_n) + f.rolling_torque_nm;
+    slot.point_m = point;
+    slot.force_n = f.force_n;
+    slot.rolling_torque_nm = f.rolling_torque_nm;
+    e_el += f.elastic_energy_j;
+    d_n += f.dissipated_normal_j;
+    d_f += f.dissipated_friction_j;
+    d_r += f.dissipated_rolling_j;
+    w_wall += (f.force_n.dot(v_wall) + f.rolling_torque_nm.dot(w_mesh)) * opt_.dt_s;
+  }
+  wall_slots_[i] = next;
+  wall_count_[i] = static_cast<unsigned char>(na);
+}
+
+void Engine::compute_forces() {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
+  e_el_.resize(n); d_n_.resize(n); d_f_.resize(n); d_r_.resize(n);
+  w_wall_.assign(n, 0); w_body_.resize(n);
+  const double dt = opt_.dt_s;
+  const bool walls = !mesh_.triangles.empty();
+  const bool rot = frame_.kind == FrameKind::co_rotating;
+  const double w = frame_.speed_rad_per_s;
+  const Vec3 o = frame_.axis_origin_m;
+  const int nmat = materials_.size();
+  std::vector<const PairConstants*> pair_table(nmat * nmat, nullptr);
+  for (int a = 0; a < nmat; ++a)
+    for (int b = 0; b < nmat; ++b)
+      if (materials_.has_pair(a, b)) pair_table[a * nmat + b] = &materials_.pair(a, b);
+  long long contacts = 0;
+
+// One parallel region for both passes: a single fork/join per force evaluation.
+#pragma omp parallel if (n >= kParallelMin)
+  {
+#pragma omp for schedule(static) reduction(+ : contacts)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+    double e_el = 0, d_n = 0, d_f = 0, d_r = 0;
+    const Vec3 xi = pos_[i], vi = vel_[i], wi = omega_[i];
+    const double ri = radius_[i];
+    for (int p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+      const int j = nbr_j_[p];
+      const Vec3 d = min_image(xi - pos_[j]);
+      const double rs = ri + radius_[j];
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= rs * rs) {
+        // Only pairs that were touching need clearing: most listed pairs are not in
+        // contact, and not writing them saves most of the loop's memory traffic.
+        if (pair_active_[p]) {
+          pair_hist_[p] = ContactHistory{};
+          pair_active_[p] = 0;
+        }
+        continue;
+      }
+      ++contacts;
+      pair_active_[p] = 1;
+      const double dist = std::sqrt(dist2);
+      const Vec3 nrm = d / dist;
+      const double overlap = rs - dist;
+      const double ai = ri - 0.5 * overlap, aj = radius_[j] - 0.5 * overlap;
+      const PairConstants* pc = pair_table[material_[i] * nmat + material_[j]];  // checked in initialise_energy
+      ContactGeometry g;
+      g.normal = nrm;
+      g.overlap_m = overlap;
+      g.v_rel_m_per_s = (vi - ai * wi.cross(nrm)) - (vel_[j] + aj * omega_[j].cross(nrm));
+      g.omega_rel_rad_per_s = wi - omega_[j];
+      g.r_star_m = effective_radius_m(ri, radius_[j]);
+      g.m_star_kg = effective_mass_kg(inv_mass_[i], inv_mass_[j]);
+      g.pair = pc;
+      const ContactForce cf = law_->evaluate(g, pair_hist_[p], dt);
+      const Vec3 nxf = nrm.cross(cf.force_n);
+      f += cf.force_n;
+      tq += -ai * nxf + cf.rolling_torque_nm;
+      pair_fj_[p] = -cf.force_n;
+      pair_tj_[p] = -aj * nxf - cf.rolling_torque_nm;
+      e_el += cf.elastic_energy_j;
+      d_n += cf.dissipated_normal_j;
+      d_f += cf.dissipated_friction_j;
+      d_r += cf.dissipated_rolling_j;
+    }
+    force_[i] = f;
+    torque_[i] = tq;
+    e_el_[i] = e_el; d_n_[i] = d_n; d_f_[i] = d_f; d_r_[i] = d_r;
+  }
+
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Vec3 f = force_[i], tq = torque_[i];
+    for (int q = partner_offset_[i]; q < partner_offset_[i + 1]; ++q) {
+      const int p = partner_pair_[q];
+      if (!pair_active_[p]) continue;
+      f += pair_fj_[p];
+      tq += pair_tj_[p];
+    }
+    force_[i] = f;
+    torque_[i] = tq;
+    if (walls && (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0))
+      wall_forces(i, e_el_[i], d_n_[i], d_f_[i], d_r_[i], w_wall_[i]);
+    else if (walls)
+      wall_count_[i] = 0;
+    // Body forces: gravity (turned into the frame) and fictitious forces.
+    Vec3 a_body = frame_body_accel_;
+    if (rot) {
+      const Vec3 r = pos_[i] - o;
+      a_body += Vec3(w * w * r.x(), w * w * r.y(), 0.0) + Vec3(2.0 * w * vel_[i].y(), -2.0 * w * vel_[i].x(), 0.0);
+      // Spin relative to the frame: I dw/dt = T - I (W x w)  (W x w does no work).
+      torque_[i] -= Vec3(-w * omega_[i].y(), w * omega_[i].x(), 0.0) / inv_inertia_[i];
+    }
+    force_[i] += mass_[i] * a_body;
+    w_body_[i] = mass_[i] * a_body.dot(vel_[i]) * dt;
+  }
+  }  // omp parallel
+  stats_.pair_contacts = contacts;
+  accumulate_wall_loads();
+  forces_valid_ = true;
+}
+
+void Engine::accumulate_wall_loads() {
+  if (mesh_.triangles.empty()) return;
+  std::fill(loads_.force_n.begin(), loads_.force_n.end(), Vec3::Zero());
+  std::fill(loads_.moment_nm.begin(), loads_.moment_nm.end(), Vec3::Zero());
+  loads_.total_force_n.setZero();
+  loads_.total_moment_nm.setZero();
+  long long nw = 0;
+  const Vec3& o = frame_.axis_origin_m;
+  for (std::size_t i = 0; i < pos_.size(); ++i)
+    for (int s = 0; s < wall_count_[i]; ++s) {
+      const WallSlot& ws = wall_slots_[i][s];
+      const Vec3 f = -ws.force_n;
+      const Vec3 centroid = from_body(tri_centroid_[ws.triangle]);
+      loads_.force_n[ws.triangle] += f;
+      loads_.moment_nm[ws.triangle] += (ws.point_m - centroid).cross(f) - ws.rolling_torque_nm;
+      loads_.total_force_n += f;
+      loads_.total_moment_nm += (ws.point_m - o).cross(f) - ws.rolling_torque_nm;
+      ++nw;
+    }
+  stats_.wall_contacts = nw;
+}
+
+void Engine::initialise_energy() {
+  // Every material pair that can meet needs coefficients (throws naming the pair).
+  std::vector<char> present(materials_.size(), 0);
+  for (int m : material_) present[m] = 1;
+  for (int a = 0; a < materials_.size(); ++a) {
+    if (!present[a]) continue;
+    for (int b = 0; b < materials_.size(); ++b)
+      if (present[b]) (void)materials_.pair(a, b);
+    if (!mesh_.triangles.empty()) (void)materials_.pair(a, wall_material_);
+  }
+  if (!lists_valid_) build_lists();
+  if (!forces_valid_) compute_forces();
+  if (!have_mech0_) {
+    acc_ = Energies{};
+    Energies e = energies();
+    mech0_ = e.mechanical_j();
+    have_mech0_ = true;
+  }
+}
+
+void Engine::step(long long nsteps) {
+  const double dt = opt_.dt_s;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
+  initialise_energy();
+  const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
+  const bool walls = !mesh_.triangles.empty();
+  for (long long s = 0; s < nsteps; ++s) {
+    // Kick (the closing half-kick of the previous step fused with this step's opening one),
+    // drift and the displacement check in one pass: fewer fork/join points per step.
+    const double kick = s == 0 ? 0.5 * dt : dt;
+    // The rebuild test uses the mesh pose at the new time.
+    time_s_ += dt;
+    update_mesh_transform();
+    int flag = lists_valid_ ? 0 : 1;
+#pragma omp parallel for schedule(static) reduction(| : flag) if (n >= kParallelMin)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      vel_[i] += kick * inv_mass_[i] * force_[i];
+      omega_[i] += kick * inv_inertia_[i] * torque_[i];
+      pos_[i] += dt * vel_[i];
+      if (opt_.periodic_z) {
+        const double l = opt_.z_hi_m - opt_.z_lo_m;
+        double z = pos_[i].z();
+        if (z < opt_.z_lo_m || z >= opt_.z_hi_m) z -= l * std::floor((z - opt_.z_lo_m) / l);
+        pos_[i].z() = z;
+      }
+      if (min_image(pos_[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
+      if (walls && min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
+    }
+    if (flag) build_lists();
+    compute_forces();
+    double d_n = 0, d_f = 0, d_r = 0, w_wall = 0, w_body = 0;
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      d_n += d_n_[i]; d_f += d_f_[i]; d_r += d_r_[i]; w_wall += w_wall_[i]; w_body += w_body_[i];
+    }
+    acc_.dissipated_normal_j += d_n;
+    acc_.dissipated_friction_j += d_f;
+    acc_.dissipated_rolling_j += d_r;
+    acc_.wall_work_j += w_wall;
+    acc_.body_work_j += w_body;
+  }
+  if (nsteps > 0) {
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      vel_[i] += 0.5 * dt * inv_mass_[i] * force_[i];
+      omega_[i] += 0.5 * dt * inv_inertia_[i] * torque_[i];
+    }
+  }
+  energies_valid_ = false;
+}
+
+Energies Engine::energies() {
+  if (!forces_valid_) {
+    if (!lists_valid_) build_lists();
+    compute_forces();
+  }
+  Energies e = acc_;
+  e.kinetic_translational_j = e.kinetic_rotational_j = e.elastic_j = 0;
+  for (std::size_t i = 0; i < pos_.size(); ++i) {
+    e.kinetic_translational_j += 0.5 * mass_[i] * vel_[i].squaredNorm();
+    e.kinetic_rotational_j += 0.5 * omega_[i].squaredNorm() / inv_inertia_[i];
+    e.elastic_j += e_el_[i];
+  }
+  return e;
+}
+
+double Engine::energy_balance_residual_j() {
+  initialise_energy();
+  const Energies e = energies();
+  return e.mechanical_j() - mech0_ - e.wall_work_j - e.body_work_j + e.dissipated_total_j();
+}
+
+std::vector<PairContact> Engine::pair_contacts() const {
+  std::vector<PairContact> out;
+  for (std::size_t i = 0; i + 1 < nbr_offset_.size(); ++i)
+    for (int p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+      const int j = nbr_j_[p];
+      const Vec3 d = min_image(pos_[i] - pos_[j]);
+      const double rs = radius_[i] + radius_[j];
+      if (d.squaredNorm() >= rs * rs || !pair_active_[p]) continue;
+      const double dist = d.norm();
+      const Vec3 nrm = d / dist;
+      const double overlap = rs - dist;
+      out.push_back({id_[i], id_[j], pos_[i] - (radius_[i] - 0.5 * overlap) * nrm, -pair_fj_[p]});
+    }
+  return out;
+}
+
+std::vector<WallContact> Engine::wall_contacts() const {
+  std::vector<WallContact> out;
+  for (std::size_t i = 0; i < pos_.size(); ++i)
+    for (int s = 0; s < wall_count_[i]; ++s)
+      out.push_back({id_[i], wall_slots_[i][s].triangle, wall_slots_[i][s].point_m, -wall_slots_[i][s].force_n});
+  return out;
+}
+
+}  // namespace pdrig::sim::dem

@@ -1,0 +1,223 @@
+#pragma once
+// DEM engine for the particle damper (PHYSICS.md sections 3-4): spheres, triangle-mesh
+// walls, velocity Verlet for translation and rotation, linked-cell Verlet lists with a
+// skin, contact history that survives rebuilds and spatial re-sorting, OpenMP force loop.
+//
+// Frames: the particles are integrated either in the inertial frame, where the wall mesh
+// turns about the gear axis (z through axis_origin) at speed_rad_per_s and translates
+// with the prescribed vibration, or in the gear's co-rotating frame, where the mesh is
+// still and the particles feel -w x (w x r) - 2 w x v - w' x r per unit mass plus the
+// frame's vibration acceleration -R^T u''(t); gravity is turned into the frame.
+//
+// Data layout: structure of arrays (one contiguous array per particle quantity).
+// Threading: step() runs the force loop on OpenMP threads; results are bitwise
+// independent of the thread count: pair forces are computed once per pair (half list,
+// owner = lower index) and the partner's share is gathered in a fixed order.
+// Units: SI. Angular velocities are relative to the integration frame.
+#include <array>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "sim/dem/contact/contact_law.hpp"
+#include "sim/dem/material.hpp"
+#include "sim/dem/vec3.hpp"
+#include "sim/dem/wall_mesh.hpp"
+
+namespace pdrig::sim::dem {
+
+struct ParticleState {
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_m_per_s = Vec3::Zero();
+  Vec3 omega_rad_per_s = Vec3::Zero();
+  double radius_m = 0;
+  int material = 0;
+};
+
+enum class FrameKind { inertial, co_rotating };
+
+/// Rigid motion of the gear carrying the cavity: rotation about the z axis through
+/// axis_origin_m at constant speed, plus a sinusoidal translation (inertial direction)
+/// u(t) = amplitude sin(2 pi f t) direction.
+struct FrameMotion {
+  FrameKind kind = FrameKind::inertial;
+  double speed_rad_per_s = 0;
+  Vec3 axis_origin_m = Vec3::Zero();
+  double vibration_amplitude_m = 0;
+  double vibration_frequency_hz = 0;
+  Vec3 vibration_direction = Vec3::UnitY();
+};
+
+struct EngineOptions {
+  Vec3 gravity_m_per_s2 = Vec3::Zero();  // inertial
+  double dt_s = 0;
+  double skin_m = 0;
+  int resort_interval = 20;  // re-sort particles by cell every N list builds (0: never)
+  bool periodic_z = false;   // periodic along the cavity axis on [z_lo_m, z_hi_m)
+  double z_lo_m = 0, z_hi_m = 0;
+};
+
+/// Cumulative energy bookkeeping [J] in the integration frame. Balance:
+/// KE + elastic - (KE0 + elastic0) = wall_work + body_work - dissipated.
+struct Energies {
+  double kinetic_translational_j = 0;
+  double kinetic_rotational_j = 0;
+  double elastic_j = 0;
+  double dissipated_normal_j = 0;
+  double dissipated_friction_j = 0;
+  double dissipated_rolling_j = 0;
+  double wall_work_j = 0;   // work done by moving walls on the particles
+  double body_work_j = 0;   // gravity and fictitious forces
+  double dissipated_total_j() const { return dissipated_normal_j + dissipated_friction_j + dissipated_rolling_j; }
+  double mechanical_j() const { return kinetic_translational_j + kinetic_rotational_j + elastic_j; }
+};
+
+struct PairContact {
+  int id_i, id_j;         // stable particle ids
+  Vec3 point_m;
+  Vec3 force_on_i_n;
+};
+
+struct WallContact {
+  int id;                 // stable particle id
+  int triangle;           // index into the mesh (element id: mesh.element_ids[triangle])
+  Vec3 point_m;           // on the wall, integration frame
+  Vec3 force_on_wall_n;
+};
+
+/// Loads of the current step on the walls, integration frame.
+struct WallLoads {
+  std::vector<Vec3> force_n;    // per triangle
+  std::vector<Vec3> moment_nm;  // per triangle, about its centroid
+  Vec3 total_force_n = Vec3::Zero();
+  Vec3 total_moment_nm = Vec3::Zero();  // about the gear axis origin
+};
+
+struct EngineStats {
+  long long list_builds = 0;
+  long long resorts = 0;
+  long long pair_contacts = 0;  // current step
+  long long wall_contacts = 0;
+  long long neighbour_pairs = 0;
+};
+
+class Engine {
+ public:
+  Engine(MaterialTable materials, std::unique_ptr<ContactLaw> law, EngineOptions options);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  /// Adds a particle; returns its stable id (0, 1, ... in order of addition).
+  int add_particle(const ParticleState& p);
+  void set_walls(WallMesh mesh, int material);
+  void set_frame(const FrameMotion& motion);
+
+  /// Advances n steps of dt.
+  void step(long long n = 1);
+  double time_s() const { return time_s_; }
+  double dt_s() const { return opt_.dt_s; }
+
+  std::size_t size() const { return pos_.size(); }
+  /// Particle i in current storage order (changes at re-sorts); id(i) is stable.
+  int id(std::size_t i) const { return id_[i]; }
+  const Vec3& position(std::size_t i) const { return pos_[i]; }
+  const Vec3& velocity(std::size_t i) const { return vel_[i]; }
+  const Vec3& omega(std::size_t i) const { return omega_[i]; }
+  double radius(std::size_t i) const { return radius_[i]; }
+  /// Storage index of a stable id.
+  std::size_t index_of(int id) const;
+  /// Overwrites the velocity of particle i (storage order), e.g. for initial conditions.
+  void set_velocity(std::size_t i, const Vec3& v) { vel_[i] = v; energies_valid_ = false; }
+  void set_omega(std::size_t i, const Vec3& w) { omega_[i] = w; energies_valid_ = false; }
+
+  Energies energies();
+  /// (KE + elastic) - (KE0 + elastic0) - wall_work - body_work + dissipated.
+  double energy_balance_residual_j();
+
+  const WallMesh& walls() const { return mesh_; }
+  /// Wall mesh vertices at the current time, integration frame.
+  std::vector<Vec3> wall_vertices_now() const;
+  const WallLoads& wall_loads() const { return loads_; }
+  std::vector<PairContact> pair_contacts() const;
+  std::vector<WallContact> wall_contacts() const;
+  const EngineStats& stats() const { return stats_; }
+  const MaterialTable& materials() const { return materials_; }
+  const ContactLaw& law() const { return *law_; }
+  const FrameMotion& frame() const { return frame_; }
+  const EngineOptions& options() const { return opt_; }
+
+  /// Smallest Rayleigh time over the particle materials and radii present [s].
+  double rayleigh_time_s() const;
+
+ private:
+  struct WallSlot {
+    int triangle = -1;
+    ContactHistory history;
+    Vec3 point_m = Vec3::Zero();
+    Vec3 force_n = Vec3::Zero();   // on the particle
+    Vec3 rolling_torque_nm = Vec3::Zero();  // on the particle
+  };
+  static constexpr int kWallSlots = 6;
+
+  void compute_forces();
+  void build_lists();
+  void resort();
+  void build_triangle_grid();
+  void update_mesh_transform();
+  void wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, double& d_r, double& w_wall);
+  Vec3 to_body(const Vec3& x) const;
+  Vec3 from_body(const Vec3& x) const;
+  Vec3 min_image(Vec3 d) const;
+  void accumulate_wall_loads();
+  void initialise_energy();
+
+  MaterialTable materials_;
+  std::unique_ptr<ContactLaw> law_;
+  EngineOptions opt_;
+  FrameMotion frame_;
+  double time_s_ = 0;
+
+  // Particles (structure of arrays).
+  std::vector<Vec3> pos_, vel_, omega_, force_, torque_, pos_build_, body_build_;
+  std::vector<double> radius_, inv_mass_, inv_inertia_, mass_;
+  std::vector<int> material_, id_;
+  std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;
+  std::vector<unsigned char> wall_count_;
+  std::vector<double> e_el_, d_n_, d_f_, d_r_, w_wall_, w_body_;  // per-particle step shares
+  double max_radius_ = 0;
+
+  // Half neighbour list (CSR by owner i < j) with per-pair history and partner results.
+  std::vector<int> nbr_offset_, nbr_j_;
+  std::vector<ContactHistory> pair_hist_;
+  std::vector<Vec3> pair_fj_, pair_tj_;
+  std::vector<unsigned char> pair_active_;  // in contact at the last force pass
+  std::vector<int> partner_offset_, partner_pair_;  // pairs in which a particle is j
+  long long builds_since_resort_ = 0;
+
+  // Walls.
+  WallMesh mesh_;
+  int wall_material_ = -1;
+  std::vector<Vec3> tri_centroid_;
+  Vec3 grid_lo_ = Vec3::Zero();
+  double grid_cell_ = 0;
+  std::array<int, 3> grid_n_{0, 0, 0};
+  std::vector<int> grid_offset_, grid_tri_;
+  std::vector<int> cand_offset_, cand_tri_;  // per particle wall candidates
+  // Mesh pose in the integration frame: x = o + R (X - o) + u.
+  double mesh_angle_ = 0, mesh_omega_ = 0, mesh_cos_ = 1, mesh_sin_ = 0;
+  Vec3 mesh_u_ = Vec3::Zero(), mesh_u_dot_ = Vec3::Zero();
+  // Co-rotating frame quantities.
+  Vec3 frame_body_accel_ = Vec3::Zero();  // gravity and vibration in the frame, per unit mass
+
+  WallLoads loads_;
+  EngineStats stats_;
+  bool forces_valid_ = false;
+  bool lists_valid_ = false;
+  bool energies_valid_ = false;
+  Energies acc_;  // cumulative terms
+  double mech0_ = 0;
+  bool have_mech0_ = false;
+};
+
+}  // namespace pdrig::sim::dem

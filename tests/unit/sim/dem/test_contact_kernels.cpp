@@ -1,0 +1,120 @@
+// Kernels and laws against hand-computed values; registry and parameter validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "sim/dem/contact/kernels.hpp"
+#include "tests/verification/dem/dem_setup.hpp"
+
+namespace pdrig::test::dem {
+namespace {
+
+TEST(DemKernels, effective_values_follow_the_definitions) {
+  EXPECT_DOUBLE_EQ(effective_youngs_modulus_pa(2e11, 0.3, 2e11, 0.3), 1.0 / (2 * 0.91 / 2e11));
+  EXPECT_DOUBLE_EQ(effective_shear_modulus_pa(2e11, 0.3, 2e11, 0.3), 1.0 / (2 * 2 * 1.7 * 1.3 / 2e11));
+  EXPECT_DOUBLE_EQ(effective_radius_m(1e-3, 1e-3), 0.5e-3);
+  EXPECT_DOUBLE_EQ(effective_radius_m(1e-3, 0), 1e-3);  // wall
+  EXPECT_DOUBLE_EQ(effective_mass_kg(1.0 / 2, 0), 2.0);
+}
+
+TEST(DemKernels, hertz_force_energy_and_stiffness_are_consistent) {
+  const double e = 1e11, r = 1e-3, d = 1e-6;
+  EXPECT_DOUBLE_EQ(hertz_normal_force_n(e, r, d), 4.0 / 3.0 * e * std::sqrt(r) * std::pow(d, 1.5));
+  EXPECT_EQ(hertz_normal_force_n(e, r, -1e-9), 0.0);
+  // dF/dd = S_n, dU/dd = F (central differences).
+  const double h = 1e-12;
+  EXPECT_NEAR((hertz_normal_force_n(e, r, d + h) - hertz_normal_force_n(e, r, d - h)) / (2 * h),
+              hertz_normal_stiffness_n_per_m(e, r, d), 1e-6 * hertz_normal_stiffness_n_per_m(e, r, d));
+  EXPECT_NEAR((hertz_elastic_energy_j(e, r, d + h) - hertz_elastic_energy_j(e, r, d - h)) / (2 * h),
+              hertz_normal_force_n(e, r, d), 1e-6 * hertz_normal_force_n(e, r, d));
+}
+
+TEST(DemKernels, beta_and_linear_damping_give_the_restitution_of_the_linear_oscillator) {
+  EXPECT_DOUBLE_EQ(damping_beta(1.0), 0.0);
+  for (double e : {0.1, 0.5, 0.9}) {
+    const double zeta = -damping_beta(e);
+    EXPECT_NEAR(std::exp(-std::numbers::pi * zeta / std::sqrt(1 - zeta * zeta)), e, 1e-14);
+    EXPECT_NEAR(linear_damping_n_s_per_m(damping_beta(e), 4.0, 1.0), 2 * zeta * 2.0, 1e-14);
+  }
+}
+
+TEST(DemKernels, linear_stiffness_gives_the_hertz_maximum_overlap_at_the_reference_speed) {
+  const double e = 6e10, r = 1e-3, m = 8e-5, v = 2.0;
+  const double k = hertz_equivalent_linear_stiffness_n_per_m(e, r, m, v);
+  // Linear oscillator: d_max = v sqrt(m/k); Hertz d_max from Johnson.
+  EXPECT_NEAR(v * std::sqrt(m / k) / hertz_max_overlap_m(e, r, m, v), std::sqrt(16.0 / 15.0 * 15.0 / 16.0) , 0.04);
+}
+
+TEST(DemContactLaws, hertz_mindlin_caps_the_tangential_force_at_coulomb) {
+  MaterialTable t = rig_materials(0.5, 0.3, 0.0);
+  auto hm = law("hertz_mindlin");
+  ContactGeometry g;
+  g.normal = Vec3::UnitZ();
+  g.overlap_m = 1e-6;
+  g.v_rel_m_per_s = Vec3(5.0, 0, 0);  // fast sliding
+  g.omega_rel_rad_per_s = Vec3::Zero();
+  g.r_star_m = 1e-3;
+  g.m_star_kg = 8e-5;
+  g.pair = &t.pair(0, 0);
+  ContactHistory h;
+  ContactForce f{};
+  for (int s = 0; s < 100; ++s) f = hm->evaluate(g, h, 1e-7);
+  const double fn = f.force_n.z();
+  EXPECT_NEAR(std::hypot(f.force_n.x(), f.force_n.y()), 0.3 * std::abs(fn), 1e-12 * std::abs(fn));
+  EXPECT_LT(f.force_n.x(), 0.0);  // opposes the sliding
+  EXPECT_GT(f.dissipated_friction_j, 0.0);
+}
+
+TEST(DemContactLaws, rolling_resistance_is_a_constant_torque_against_relative_spin) {
+  MaterialTable t = rig_materials(0.5, 0.3, 0.02);
+  auto hm = law("hertz_mindlin");
+  ContactGeometry g;
+  g.normal = Vec3::UnitZ();
+  g.overlap_m = 1e-6;
+  g.v_rel_m_per_s = Vec3::Zero();
+  g.r_star_m = 1e-3;
+  g.m_star_kg = 8e-5;
+  g.pair = &t.pair(0, 0);
+  for (double w : {0.1, 10.0}) {
+    g.omega_rel_rad_per_s = Vec3(0, w, 0);
+    ContactHistory h;
+    const ContactForce f = hm->evaluate(g, h, 1e-7);
+    EXPECT_NEAR(f.rolling_torque_nm.y(), -0.02 * 1e-3 * std::abs(f.normal_force_n), 1e-18);
+  }
+}
+
+TEST(DemContactLaws, registry_builds_by_name_and_rejects_unknown_names_and_bad_parameters) {
+  EXPECT_EQ(law("hertz_mindlin")->name(), "hertz_mindlin");
+  EXPECT_EQ(law("linear_spring_dashpot", {{"reference_velocity_m_per_s", 1.0}})->name(), "linear_spring_dashpot");
+  try {
+    law("hooke");
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hertz_mindlin"), std::string::npos);
+  }
+  EXPECT_THROW(law("linear_spring_dashpot", {{"reference_velocity_m_per_s", -1.0}}), config::ConfigError);
+  EXPECT_THROW(law("hertz_mindlin", {{"typo", 1.0}}), config::ConfigError);
+}
+
+TEST(DemMaterials, invalid_values_are_rejected_with_the_key) {
+  MaterialTable t;
+  try {
+    t.add({"w", -1, 0.3, 1000}, "materials[0]");
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("materials[0].youngs_modulus_pa"), std::string::npos);
+  }
+  t.add(tungsten());
+  EXPECT_THROW(t.set_pair(0, 0, {1.5, 0.3, 0}), config::ConfigError);
+  EXPECT_THROW((void)t.pair(0, 0), config::ConfigError);  // not set yet
+}
+
+TEST(DemMaterials, rayleigh_time_of_2mm_tungsten_is_1p33_us) {
+  // RESULTS.md: T_R = 1.332e-6 s at real stiffness, 1.332e-5 s at E/100.
+  EXPECT_NEAR(rayleigh_time_s(1e-3, 3.24e11, 0.28, 19350), 1.332e-6, 0.001e-6);
+  EXPECT_NEAR(rayleigh_time_s(1e-3, 3.24e9, 0.28, 19350), 1.332e-5, 0.001e-5);
+}
+
+}  // namespace
+}  // namespace pdrig::test::dem

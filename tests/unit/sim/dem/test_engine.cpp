@@ -1,0 +1,156 @@
+// Engine mechanics: results independent of the thread count (bitwise: every sum runs in a
+// fixed order), contact history surviving list rebuilds and re-sorting, periodic axis,
+// fill determinism, resultant wall load = sum of element loads.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+
+#include "sim/dem/scenario.hpp"
+#include "tests/verification/dem/dem_setup.hpp"
+
+namespace pdrig::test::dem {
+namespace {
+
+constexpr double kR = 1e-3;
+
+std::unique_ptr<Engine> bed(int resort_interval, int n_side = 11) {
+  MaterialTable mats = rig_materials(0.5, 0.3, 0.01, 0.01);
+  EngineOptions opt;
+  opt.skin_m = 0.2 * kR;
+  opt.gravity_m_per_s2 = Vec3(0, -9.81, 0);
+  opt.resort_interval = resort_interval;
+  opt.dt_s = 0.2 * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
+  auto eng = std::make_unique<Engine>(std::move(mats), law("hertz_mindlin"), opt);
+  eng->set_walls(make_capped_cylinder(0.016, 0.03, Vec3(0, 0, 0), 32, 8), 1);
+  FrameMotion fm;
+  fm.kind = FrameKind::co_rotating;
+  fm.speed_rad_per_s = 30;
+  fm.axis_origin_m = Vec3(-0.1, 0, 0);
+  fm.vibration_amplitude_m = 1e-5;
+  fm.vibration_frequency_hz = 200;
+  eng->set_frame(fm);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.05e-3, 0.05e-3);
+  for (const Vec3& p : fill_cylinder(0.016, 0.03, Vec3(0, 0, 0), kR, n_side * n_side * 10, 5))
+    eng->add_particle({p + Vec3(jitter(rng), jitter(rng), jitter(rng)), Vec3(jitter(rng), jitter(rng), 0) * 1e4,
+                       Vec3::Zero(), kR, 0});
+  return eng;
+}
+
+std::vector<Vec3> positions_by_id(const Engine& e) {
+  std::vector<Vec3> p(e.size());
+  for (std::size_t i = 0; i < e.size(); ++i) p[e.id(i)] = e.position(i);
+  return p;
+}
+
+TEST(DemEngine, results_are_bitwise_independent_of_the_thread_count) {
+  const int saved = omp_get_max_threads();
+  std::vector<std::vector<Vec3>> runs;
+  std::vector<double> dissipated;
+  for (int t : {1, 2, 3}) {
+    omp_set_num_threads(t);
+    auto e = bed(5);
+    ASSERT_GE(e->size(), 1024u);  // large enough for the parallel path
+    e->step(400);
+    runs.push_back(positions_by_id(*e));
+    dissipated.push_back(e->energies().dissipated_total_j());
+    EXPECT_GT(e->stats().pair_contacts, 20);
+  }
+  omp_set_num_threads(saved);
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    EXPECT_EQ(dissipated[k], dissipated[0]);
+    for (std::size_t i = 0; i < runs[0].size(); ++i) ASSERT_EQ(runs[k][i], runs[0][i]) << "particle " << i;
+  }
+}
+
+TEST(DemEngine, re_sorting_changes_storage_order_but_not_the_physics) {
+  auto a = bed(0), b = bed(1);  // never / at every list build
+  a->step(200);
+  b->step(200);
+  EXPECT_GT(b->stats().resorts, 1);
+  EXPECT_GT(b->stats().list_builds, 1);
+  bool moved = false;
+  for (std::size_t i = 0; i < b->size(); ++i) moved |= b->id(i) != static_cast<int>(i);
+  EXPECT_TRUE(moved);
+  // Same forces in a different summation order: equal to round-off growth over 200 steps.
+  const auto pa = positions_by_id(*a), pb = positions_by_id(*b);
+  double worst = 0;
+  for (std::size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, (pa[i] - pb[i]).norm());
+  EXPECT_LT(worst, 1e-9);
+}
+
+// A sphere sliding-then-sticking on another held by friction: the tangential spring must
+// keep its value across forced list rebuilds (a lost history would drop the static
+// friction force to zero and let the top sphere slide).
+TEST(DemEngine, tangential_history_survives_list_rebuilds) {
+  MaterialTable mats = rig_materials(0.5, 0.5, 0.0);
+  EngineOptions opt;
+  opt.skin_m = 1e-9;  // tiny skin: the list is rebuilt almost every step
+  opt.resort_interval = 1;
+  opt.dt_s = 2e-8;
+  Engine e(std::move(mats), law("hertz_mindlin"), opt);
+  e.add_particle({Vec3(0, 0, 0), Vec3::Zero(), Vec3::Zero(), kR, 0});
+  e.add_particle({Vec3(0, 0, 2 * kR - 1e-7), Vec3(0.01, 0, 0), Vec3::Zero(), kR, 0});
+  const long long builds0 = e.stats().list_builds;
+  e.step(2000);
+  EXPECT_GT(e.stats().list_builds - builds0, 100);
+  const std::size_t top = e.index_of(1), bottom = e.index_of(0);
+  // Relative tangential velocity must have been reversed/damped by the stored spring:
+  // with no history it would keep sliding at ~0.01 m/s.
+  const double vt = (e.velocity(top) - e.velocity(bottom)).x() -
+                    kR * (e.omega(top).y() + e.omega(bottom).y());  // contact-point slip rate
+  EXPECT_LT(std::abs(vt), 0.005);
+}
+
+TEST(DemEngine, periodic_axis_lets_particles_cross_and_interact_across_the_boundary) {
+  MaterialTable mats = rig_materials(1.0, 0.0, 0.0);
+  EngineOptions opt;
+  opt.skin_m = 0.2 * kR;
+  opt.periodic_z = true;
+  opt.z_lo_m = 0;
+  opt.z_hi_m = 0.01;
+  opt.dt_s = 1e-8;
+  Engine e(std::move(mats), law("hertz_mindlin"), opt);
+  // Two spheres approaching through the periodic boundary z = 0 / 0.01.
+  e.add_particle({Vec3(0, 0, 0.0095), Vec3(0, 0, 1.0), Vec3::Zero(), kR, 0});
+  e.add_particle({Vec3(0, 0, 0.0019), Vec3(0, 0, -1.0), Vec3::Zero(), kR, 0});
+  e.step(200000);
+  // Elastic head-on collision of equal spheres: velocities exchanged.
+  EXPECT_NEAR(e.velocity(e.index_of(0)).z(), -1.0, 1e-3);
+  EXPECT_NEAR(e.velocity(e.index_of(1)).z(), 1.0, 1e-3);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_GE(e.position(i).z(), 0.0);
+    EXPECT_LT(e.position(i).z(), 0.01);
+  }
+}
+
+TEST(DemEngine, fill_is_deterministic_per_seed_and_overlap_free) {
+  const auto a = fill_cylinder(0.01, 0.02, Vec3(0, 0, 0), kR, 500, 11);
+  const auto b = fill_cylinder(0.01, 0.02, Vec3(0, 0, 0), kR, 500, 11);
+  const auto c = fill_cylinder(0.01, 0.02, Vec3(0, 0, 0), kR, 500, 12);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LE(std::hypot(a[i].x(), a[i].y()), 0.01 - kR);
+    for (std::size_t j = i + 1; j < a.size(); ++j) ASSERT_GE((a[i] - a[j]).norm(), 2 * kR);
+  }
+  EXPECT_THROW(fill_cylinder(0.01, 0.02, Vec3(0, 0, 0), kR, 100000, 1), config::ConfigError);
+}
+
+TEST(DemEngine, resultant_wall_load_is_the_sum_of_element_loads) {
+  auto e = bed(5, 8);
+  e->step(300);
+  Vec3 f = Vec3::Zero();
+  for (const Vec3& x : e->wall_loads().force_n) f += x;
+  const Vec3 total = e->wall_loads().total_force_n;
+  EXPECT_GT(total.norm(), 0);
+  EXPECT_NEAR((f - total).norm(), 0, 1e-12 * total.norm());
+  Vec3 g = Vec3::Zero();
+  for (const auto& c : e->wall_contacts()) g += c.force_on_wall_n;
+  EXPECT_NEAR((g - total).norm(), 0, 1e-12 * total.norm());
+}
+
+}  // namespace
+}  // namespace pdrig::test::dem

@@ -1,0 +1,41 @@
+// `pdrig dem` end to end on config/dem/small_fill.json (a 0.7 fill of a small cavity,
+// co-rotating frame at 300 rpm with vibration, E/100): the run prints its time step and
+// stiffness scale, the HDF5 result is read back with h5py and the VTK files with VTK's own
+// XML reader (python3-vtk9), which is what ParaView uses (check_dem_output.py).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/support/temp_dir.hpp"
+
+namespace pdrig::test {
+namespace {
+
+TEST(DemCommand, runs_a_fill_and_writes_hdf5_and_vtk_that_independent_readers_accept) {
+  TempDir dir;
+  const std::string cfg = std::string(PDRIG_SOURCE_DIR) + "/config/dem/small_fill.json";
+  const std::string out = run_command(std::string(PDRIG_BINARY) + " dem " + cfg + " --out " + (dir / "r.h5").string() +
+                                      " --vtk " + (dir / "vtk").string() + " --quiet");
+  EXPECT_NE(out.find("stiffness scale 0.01"), std::string::npos) << out;
+  EXPECT_NE(out.find("0.200 T_R"), std::string::npos) << out;
+  EXPECT_NE(out.find("fill 0.7000 of N_full = 720 -> 504 particles"), std::string::npos) << out;
+  const std::string check = run_command(std::string(PDRIG_PYTHON) + " " + PDRIG_SOURCE_DIR +
+                                        "/tests/verification/dem/check_dem_output.py " + (dir / "r.h5").string() + " " +
+                                        (dir / "vtk").string() + " 504");
+  EXPECT_NE(check.find("ok"), std::string::npos) << check;
+}
+
+TEST(DemCommand, rejects_a_misspelt_key_naming_file_and_key) {
+  TempDir dir;
+  int code = 0;
+  const std::string cfg = (dir / "bad.json").string();
+  run_command("sed 's/\"skin_m\"/\"skin_mm\"/' " + std::string(PDRIG_SOURCE_DIR) + "/config/dem/small_fill.json > " + cfg);
+  const std::string out = run_command(std::string(PDRIG_BINARY) + " dem " + cfg + " --out " + (dir / "r.h5").string() + " 2>&1", &code);
+  EXPECT_NE(code, 0);
+  EXPECT_NE(out.find("skin_m"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r.h5"));
+}
+
+}  // namespace
+}  // namespace pdrig::test
