@@ -1,5 +1,6 @@
 # Co-simulation loop of the gear pair and the damper (PHYSICS.md section 7).
 add_library(pdrig_sim_coupling
-  coupled_simulation.cpp)
+  coupled_simulation.cpp
+  dem_damper.cpp)
 add_library(pdrig::sim_coupling ALIAS pdrig_sim_coupling)
-target_link_libraries(pdrig_sim_coupling PUBLIC pdrig::sim_gear)
+target_link_libraries(pdrig_sim_coupling PUBLIC pdrig::sim_gear pdrig::sim_dem nlohmann_json::nlohmann_json)

@@ -53,9 +53,12 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   const long long total = warm + std::llround(o.duration_s * o.sample_rate_hz) * intervals_per_sample;
   const int xd = o.sensor_gear == 1 ? gear::x1 : gear::x2, yd = o.sensor_gear == 1 ? gear::y1 : gear::y2;
   using clock = std::chrono::steady_clock;
-  double stored0 = 0;
+  double stored0 = 0, dissipated0 = 0;
   for (long long i = 0; i < total; ++i) {
-    if (i == warm) stored0 = damper.stored_energy_j();
+    if (i == warm) {
+      stored0 = damper.stored_energy_j();
+      dissipated0 = damper.dissipated_j();
+    }
     const double t1 = (i + 1) * dtc;
     auto c0 = clock::now();
     double a = t;
@@ -77,7 +80,6 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
       const Eigen::Vector2d v = 0.5 * (before.centre_velocity_m_per_s + after.centre_velocity_m_per_s);
       const double w = 0.5 * (before.speed_rad_per_s + after.speed_rad_per_s);
       r.work_on_gear_j += (applied.force_n.dot(v) + applied.torque_n_m * w) * dtc;
-      r.dissipated_j += load.dissipated_j;
       if ((i - warm + 1) % intervals_per_sample == 0) {
         r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + xd]));
         r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + yd]));
@@ -92,6 +94,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
     t = t1;
   }
   r.stored_change_j = damper.stored_energy_j() - stored0;
+  r.dissipated_j = damper.dissipated_j() - dissipated0;
   return r;
 }
 

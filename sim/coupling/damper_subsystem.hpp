@@ -26,7 +26,6 @@ struct GearMotion {
 struct DamperLoad {
   Eigen::Vector2d force_n = Eigen::Vector2d::Zero();   ///< on the gear centre, (x, y)
   double torque_n_m = 0;                               ///< about the gear axis, in its sense of rotation
-  double dissipated_j = 0;                             ///< during the interval
 };
 
 class DamperSubsystem {
@@ -35,9 +34,11 @@ class DamperSubsystem {
   /// Advances over [start.t_s, end.t_s] following the gear motion (interpolated
   /// linearly in between); returns the interval's mean load on the gear.
   virtual DamperLoad advance(const GearMotion& start, const GearMotion& end) = 0;
-  /// Energy stored in the subsystem now (kinetic relative to the ground + elastic) [J],
-  /// for the loop's energy bookkeeping.
+  /// Energy stored in the subsystem now (kinetic + elastic) [J] and energy dissipated
+  /// since it was built [J], for the loop's energy bookkeeping (read at the start and
+  /// the end of the recorded stretch only: they may be costly).
   virtual double stored_energy_j() const = 0;
+  virtual double dissipated_j() const = 0;
 };
 
 }  // namespace pdrig::sim::coupling

@@ -105,6 +105,12 @@ void Engine::set_frame(const FrameMotion& motion) {
   lists_valid_ = forces_valid_ = energies_valid_ = false;
 }
 
+void Engine::update_frame(const FrameMotion& motion) {
+  frame_ = motion;
+  if (frame_.vibration_direction.norm() > 0) frame_.vibration_direction.normalize();
+  update_mesh_transform();
+}
+
 double Engine::rayleigh_time_s() const {
   double t = INFINITY;
   for (std::size_t i = 0; i < pos_.size(); ++i) {
@@ -132,9 +138,10 @@ void Engine::update_mesh_transform() {
     mesh_omega_ = 0;
     mesh_u_ = Vec3::Zero();
     mesh_u_dot_ = Vec3::Zero();
-    const double th = w * time_s_;
+    const double th = frame_.prescribed ? frame_.angle_rad + w * (time_s_ - frame_.since_s) : w * time_s_;
+    const Vec3 origin_accel = frame_.prescribed ? frame_.origin_acceleration_m_per_s2 : u_ddot;
     // Inertial vectors seen in the frame: R(-theta) v.
-    frame_body_accel_ = rot_z(std::cos(th), -std::sin(th), opt_.gravity_m_per_s2 - u_ddot);
+    frame_body_accel_ = rot_z(std::cos(th), -std::sin(th), opt_.gravity_m_per_s2 - origin_accel);
   }
   mesh_cos_ = std::cos(mesh_angle_);
   mesh_sin_ = std::sin(mesh_angle_);
@@ -544,6 +551,7 @@ void Engine::compute_forces() {
   const bool walls = !mesh_.triangles.empty();
   const bool rot = frame_.kind == FrameKind::co_rotating;
   const double w = frame_.speed_rad_per_s;
+  const double w_dot = frame_.prescribed ? frame_.angular_acceleration_rad_per_s2 : 0.0;
   const Vec3 o = frame_.axis_origin_m;
   const int nmat = materials_.size();
   std::vector<const PairConstants*> pair_table(nmat * nmat, nullptr);
@@ -626,8 +634,10 @@ void Engine::compute_forces() {
     if (rot) {
       const Vec3 r = pos_[i] - o;
       a_body += Vec3(w * w * r.x(), w * w * r.y(), 0.0) + Vec3(2.0 * w * vel_[i].y(), -2.0 * w * vel_[i].x(), 0.0);
-      // Spin relative to the frame: I dw/dt = T - I (W x w)  (W x w does no work).
-      torque_[i] -= Vec3(-w * omega_[i].y(), w * omega_[i].x(), 0.0) / inv_inertia_[i];
+      // Euler force -w' z x r of a frame whose speed changes (prescribed frames only).
+      a_body += Vec3(w_dot * r.y(), -w_dot * r.x(), 0.0);
+      // Spin relative to the frame: I dw/dt = T - I (W x w) - I W' (W x w does no work).
+      torque_[i] -= Vec3(-w * omega_[i].y(), w * omega_[i].x(), w_dot) / inv_inertia_[i];
     }
     force_[i] += mass_[i] * a_body;
     w_body_[i] = mass_[i] * a_body.dot(vel_[i]) * dt;

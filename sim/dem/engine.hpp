@@ -46,6 +46,15 @@ struct FrameMotion {
   double vibration_amplitude_m = 0;
   double vibration_frequency_hz = 0;
   Vec3 vibration_direction = Vec3::UnitY();
+  /// Co-rotating frame driven by a coupled model (sim/coupling), replacing the sinusoid:
+  /// frame angle angle_rad + speed (t - since_s), angular acceleration and inertial
+  /// acceleration of the axis origin held as given until the next set_frame(); adds the
+  /// Euler force -w' x r. The coupling updates them every interval.
+  bool prescribed = false;
+  double angle_rad = 0;
+  double since_s = 0;
+  double angular_acceleration_rad_per_s2 = 0;
+  Vec3 origin_acceleration_m_per_s2 = Vec3::Zero();
 };
 
 struct EngineOptions {
@@ -112,6 +121,10 @@ class Engine {
   int add_particle(const ParticleState& p);
   void set_walls(WallMesh mesh, int material);
   void set_frame(const FrameMotion& motion);
+  /// Replaces the frame motion between steps without invalidating neighbour lists or
+  /// forces (the coupling's per-interval update: the new body forces apply from the
+  /// next force evaluation, a lag of one step).
+  void update_frame(const FrameMotion& motion);
 
   /// Advances n steps of dt.
   void step(long long n = 1);

@@ -27,19 +27,30 @@ std::filesystem::path resolve(const std::filesystem::path& base, const std::stri
 }  // namespace
 
 std::vector<Vec3> fill_cylinder(double rc, double len, const Vec3& c0, double r, long long count,
-                                unsigned long long seed) {
+                                unsigned long long seed, bool periodic_z) {
   const double gap = 0.02 * r;
   const double a = 2.0 * std::sqrt(2.0) * (r + 0.5 * gap);  // FCC cube edge: neighbours 2r + gap apart
   const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
   std::vector<Vec3> sites;
   const int nxy = static_cast<int>(std::ceil(rc / a)) + 1, nz = static_cast<int>(std::ceil(len / a)) + 1;
+  // Periodic along z: an even number of (001) layers stretched to tile the period exactly,
+  // so the lattice continues across the boundary without overlaps and without end margins.
+  const int layers = periodic_z ? 2 * static_cast<int>(std::floor(len / a)) : 0;
+  if (periodic_z && layers < 2)
+    throw config::ConfigError("fill: periodic length " + std::to_string(len) + " m is shorter than two lattice layers");
+  const double stretch = periodic_z ? len / (layers * 0.5 * a) : 1.0;
   for (int k = 0; k <= nz; ++k)
     for (int j = -nxy; j <= nxy; ++j)
       for (int i = -nxy; i <= nxy; ++i)
         for (const Vec3& b : basis) {
-          const Vec3 q = a * (Vec3(i, j, k) + b);
-          if (std::hypot(q.x(), q.y()) <= rc - r - gap && q.z() >= r + gap && q.z() <= len - r - gap)
+          Vec3 q = a * (Vec3(i, j, k) + b);
+          if (std::hypot(q.x(), q.y()) > rc - r - gap) continue;
+          if (periodic_z) {
+            q.z() = (q.z() + 0.25 * a) * stretch;  // layer centres at (m + 1/2) len / layers
+            if (q.z() < len) sites.push_back(c0 + q);
+          } else if (q.z() >= r + gap && q.z() <= len - r - gap) {
             sites.push_back(c0 + q);
+          }
         }
   if (count > static_cast<long long>(sites.size()))
     throw config::ConfigError("fill: " + std::to_string(count) + " particles do not fit the cavity (" +
@@ -215,7 +226,8 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
       s.n_full = std::llround(pf * cyl_r * cyl_r * cyl_l / (4.0 / 3.0 * r * r * r));
     }
     const long long n = std::llround(s.filling_rate * s.n_full);
-    for (const Vec3& x : fill_cylinder(cyl_r, cyl_l, cyl_c, r, n, static_cast<unsigned long long>(pp.integer_in("seed", 0, 1LL << 62))))
+    for (const Vec3& x : fill_cylinder(cyl_r, cyl_l, cyl_c, r, n, static_cast<unsigned long long>(pp.integer_in("seed", 0, 1LL << 62)),
+                                       opt.periodic_z))
       parts.push_back({x, Vec3::Zero(), Vec3::Zero(), r, pmat});
   }
   pp.finish();

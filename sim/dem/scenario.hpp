@@ -34,8 +34,9 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
 /// N(phi) = round(phi * N_full) spheres of radius r placed without overlap on a seeded
 /// random subset of FCC lattice sites inside the cylinder (axis z), at least r + gap from
 /// its wall. Deterministic for a seed. Throws if the cylinder cannot hold them.
+/// With periodic_z the lattice tiles the cylinder's length as one period (no end margins).
 std::vector<Vec3> fill_cylinder(double cyl_radius_m, double length_m, const Vec3& base_centre_m, double r_m,
-                                long long count, unsigned long long seed);
+                                long long count, unsigned long long seed, bool periodic_z = false);
 
 /// N_full by a pour: spheres dropped under gravity along -z into the cavity extended to
 /// three times its length, settled for settle_time_s at E/1000 (a packing run, not

@@ -81,7 +81,7 @@ class AbsorberSubsystem final : public coupling::DamperSubsystem {
     }
     coupling::DamperLoad l;
     l.force_n = fsum / n;
-    l.dissipated_j = diss;
+    dissipated_ += diss;
     last_gear_u_ = e.centre_m;
     last_gear_v_ = e.centre_velocity_m_per_s;
     return l;
@@ -89,10 +89,12 @@ class AbsorberSubsystem final : public coupling::DamperSubsystem {
   double stored_energy_j() const override {
     return 0.5 * a_.m * y_.tail<2>().squaredNorm() + 0.5 * a_.k * (last_gear_u_ - y_.head<2>()).squaredNorm();
   }
+  double dissipated_j() const override { return dissipated_; }
   Eigen::Vector4d y_ = Eigen::Vector4d::Zero();
 
  private:
   Absorber a_;
+  double dissipated_ = 0;
   Eigen::Vector2d last_gear_u_ = Eigen::Vector2d::Zero(), last_gear_v_ = Eigen::Vector2d::Zero();
 };
 

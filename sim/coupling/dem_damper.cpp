@@ -1,0 +1,106 @@
+#include "sim/coupling/dem_damper.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "config/params.hpp"
+#include "sim/dem/scenario.hpp"
+
+namespace pdrig::sim::coupling {
+
+DemDamper::DemDamper(std::unique_ptr<dem::Engine> engine, double load_scale)
+    : engine_(std::move(engine)), scale_(load_scale) {
+  if (!(scale_ > 0)) throw std::invalid_argument("DEM damper: load scale must be > 0");
+}
+
+DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
+  const double dtc = e.t_s - s.t_s;
+  const long long n = std::llround(dtc / engine_->dt_s());
+  if (n < 1) throw std::invalid_argument("DEM damper: coupling interval shorter than one DEM step");
+  dem::FrameMotion f = engine_->frame();
+  f.kind = dem::FrameKind::co_rotating;
+  f.prescribed = true;
+  f.speed_rad_per_s = 0.5 * (s.speed_rad_per_s + e.speed_rad_per_s);
+  f.angular_acceleration_rad_per_s2 = (e.speed_rad_per_s - s.speed_rad_per_s) / dtc;
+  f.angle_rad = s.angle_rad;
+  f.since_s = engine_->time_s();
+  const Eigen::Vector2d a = 0.5 * (s.centre_acceleration_m_per_s2 + e.centre_acceleration_m_per_s2);
+  f.origin_acceleration_m_per_s2 = dem::Vec3(a.x(), a.y(), 0.0);
+  engine_->update_frame(f);
+
+  dem::Vec3 force = dem::Vec3::Zero();
+  double torque = 0;
+  for (long long k = 0; k < n; ++k) {
+    engine_->step(1);
+    const auto& l = engine_->wall_loads();
+    force += l.total_force_n;
+    torque += l.total_moment_nm.z();
+  }
+  force *= scale_ / static_cast<double>(n);
+  torque *= scale_ / static_cast<double>(n);
+  // Frame axes -> inertial axes at the interval's mid angle.
+  const double th = 0.5 * (s.angle_rad + e.angle_rad);
+  DamperLoad load;
+  load.force_n = {std::cos(th) * force.x() - std::sin(th) * force.y(),
+                  std::sin(th) * force.x() + std::cos(th) * force.y()};
+  load.torque_n_m = torque;
+  return load;
+}
+
+// Energies in the co-rotating frame (relative kinetic + elastic), scaled like the load.
+double DemDamper::stored_energy_j() const {
+  return scale_ * const_cast<dem::Engine&>(*engine_).energies().mechanical_j();
+}
+
+double DemDamper::dissipated_j() const {
+  return scale_ * const_cast<dem::Engine&>(*engine_).energies().dissipated_total_j();
+}
+
+DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& origin,
+                               const std::filesystem::path& base_dir, double speed_rpm,
+                               double filling_rate, double output_period_s, int steps,
+                               double cavity_length_m) {
+  if (!damper.is_object()) throw config::ConfigError(origin + ": damper: expected an object");
+  for (const char* owned : {"frame", "vibration", "initial_velocity", "duration_s", "output_interval_s", "vtk_interval_s"})
+    if (damper.contains(owned))
+      throw config::ConfigError(origin + ": damper." + owned + ": set by the coupling; remove it");
+  if (!damper.contains("particles") || damper["particles"].value("source", "") != "fill")
+    throw config::ConfigError(origin + ": damper.particles: must be a \"fill\" (the run sets its filling rate)");
+  if (!(filling_rate > 0 && filling_rate <= 1))
+    throw config::ConfigError(origin + ": filling rate " + std::to_string(filling_rate) + ": must be in (0, 1]");
+  if (steps < 1) throw config::ConfigError(origin + ": coupling.dem_steps_per_interval: must be >= 1");
+
+  nlohmann::json j = damper;
+  j["particles"]["filling_rate"] = filling_rate;
+  j["frame"] = {{"kind", "co_rotating"}, {"speed_rpm", speed_rpm}, {"axis_origin_m", {0, 0, 0}}};
+  j["initial_velocity"] = "rest";
+  j["duration_s"] = 1.0;
+  j["output_interval_s"] = 1.0;
+  j["vtk_interval_s"] = 0.0;
+  const std::string where = origin + ": damper";
+  dem::Scenario probe = dem::load_scenario(config::Params::from_json(j, where), base_dir);
+  const double dt_nominal = probe.engine->dt_s();
+  const double per_interval = steps * dt_nominal;
+  const long long intervals = std::max<long long>(1, static_cast<long long>(std::ceil(output_period_s / per_interval - 1e-9)));
+  const double dt = output_period_s / (static_cast<double>(intervals) * steps);
+  j["time_step"] = {{"dt_s", dt}};
+  dem::Scenario s = dem::load_scenario(config::Params::from_json(j, where), base_dir);
+
+  DemDamperSetup out;
+  out.dt_s = dt;
+  out.coupling_interval_s = dt * steps;
+  out.rayleigh_time_s = s.rayleigh_time_s;
+  out.stiffness_scale = s.stiffness_scale;
+  out.particles = static_cast<long long>(s.engine->size());
+  out.n_full = s.n_full;
+  const auto& eo = s.engine->options();
+  const double modelled = eo.periodic_z ? eo.z_hi_m - eo.z_lo_m : cavity_length_m;
+  if (!(cavity_length_m > 0) || modelled > cavity_length_m * (1 + 1e-9))
+    throw config::ConfigError(origin + ": coupling.cavity_length_m = " + std::to_string(cavity_length_m) +
+                              ": must be > 0 and at least the modelled slice (" + std::to_string(modelled) + " m)");
+  out.load_scale = cavity_length_m / modelled;
+  out.damper = std::make_unique<DemDamper>(std::move(s.engine), out.load_scale);
+  return out;
+}
+
+}  // namespace pdrig::sim::coupling

@@ -1,0 +1,66 @@
+#pragma once
+// The particle damper as a DamperSubsystem: the DEM engine (sim/dem) integrates the
+// particles in the damper gear's co-rotating frame, driven by the gear model's motion
+// (PHYSICS.md section 7, steps 1-3): per coupling interval the frame turns at the
+// interval's mean speed with its angular acceleration (Euler force) and its axis
+// origin accelerates with the gear centre (inertial acceleration, held at the interval
+// mean); the mean force and moment of the particles on the cavity walls, turned into
+// the inertial axes, are the damper load on the gear. The cavity walls are rigid here:
+// the elastic wall displacement from the FEM body is not fed back yet.
+//
+// The damper is described by a DEM scenario object (docs/dem-config.md) without
+// `frame`, `vibration`, `initial_velocity`, `duration_s` and `output_interval_s`,
+// which the coupling owns; its particles must be a `fill`, whose filling rate the run
+// sets. The gear axis is z through the origin.
+
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/coupling/damper_subsystem.hpp"
+#include "sim/dem/engine.hpp"
+
+namespace pdrig::sim::coupling {
+
+class DemDamper final : public DamperSubsystem {
+ public:
+  /// load_scale multiplies the particles' load (and energies): the number of slices a
+  /// periodic axial slice stands for (cavity length / slice length), 1 for a whole damper.
+  DemDamper(std::unique_ptr<dem::Engine> engine, double load_scale);
+  DamperLoad advance(const GearMotion& start, const GearMotion& end) override;
+  double stored_energy_j() const override;
+  double dissipated_j() const override;
+  double load_scale() const { return scale_; }
+
+  dem::Engine& engine() { return *engine_; }
+  std::size_t particles() const { return engine_->size(); }
+
+ private:
+  std::unique_ptr<dem::Engine> engine_;
+  double scale_ = 1;
+};
+
+struct DemDamperSetup {
+  std::unique_ptr<DemDamper> damper;
+  double coupling_interval_s = 0;   ///< dem_steps_per_interval x dt
+  double dt_s = 0;                  ///< DEM step, fitted so intervals tile the output period
+  double rayleigh_time_s = 0;
+  double stiffness_scale = 1;
+  long long particles = 0;
+  long long n_full = 0;
+  double load_scale = 1;            ///< slices represented (cavity length / slice length)
+};
+
+/// Builds the damper for one run. The DEM step is the scenario's step shortened (by
+/// less than one part in dem_steps_per_interval * steps-per-sample) so that a whole
+/// number of coupling intervals fills each output period. `origin` names the case in
+/// errors; relative file names resolve against `base_dir`.
+/// cavity_length_m: the full damper's length; with a periodic slice (periodic_z_m) the
+/// load is scaled by cavity_length_m / slice length, otherwise it must equal the walls'
+/// length (scale 1).
+DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& origin,
+                               const std::filesystem::path& base_dir, double speed_rpm,
+                               double filling_rate, double output_period_s, int dem_steps_per_interval,
+                               double cavity_length_m);
+
+}  // namespace pdrig::sim::coupling
