@@ -222,7 +222,7 @@ int run_sim(int argc, char** argv) {
         fig.gear_wall_s = cr.gear_seconds;
         fig.dem_wall_s = cr.damper_seconds;
         progress.done();
-        std::printf("  %g rpm, fill %g %%: %lld particles (N_full %lld), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
+        std::printf("  %g rpm, fill %g %%: %lld particles (N_full %lld, load x %.3g), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
                     "coupling %.3g s; dissipated %.4g W; wall time gear %.1f s, DEM %.1f s\n",
                     rpm, phi * 100, fig.particles, fig.n_full, fig.load_scale, fig.dt_s, fig.rayleigh_time_s, fig.stiffness_scale,
                     fig.coupling_interval_s, fig.dissipated_j / ro.duration_s, fig.gear_wall_s, fig.dem_wall_s);

@@ -35,8 +35,9 @@ echo "  its analysis is in $live/analysis/ (same table as below)"
 echo
 $pdrig analyze recordings/synthetic-bench-session.h5 --out "$out" --quiet
 echo
-$pdrig sim --config config/sim/gear-baseline.json --out "$out/sim-baseline.h5" --quiet
-$pdrig report recordings/synthetic-bench-session.h5 --sim "$out/sim-baseline.h5" --out "$out/report" --quiet
+# Quick simulation case (300 rpm, no particles and 88 %: gear model + DEM damper slice).
+$pdrig sim --config config/sim/quick.json --out "$out/sim-quick.h5" --quiet
+$pdrig report recordings/synthetic-bench-session.h5 --sim "$out/sim-quick.h5" --out "$out/report" --quiet
 echo
 echo "demo outputs in $(pwd)/$out"
 echo "report: $(pwd)/$out/report/report.html"

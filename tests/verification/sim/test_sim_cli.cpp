@@ -63,3 +63,33 @@ TEST(SimCli, particles_without_coupling_and_bad_keys_are_refused) {
   EXPECT_EQ(code, 1);
   EXPECT_NE(msg.find("gear_pair.driver.mass_kg = -1: must be > 0"), std::string::npos) << msg;
 }
+
+// The coupled case with particles, shortened: the DEM damper is built as the case says
+// and its figures land in /simulation. N_full = round(0.62 V_slice / V_particle) with
+// V_slice = pi 0.035^2 0.0058 m^3 and V_particle = 4/3 pi 0.001^3 m^3; N = round(0.88 N_full);
+// load scale = 0.13 / 0.0058. The damper must dissipate energy (e < 1, friction).
+TEST(SimCli, quick_case_with_particles_records_the_damper) {
+  pdrig::test::TempDir dir;
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  json c = json::parse(in);
+  c["output"]["duration_s"] = 0.02;
+  c["output"]["warmup_revolutions"] = 0.1;
+  const auto cfg = dir / "quick-short.json";
+  std::ofstream(cfg) << c.dump();
+  const std::string out = (dir / "q.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + cfg.string() + " --fill 0.88 --out " + out);
+  const std::string probe = std::string(PDRIG_PYTHON) +
+                            " -c \"import h5py,json; a=dict(h5py.File('" + out +
+                            "')['simulation/run_0000'].attrs); print(json.dumps({k: float(v) for k, v in a.items()}))\"";
+  json a = json::parse(run_command(probe));
+  const double n_full = std::round(0.62 * M_PI * 0.035 * 0.035 * 0.0058 / (4.0 / 3.0 * M_PI * 1e-9));
+  EXPECT_EQ(a["n_full"].get<double>(), n_full);
+  EXPECT_EQ(a["particles"].get<double>(), std::round(0.88 * n_full));
+  EXPECT_NEAR(a["load_scale"].get<double>(), 0.13 / 0.0058, 1e-9);
+  EXPECT_DOUBLE_EQ(a["stiffness_scale"].get<double>(), 0.001);
+  EXPECT_GT(a["dissipated_j"].get<double>(), 0.0);
+  pdrig::daq::RecordingReader r(out);
+  ASSERT_EQ(r.session().runs.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.session().runs[0].filling_rate, 0.88);
+  EXPECT_EQ(r.session().runs[0].sample_count, 128);  // 0.02 s at 6400 Hz
+}
