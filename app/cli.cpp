@@ -1,5 +1,6 @@
 #include "app/cli.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -81,6 +82,67 @@ daq::RunDefaults run_defaults_from(const po::variables_map& vm) {
   r.sensor_id = vm["sensor-id"].as<std::string>();
   r.location = vm["location"].as<std::string>();
   return r;
+}
+
+po::options_description analysis_options(bool with_bands) {
+  po::options_description d("Analysis options");
+  d.add_options()
+    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
+    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
+    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
+    ("overlap", po::value<double>(), "Welch segment overlap fraction [0, 1)")
+    ("average", po::value<std::string>(), "Welch averaging: mean | median")
+    ("detrend", po::value<std::string>(), "whole-run trend removed before RMS: none | constant | linear")
+    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms");
+  if (with_bands)
+    d.add_options()("band", po::value<std::vector<std::string>>(),
+                    "band LO:HI [Hz] for band and velocity RMS (repeatable; replaces the configured bands)");
+  return d;
+}
+
+config::AnalysisConfig analysis_config_from(const po::variables_map& vm, bool with_bands) {
+  config::AnalysisConfig cfg;
+  if (vm.count("config")) {
+    config::Params p = config::Params::load_file(vm["config"].as<std::string>());
+    cfg = config::AnalysisConfig::load(p.child("analysis"));
+    p.finish();
+  }
+  auto pick = [&](const char* opt, const std::vector<std::string>& allowed, std::string& into) {
+    if (!vm.count(opt)) return;
+    const std::string v = vm[opt].as<std::string>();
+    if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) {
+        if (!list.empty()) list += ", ";
+        list += a;
+      }
+      throw ConfigError(std::string("--") + opt + " " + v + ": expected one of " + list);
+    }
+    into = v;
+  };
+  pick("window", config::window_names, cfg.welch.window);
+  pick("average", config::average_names, cfg.welch.average);
+  pick("detrend", config::detrend_names, cfg.detrend);
+  pick("metric", config::table_metric_names, cfg.table_metric);
+  if (vm.count("nperseg")) cfg.welch.nperseg = vm["nperseg"].as<std::size_t>();
+  if (vm.count("overlap")) {
+    cfg.welch.overlap = vm["overlap"].as<double>();
+    if (!(cfg.welch.overlap >= 0 && cfg.welch.overlap < 1))
+      throw ConfigError("--overlap " + std::to_string(cfg.welch.overlap) + ": must be in [0, 1)");
+  }
+  if (with_bands && vm.count("band")) {
+    cfg.bands.clear();
+    for (const auto& b : vm["band"].as<std::vector<std::string>>()) {
+      auto colon = b.find(':');
+      auto v = colon == std::string::npos ? std::vector<double>{}
+                                          : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
+      if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
+        throw ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
+      cfg.bands.push_back({v[0], v[1]});
+    }
+  }
+  cfg.validate("command line");
+  return cfg;
 }
 
 std::optional<po::variables_map> parse(int argc, char** argv, const std::string& usage,

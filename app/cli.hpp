@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "config/analysis_config.hpp"
 #include "config/params.hpp"
 #include "daq/formats/import_options.hpp"
 #include "daq/session_input.hpp"
@@ -23,6 +24,14 @@ daq::ImportOptions import_options_from(const po::variables_map& vm);
 /// --speed-rpm --fill --material --particle-diameter-mm --sensor-id --location
 po::options_description run_options();
 daq::RunDefaults run_defaults_from(const po::variables_map& vm);
+
+/// --config --window --nperseg --overlap --average --detrend --metric, and --band
+/// (analysis bands) when with_bands: the analysis parameters shared by analyze,
+/// compare and report (the latter two use --band for their comparison band).
+po::options_description analysis_options(bool with_bands = true);
+/// The "analysis" object of --config (if given) overridden by the options; validated,
+/// naming the option in errors.
+config::AnalysisConfig analysis_config_from(const po::variables_map& vm, bool with_bands = true);
 
 /// Parses argv (argv[0] = command). Returns nullopt after printing help for -h/--help.
 /// Throws config::ConfigError with a readable message on unknown or bad options.

@@ -134,17 +134,9 @@ int run_analyze(int argc, char** argv) {
     ("csv", po::bool_switch(), "print one CSV row per run and axis")
     ("out,o", po::value<std::string>(), "write analysis.txt, analysis.json, analysis.csv and spectra.h5 into this folder")
     ("psd", po::value<std::string>(), "write the spectra to this file (.csv long format, else HDF5)")
-    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
-    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
-    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
-    ("overlap", po::value<double>(), "Welch segment overlap fraction [0, 1)")
-    ("average", po::value<std::string>(), "Welch averaging: mean | median")
-    ("detrend", po::value<std::string>(), "whole-run trend removed before RMS: none | constant | linear")
-    ("band", po::value<std::vector<std::string>>(), "band LO:HI [Hz] for band and velocity RMS (repeatable; replaces the configured bands)")
-    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms")
     ("teeth", po::value<std::string>(), "driver,driven tooth counts for mesh-line marking (overrides the file's rig)")
     ("quiet,q", po::bool_switch(), "no progress output");
-  opts.add(import_options()).add(run_options());
+  opts.add(analysis_options()).add(import_options()).add(run_options());
   po::positional_options_description pos;
   pos.add("input", -1);
   auto vm = parse(argc, argv, usage, opts, pos);
@@ -153,42 +145,7 @@ int run_analyze(int argc, char** argv) {
   if ((*vm)["json"].as<bool>() && (*vm)["csv"].as<bool>())
     throw config::ConfigError("--json and --csv exclude each other");
 
-  config::AnalysisConfig cfg;
-  if (vm->count("config")) {
-    config::Params p = config::Params::load_file((*vm)["config"].as<std::string>());
-    cfg = config::AnalysisConfig::load(p.child("analysis"));
-    p.finish();
-  }
-  auto pick = [](const std::string& v, const std::vector<std::string>& allowed, const char* opt) {
-    if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw config::ConfigError(std::string(opt) + " " + v + ": expected one of " + list);
-    }
-    return v;
-  };
-  if (vm->count("window")) cfg.welch.window = pick((*vm)["window"].as<std::string>(), config::window_names, "--window");
-  if (vm->count("average")) cfg.welch.average = pick((*vm)["average"].as<std::string>(), config::average_names, "--average");
-  if (vm->count("detrend")) cfg.detrend = pick((*vm)["detrend"].as<std::string>(), config::detrend_names, "--detrend");
-  if (vm->count("metric")) cfg.table_metric = pick((*vm)["metric"].as<std::string>(), config::table_metric_names, "--metric");
-  if (vm->count("nperseg")) cfg.welch.nperseg = (*vm)["nperseg"].as<std::size_t>();
-  if (vm->count("overlap")) {
-    cfg.welch.overlap = (*vm)["overlap"].as<double>();
-    if (!(cfg.welch.overlap >= 0 && cfg.welch.overlap < 1))
-      throw config::ConfigError("--overlap " + std::to_string(cfg.welch.overlap) + ": must be in [0, 1)");
-  }
-  if (vm->count("band")) {
-    cfg.bands.clear();
-    for (const auto& b : (*vm)["band"].as<std::vector<std::string>>()) {
-      auto colon = b.find(':');
-      auto v = colon == std::string::npos ? std::vector<double>{}
-                                          : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
-      if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
-        throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
-      cfg.bands.push_back({v[0], v[1]});
-    }
-  }
-  cfg.validate("command line");
+  const config::AnalysisConfig cfg = analysis_config_from(*vm);
   std::optional<std::pair<int, int>> teeth;
   if (vm->count("teeth")) {
     auto t = number_list((*vm)["teeth"].as<std::string>(), "--teeth");

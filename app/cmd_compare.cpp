@@ -93,15 +93,12 @@ int run_compare(int argc, char** argv) {
     ("input", po::value<std::vector<std::string>>()->multitoken(), "MEASURED.h5 SIM.h5")
     ("json", po::bool_switch(), "print the comparison as JSON (docs/compare-json.md)")
     ("csv", po::bool_switch(), "print one CSV row per pair and axis")
-    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
-    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
-    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
-    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms")
     ("band", po::value<std::string>(), "comparison band LO:HI [Hz] (default 10 Hz to the common Nyquist)")
     ("harmonics", po::value<int>(), "mesh harmonics compared (default: the analysis' mesh_harmonics, 3)")
     ("peak-search-hz", po::value<double>(), "half-width of the peak search around k f_mesh [Hz] (default automatic)")
     ("exact-only", po::bool_switch(), "only pair runs at the same speed and filling rate")
     ("quiet,q", po::bool_switch(), "no progress output");
+  opts.add(analysis_options(false));
   po::positional_options_description pos;
   pos.add("input", -1);
   auto vm = parse(argc, argv, usage, opts, pos);
@@ -110,16 +107,7 @@ int run_compare(int argc, char** argv) {
     throw config::ConfigError("expected two files, MEASURED.h5 and SIM.h5 (see pdrig compare --help)");
   if ((*vm)["json"].as<bool>() && (*vm)["csv"].as<bool>()) throw config::ConfigError("--json and --csv exclude each other");
 
-  config::AnalysisConfig cfg;
-  if (vm->count("config")) {
-    config::Params p = config::Params::load_file((*vm)["config"].as<std::string>());
-    cfg = config::AnalysisConfig::load(p.child("analysis"));
-    p.finish();
-  }
-  if (vm->count("window")) cfg.welch.window = (*vm)["window"].as<std::string>();
-  if (vm->count("nperseg")) cfg.welch.nperseg = (*vm)["nperseg"].as<std::size_t>();
-  if (vm->count("metric")) cfg.table_metric = (*vm)["metric"].as<std::string>();
-  cfg.validate("command line");
+  const config::AnalysisConfig cfg = analysis_config_from(*vm, false);
 
   compare::CompareOptions o;
   o.mesh_harmonics = vm->count("harmonics") ? (*vm)["harmonics"].as<int>() : cfg.mesh_harmonics;

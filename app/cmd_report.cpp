@@ -23,16 +23,13 @@ int run_report(int argc, char** argv) {
     ("session", po::value<std::vector<std::string>>()->multitoken(), "SESSION.h5 (the measured session)")
     ("sim", po::value<std::string>(), "simulated session to compare with")
     ("out,o", po::value<std::string>(), "output folder (created if missing)")
-    ("config", po::value<std::string>(), "JSON file with an \"analysis\" object (see config/analysis.json)")
-    ("window", po::value<std::string>(), "Welch window: rectangular | hann | hamming | blackman | flattop")
-    ("nperseg", po::value<std::size_t>(), "Welch segment length [samples]; 0 = automatic")
-    ("metric", po::value<std::string>(), "table metric: vector_rms | band_vector_rms | x_rms | y_rms | z_rms")
     ("axis", po::value<std::string>()->default_value("x"), "axis whose spectra are drawn")
     ("max-hz", po::value<double>(), "upper frequency of the spectrum figures [Hz] (default: Nyquist)")
     ("range-db", po::value<double>()->default_value(80.0), "spectrum figures span this far below the highest peak [dB]")
     ("band", po::value<std::string>(), "comparison band LO:HI [Hz] (default 10 Hz to the common Nyquist)")
     ("title", po::value<std::string>(), "report title")
     ("quiet,q", po::bool_switch(), "no progress output");
+  opts.add(analysis_options(false));
   po::positional_options_description pos;
   pos.add("session", -1);
   auto vm = parse(argc, argv, usage, opts, pos);
@@ -41,16 +38,7 @@ int run_report(int argc, char** argv) {
     throw config::ConfigError("expected one SESSION.h5 (see pdrig report --help)");
   if (!vm->count("out")) throw config::ConfigError("--out DIR is required");
 
-  config::AnalysisConfig cfg;
-  if (vm->count("config")) {
-    config::Params p = config::Params::load_file((*vm)["config"].as<std::string>());
-    cfg = config::AnalysisConfig::load(p.child("analysis"));
-    p.finish();
-  }
-  if (vm->count("window")) cfg.welch.window = (*vm)["window"].as<std::string>();
-  if (vm->count("nperseg")) cfg.welch.nperseg = (*vm)["nperseg"].as<std::size_t>();
-  if (vm->count("metric")) cfg.table_metric = (*vm)["metric"].as<std::string>();
-  cfg.validate("command line");
+  const config::AnalysisConfig cfg = analysis_config_from(*vm, false);
 
   compare::ReportOptions o;
   o.axis = (*vm)["axis"].as<std::string>();
