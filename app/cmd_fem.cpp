@@ -1,7 +1,10 @@
 // pdrig fem: the finite-element gear body (sim/fem). `pdrig fem modal` reads a mesh, holds a
-// node set or puts bearing springs at it, and prints the lowest natural frequencies.
+// node set or puts bearing springs at it, and prints the lowest natural frequencies;
+// `pdrig fem mesh` meshes the parametric gear body; `pdrig fem surface` writes a cavity wall
+// as STL plus the element-ID map for the DEM.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -10,7 +13,9 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "sim/fem/assembly.hpp"
+#include "sim/fem/gear_body.hpp"
 #include "sim/fem/mesh_io.hpp"
+#include "sim/fem/wall_surface.hpp"
 #include "sim/fem/modal.hpp"
 #include "sim/fem/vtk_writer.hpp"
 
@@ -142,22 +147,106 @@ int run_fem_modal(int argc, char** argv) {
   return 0;
 }
 
+int run_fem_mesh(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig fem mesh --gear CONFIG.json --out FILE (.msh|.inp) [--size H_M] [--element tet4|tet10]\n\n"
+      "Meshes the parametric spur gear body of CONFIG.json (docs/fem.md; e.g. config/fem/paper-gear.json)\n"
+      "with Gmsh: named sets bore, rim, cavity_<i> and the volume gear. .msh is Gmsh's v4.1 file,\n"
+      ".inp the Abaqus/CalculiX deck (C3D4/C3D10, ELSET body, one NSET per named set).";
+  po::options_description opts;
+  opts.add_options()
+    ("gear", po::value<std::string>(), "gear body description (JSON)")
+    ("out", po::value<std::string>(), "output mesh file (.msh or .inp)")
+    ("size", po::value<double>(), "largest element size [m] (replaces mesh.size_m)")
+    ("element", po::value<std::string>(), "tet4 | tet10 (replaces mesh.element)")
+    ("quiet,q", po::bool_switch(), "no progress output");
+  auto vm = parse(argc, argv, usage, opts, {});
+  if (!vm) return 0;
+  if (!vm->count("gear")) throw config::ConfigError("--gear CONFIG.json is required");
+  if (!vm->count("out")) throw config::ConfigError("--out FILE (.msh|.inp) is required");
+  const std::filesystem::path out = (*vm)["out"].as<std::string>();
+  const std::string ext = out.extension().string();
+  if (ext != ".msh" && ext != ".inp") throw config::ConfigError("--out " + out.string() + ": expected a .msh or .inp file");
+  auto spec = sim::fem::load_gear_body((*vm)["gear"].as<std::string>());
+  if (vm->count("size")) {
+    spec.mesh_size_m = (*vm)["size"].as<double>();
+    if (!(spec.mesh_size_m > 0)) throw config::ConfigError("--size " + std::to_string(spec.mesh_size_m) + ": must be > 0");
+  }
+  if (vm->count("element")) {
+    const auto e = (*vm)["element"].as<std::string>();
+    if (e != "tet4" && e != "tet10") throw config::ConfigError("--element " + e + ": expected tet4 or tet10");
+    spec.element = e == "tet4" ? sim::fem::ElementType::tet4 : sim::fem::ElementType::tet10;
+  }
+  Progress progress(!(*vm)["quiet"].as<bool>());
+  progress.update("meshing the gear body (size " + std::to_string(spec.mesh_size_m) + " m)");
+  const auto t0 = Clock::now();
+  const auto mesh = sim::fem::make_gear_body_mesh(spec, ext == ".msh" ? out : std::filesystem::path{});
+  if (ext == ".inp") sim::fem::write_inp(mesh, out);
+  progress.done();
+  std::printf("%s: %zu nodes, %zu %s elements, volume %.6e m^3 (analytic %.6e), sets:", out.string().c_str(),
+              mesh.node_count(), mesh.element_count(), sim::fem::element_type_name(mesh.type), sim::fem::volume_m3(mesh),
+              spec.volume_m3());
+  for (const auto& [name, nodes] : mesh.node_sets) std::printf(" %s(%zu)", name.c_str(), nodes.size());
+  std::printf(" [%.1f s]\n", since(t0));
+  return 0;
+}
+
+int run_fem_surface(int argc, char** argv) {
+  const std::string usage =
+      "usage: pdrig fem surface --mesh FILE (.msh|.inp) --set NAME --out WALL.stl [--ids MAP.csv]\n\n"
+      "Writes the boundary faces on node set NAME (e.g. cavity_0) as an ASCII STL, facets in\n"
+      "element-id order with normals into the cavity, and the ID map CSV\n"
+      "element_id,triangle,volume_element,face,node_1..node_N (default: WALL.ids.csv) that ties\n"
+      "each DEM wall triangle to its FEM face nodes (docs/fem.md).";
+  po::options_description opts;
+  opts.add_options()
+    ("mesh", po::value<std::string>(), "volume mesh (.msh Gmsh v4, .inp Abaqus/CalculiX)")
+    ("set", po::value<std::string>(), "node set of the wall (e.g. cavity_0)")
+    ("out", po::value<std::string>(), "output STL")
+    ("ids", po::value<std::string>(), "output ID map CSV (default: <out without .stl>.ids.csv)");
+  auto vm = parse(argc, argv, usage, opts, {});
+  if (!vm) return 0;
+  for (const char* k : {"mesh", "set", "out"})
+    if (!vm->count(k)) throw config::ConfigError(std::string("--") + k + " is required");
+  const std::filesystem::path stl = (*vm)["out"].as<std::string>();
+  std::filesystem::path ids = stl;
+  ids.replace_extension(".ids.csv");
+  if (vm->count("ids")) ids = (*vm)["ids"].as<std::string>();
+  const auto mesh = sim::fem::read_mesh((*vm)["mesh"].as<std::string>());
+  const std::string set = (*vm)["set"].as<std::string>();
+  const auto surface = sim::fem::extract_wall_surface(mesh, set);
+  sim::fem::write_wall_stl(surface, set, stl, ids, mesh);
+  double area = 0;
+  for (const auto& t : surface.wall.triangles) {
+    const auto& v = surface.wall.vertices_m;
+    area += 0.5 * (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).norm();
+  }
+  std::printf("%s: %zu triangles (%d-node faces), %zu vertices, area %.6e m^2; ID map %s\n", stl.string().c_str(),
+              surface.wall.triangles.size(), surface.nodes_per_face, surface.wall.vertices_m.size(), area,
+              ids.string().c_str());
+  return 0;
+}
+
 int run_fem(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig fem <action> [options]   (pdrig fem <action> --help)\n\n"
       "actions:\n"
-      "  modal     natural frequencies and mode shapes of a mesh\n";
+      "  modal     natural frequencies and mode shapes of a mesh\n"
+      "  mesh      mesh the parametric gear body of a JSON description\n"
+      "  surface   cavity wall of a mesh as STL plus the DEM/FEM element-ID map\n";
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::cout << usage;
     return argc < 2 ? 2 : 0;
   }
   const std::string action = argv[1];
   if (action == "modal") return run_fem_modal(argc - 1, argv + 1);
+  if (action == "mesh") return run_fem_mesh(argc - 1, argv + 1);
+  if (action == "surface") return run_fem_surface(argc - 1, argv + 1);
   throw config::ConfigError("fem: unknown action '" + action + "'\n" + usage);
 }
 
 }  // namespace
 
-const Registration register_fem{{"fem", "finite-element gear body: modal analysis", &run_fem}};
+const Registration register_fem{{"fem", "finite-element gear body: meshing, cavity surfaces, modal analysis", &run_fem}};
 
 }  // namespace pdrig::app

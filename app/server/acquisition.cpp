@@ -30,7 +30,13 @@ struct Acquisition::Sensor {
   // recorder thread only
   std::int64_t next_utc_ns = 0;
   bool have_t0 = false;
-  std::optional<std::size_t> open_run;
+  std::uint64_t first_index = 0;  // stream index and UTC of the first recorded frame
+  std::int64_t first_utc_ns = 0;
+  std::optional<std::size_t> open_run;  // writer's run index
+  std::size_t open_run_row = 0;         // row in runs_
+  bool open_run_scheduled = false;      // started by the schedule
+  std::vector<SchedEvent> sched;        // this sensor's schedule, in time order
+  std::size_t sched_next = 0;
   // statistics, any thread
   std::atomic<std::uint64_t> frames_in{0}, messages{0}, recorded{0}, overrun_samples{0}, connections{0};
   std::atomic<std::uint64_t> gaps_by_reason[6] = {};
@@ -82,6 +88,20 @@ Acquisition::Acquisition(DaemonConfig config, Logger& log) : config_(std::move(c
                                                           config_.live_nperseg);
     sensors_.push_back(std::move(s));
   }
+  for (std::size_t r = 0; r < config_.schedule.size(); ++r) {
+    const ScheduledRun& run = config_.schedule[r];
+    for (auto& s : sensors_) {
+      if (run.command.sensor_id && *run.command.sensor_id != s->info.id) continue;
+      s->sched.push_back({run.at_s, true, r});
+      if (run.duration_s > 0) s->sched.push_back({run.at_s + run.duration_s, false, r});
+    }
+  }
+  for (auto& s : sensors_) {  // stops before starts at the same time
+    std::stable_sort(s->sched.begin(), s->sched.end(), [](const SchedEvent& a, const SchedEvent& b) {
+      return a.t_s != b.t_s ? a.t_s < b.t_s : (!a.start && b.start);
+    });
+    schedule_pending_ += s->sched.size();
+  }
 }
 
 Acquisition::~Acquisition() { stop(); }
@@ -98,6 +118,7 @@ std::string Acquisition::session_file() const {
 }
 
 void Acquisition::start() {
+  started_ = std::chrono::steady_clock::now();
   recorder_ = std::thread([this] { recorder_main(); });
 }
 
@@ -280,13 +301,25 @@ json Acquisition::command(const RunCommand& c) {
 void Acquisition::recorder_main() {
   std::unique_ptr<daq::RecordingWriter> writer;
   std::string failure;
-  auto fail = [&](const std::string& what) {
-    recorder_errors_++;
+  auto fail = [&](std::string what) {
+    // HDF5 does not say why a write failed: name a full disk when that is the cause.
+    std::error_code ec;
+    const auto space = fs::space(config_.recording_folder, ec);
+    if (!ec && space.available < (4u << 20))
+      what += " (no space left on the device of " + config_.recording_folder.string() + ": " +
+              std::to_string(space.available) + " bytes free)";
     failure = what;
+    {
+      std::lock_guard file_lock(file_mutex_);
+      writer.reset();  // closes the file as it is: complete = 0, valid up to the last flush
+      writer_open_ = false;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      recorder_state_ = "failed: " + what;
+    }
+    recorder_errors_++;  // after the state: a reader that sees the count sees the state
     log_.log(Level::error, "recorder", what + "; acquisition continues without recording");
-    writer.reset();  // closes the file as it is: complete = 0, valid up to the last flush
-    std::lock_guard lock(mutex_);
-    recorder_state_ = "failed: " + what;
   };
   try {
     std::error_code ec;
@@ -308,9 +341,13 @@ void Acquisition::recorder_main() {
     fs::path file = config_.recording_folder / (info.session_id + ".h5");
     for (int k = 1; fs::exists(file); ++k)
       file = config_.recording_folder / (info.session_id + "-" + std::to_string(k) + ".h5");
-    writer = std::make_unique<daq::RecordingWriter>(file, info, daq::WriteMode::live);
-    for (const auto& s : sensors_) writer->add_sensor(s->info);
-    writer->flush();
+    {
+      std::lock_guard file_lock(file_mutex_);
+      writer = std::make_unique<daq::RecordingWriter>(file, info, daq::WriteMode::live);
+      for (const auto& s : sensors_) writer->add_sensor(s->info);
+      writer->flush();
+      writer_open_ = true;
+    }
     std::lock_guard lock(mutex_);
     session_file_ = file.string();
     recorder_state_ = "recording";
@@ -349,57 +386,73 @@ void Acquisition::recorder_main() {
           const std::int64_t at = writer->frames(i);
           switch (it.kind) {
             case Item::Kind::block: {
-              const std::size_t n = it.block.samples.size() / s.info.axes.size();
+              const std::size_t axes = s.info.axes.size(), n = it.block.samples.size() / axes;
+              const double rate = s.info.sample_rate_hz;
               if (!s.have_t0) {
                 writer->set_sensor_t0(i, it.block.first_sample_utc_ns);
                 s.have_t0 = true;
+                s.first_index = it.block.first_sample_index;
+                s.first_utc_ns = it.block.first_sample_utc_ns;
+                if (config_.schedule_clock == ScheduleClock::first_sample && s.info.id == config_.schedule_sensor) {
+                  schedule_origin_utc_ns_ = s.first_utc_ns;
+                  schedule_origin_known_ = true;
+                }
               }
-              writer->append(i, it.block.samples);
-              s.next_utc_ns = it.block.first_sample_utc_ns +
-                              static_cast<std::int64_t>(std::llround(static_cast<double>(n) * 1e9 / s.info.sample_rate_hz));
-              s.recorded += n;
+              auto utc_at = [&](std::size_t k) {
+                return it.block.first_sample_utc_ns + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / rate));
+              };
+              // Sample-clock schedule: split the block at the frames where scheduled runs
+              // start or stop, so they begin exactly there.
+              std::size_t done = 0;
+              while (config_.schedule_clock == ScheduleClock::first_sample && s.sched_next < s.sched.size()) {
+                const auto k = schedule_index(s, s.sched[s.sched_next].t_s);
+                if (!k) break;  // the reference sensor has sent nothing yet
+                const std::int64_t off = std::max<std::int64_t>(*k - static_cast<std::int64_t>(it.block.first_sample_index),
+                                                                static_cast<std::int64_t>(done));
+                if (off >= static_cast<std::int64_t>(n)) break;
+                writer->append(i, std::span<const float>(it.block.samples).subspan(done * axes, (off - done) * axes));
+                s.recorded += off - done;
+                done = static_cast<std::size_t>(off);
+                s.next_utc_ns = utc_at(done);
+                apply_scheduled(*writer, s, writer->frames(i));
+              }
+              writer->append(i, std::span<const float>(it.block.samples).subspan(done * axes));
+              s.next_utc_ns = utc_at(n);
+              s.recorded += n - done;
               break;
             }
             case Item::Kind::gap:
               writer->add_gap(i, daq::Gap{at, it.lost_samples, it.reason});
               s.gaps_by_reason[reason_index(it.reason)]++;
               break;
-            case Item::Kind::command: {
-              const RunCommand& c = it.command;
-              std::lock_guard lock(mutex_);
-              if (s.open_run) {  // a start also ends the sensor's open run
-                writer->stop_run(*s.open_run, at);
-                runs_[*s.open_run].info.sample_count = at - runs_[*s.open_run].info.first_sample;
-                runs_[*s.open_run].open = false;
-                s.open_run.reset();
-              }
-              if (c.action == RunCommand::Action::start) {
-                daq::RunInfo r;
-                r.label = c.label.empty() ? "run_" + std::to_string(runs_.size()) : c.label;
-                r.sensor_id = s.info.id;
-                r.speed_rpm = c.speed_rpm;
-                r.filling_rate = c.filling_rate;
-                r.particle_material = c.particle_material;
-                r.particle_diameter_m = c.particle_diameter_m;
-                r.first_sample = at;
-                r.start_utc_ns = c.start_utc_ns ? *c.start_utc_ns : (s.have_t0 ? s.next_utc_ns : daq::utc_now_ns());
-                const std::size_t idx = writer->start_run(r);
-                s.open_run = idx;
-                runs_.push_back({r, true});
-              }
+            case Item::Kind::command:
+              apply_command(*writer, s, it.command, at);
               break;
-            }
           }
         } catch (const std::exception& e) {
           fail(std::string("writing failed: ") + e.what());
         }
       }
       work[i].clear();
+      // Wall-clock schedule: due runs start (or stop) at the sensor's next frame.
+      if (writer && config_.schedule_clock == ScheduleClock::daemon_start) {
+        const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+        try {
+          while (s.sched_next < s.sched.size() && s.sched[s.sched_next].t_s <= now_s) {
+            apply_scheduled(*writer, s, writer->frames(i));
+          }
+        } catch (const std::exception& e) {
+          fail(std::string("writing failed: ") + e.what());
+        }
+      }
     }
     if (writer && (done || std::chrono::steady_clock::now() - last_flush >= interval ||
                    writer->buffered_frames() > (1 << 22))) {
       try {
-        writer->flush();
+        {
+          std::lock_guard file_lock(file_mutex_);
+          writer->flush();
+        }
         last_flush = std::chrono::steady_clock::now();
         std::error_code ec;
         const auto size = fs::file_size(session_file(), ec);
@@ -426,7 +479,11 @@ void Acquisition::recorder_main() {
   }
   if (writer) {
     try {
-      writer->commit();
+      {
+        std::lock_guard file_lock(file_mutex_);
+        writer_open_ = false;
+        writer->commit();
+      }
       std::error_code ec;
       const auto size = fs::file_size(session_file(), ec);
       if (!ec) bytes_written_ = size;
@@ -443,6 +500,71 @@ void Acquisition::recorder_main() {
       fail(std::string("closing failed: ") + e.what());
     }
   }
+}
+
+void Acquisition::apply_command(daq::RecordingWriter& writer, Sensor& s, const RunCommand& c, std::int64_t at,
+                                bool scheduled) {
+  std::lock_guard lock(mutex_);
+  if (s.open_run) {  // a start also ends the sensor's open run
+    writer.stop_run(*s.open_run, at);
+    runs_[s.open_run_row].info.sample_count = at - runs_[s.open_run_row].info.first_sample;
+    runs_[s.open_run_row].open = false;
+    s.open_run.reset();
+    s.open_run_scheduled = false;
+  }
+  if (c.action == RunCommand::Action::start) {
+    daq::RunInfo r;
+    r.label = c.label.empty() ? "run_" + std::to_string(runs_.size()) : c.label;
+    r.sensor_id = s.info.id;
+    r.speed_rpm = c.speed_rpm;
+    r.filling_rate = c.filling_rate;
+    r.particle_material = c.particle_material;
+    r.particle_diameter_m = c.particle_diameter_m;
+    r.first_sample = at;
+    r.start_utc_ns = c.start_utc_ns ? *c.start_utc_ns : (s.have_t0 ? s.next_utc_ns : daq::utc_now_ns());
+    s.open_run = writer.start_run(r);
+    s.open_run_row = runs_.size();
+    s.open_run_scheduled = scheduled;
+    runs_.push_back({r, true});
+  }
+}
+
+std::optional<std::int64_t> Acquisition::schedule_index(const Sensor& s, double t_s) const {
+  if (!schedule_origin_known_ || !s.have_t0) return std::nullopt;
+  // Stream index of the frame at t_s after the reference sensor's first frame; for
+  // another sensor via the UTC of its own first frame.
+  const double since_first_s = static_cast<double>(schedule_origin_utc_ns_ - s.first_utc_ns) * 1e-9 + t_s;
+  return static_cast<std::int64_t>(s.first_index) +
+         std::max<std::int64_t>(0, std::llround(since_first_s * s.info.sample_rate_hz));
+}
+
+void Acquisition::apply_scheduled(daq::RecordingWriter& writer, Sensor& s, std::int64_t at) {
+  const SchedEvent& e = s.sched[s.sched_next++];
+  schedule_pending_--;
+  const ScheduledRun& run = config_.schedule[e.run];
+  if (e.start) {
+    apply_command(writer, s, run.command, at, true);
+  } else if (s.open_run && s.open_run_scheduled) {  // a stop ends only the scheduled run
+    RunCommand stop;
+    stop.action = RunCommand::Action::stop;
+    apply_command(writer, s, stop, at);
+  } else {
+    return;
+  }
+  char t[32];
+  std::snprintf(t, sizeof t, "%.6g", e.t_s);
+  log_.log(Level::info, "schedule", std::string("run ") + (e.start ? "start '" + run.command.label + "'" : "stop") +
+                                        " for " + s.info.id + " at frame " + std::to_string(at) + " (t = " + t + " s)");
+}
+
+bool Acquisition::snapshot_live_file(const fs::path& file, const fs::path& copy) const {
+  const std::string live = session_file();
+  std::error_code ec;
+  if (live.empty() || !fs::equivalent(file, live, ec)) return false;
+  std::lock_guard file_lock(file_mutex_);
+  if (!writer_open_) return false;
+  fs::copy_file(live, copy, fs::copy_options::overwrite_existing);
+  return true;
 }
 
 json Acquisition::status() const {
@@ -497,6 +619,12 @@ json Acquisition::status() const {
           {"api_errors", api_errors_.load()},
           {"recorder_errors", recorder_errors_.load()},
           {"bytes_written", bytes_written_.load()},
+          {"schedule", {{"relative_to", config_.schedule_clock == ScheduleClock::none           ? "none"
+                                        : config_.schedule_clock == ScheduleClock::first_sample ? "first_sample"
+                                                                                                 : "daemon_start"},
+                        {"sensor", config_.schedule_sensor},
+                        {"runs", config_.schedule.size()},
+                        {"pending_events", schedule_pending_.load()}}},
           {"sensors", sensors},
           {"runs", runs}};
 }

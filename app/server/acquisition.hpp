@@ -9,18 +9,23 @@
 // Threading: offer()/on_*() run on the stream io thread; command(), status(),
 // metrics() and live() on the HTTP thread; the recorder on its own thread. If the
 // recorder fails (unwritable folder, disk full) it logs, counts and closes the file
-// as incomplete; acquisition and live analysis keep running.
+// as incomplete; acquisition and live analysis keep running. Runs from the config's
+// schedule are started and stopped by the recorder thread: on the sample clock at
+// exact frames (a block is split there), on the wall clock at the next frame.
 
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <thread>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "app/server/daemon_config.hpp"
 #include "app/server/log.hpp"
+#include "daq/recording_writer.hpp"
 #include "daq/stream/control.hpp"
 #include "daq/stream/integrity.hpp"
 #include "daq/stream/live_analysis.hpp"
@@ -53,6 +58,11 @@ class Acquisition final : public daq::stream::StreamSink {
   nlohmann::json live(const std::string& sensor_id, std::size_t trace_frames, std::size_t max_bins) const;
   void count_api_error() { api_errors_++; }
   std::string session_file() const;
+  const DaemonConfig& config() const { return config_; }
+  /// If `file` is the session file being recorded, copies it as of its last flush to
+  /// `copy` (the recorder waits meanwhile; its queues absorb the pause) and returns
+  /// true; false when `file` is not the live file or the recorder has closed it.
+  bool snapshot_live_file(const std::filesystem::path& file, const std::filesystem::path& copy) const;
 
  private:
   struct Item {
@@ -64,6 +74,11 @@ class Acquisition final : public daq::stream::StreamSink {
     std::size_t bytes() const { return block.samples.size() * sizeof(float) + 64; }
   };
   struct Sensor;
+  struct SchedEvent {
+    double t_s;        // s after the schedule's origin
+    bool start;        // else the stop of a run with duration_s
+    std::size_t run;   // index in config_.schedule
+  };
   struct RunRow {
     daq::RunInfo info;
     bool open = true;
@@ -72,6 +87,12 @@ class Acquisition final : public daq::stream::StreamSink {
   void push_items(Sensor& s, std::vector<daq::stream::TrackedItem>& items);
   void push(Sensor& s, Item&& item);  // caller holds mutex_
   void recorder_main();
+  // Recorder thread: run start/stop at frame `at` of the sensor (a start ends an open run).
+  void apply_command(daq::RecordingWriter& writer, Sensor& s, const daq::stream::RunCommand& c, std::int64_t at,
+                     bool scheduled = false);
+  void apply_scheduled(daq::RecordingWriter& writer, Sensor& s, std::int64_t at);
+  /// Sample clock: stream index of the sensor's frame at t_s after the schedule's origin.
+  std::optional<std::int64_t> schedule_index(const Sensor& s, double t_s) const;
   Sensor* find(const std::string& id) const;
 
   DaemonConfig config_;
@@ -85,6 +106,15 @@ class Acquisition final : public daq::stream::StreamSink {
   std::string session_file_;
   std::string recorder_state_ = "not started";  // recording | failed: ... | closed
   std::vector<RunRow> runs_;
+  // Held by the recorder around every HDF5 call on the live file (create, flush,
+  // commit, close) and by snapshot_live_file(), so a copy is never taken mid-flush.
+  mutable std::mutex file_mutex_;
+  bool writer_open_ = false;  // guarded by file_mutex_
+  // Schedule (recorder thread): origin of the sample clock, start of the wall clock.
+  std::int64_t schedule_origin_utc_ns_ = 0;
+  bool schedule_origin_known_ = false;
+  std::chrono::steady_clock::time_point started_;
+  std::atomic<std::uint64_t> schedule_pending_{0};
 
   std::atomic<std::uint64_t> malformed_{0}, unknown_sensor_{0}, rejected_{0}, connections_total_{0},
       connected_{0}, api_errors_{0}, recorder_errors_{0}, bytes_written_{0}, not_recorded_samples_{0},

@@ -61,6 +61,10 @@ DaemonConfig load_daemon_config(const std::filesystem::path& file) {
     c.live_nperseg = static_cast<std::size_t>(live->integer_in("nperseg", 16, 65536));
     live->finish();
   }
+  if (auto a = p.optional_child("analysis")) {
+    c.analysis = config::AnalysisConfig::load(*a);
+    c.analysis.validate(file.string() + ": analysis");
+  }
   for (const auto& s : p.children("sensors")) {
     daq::SensorInfo si;
     si.id = s.text("id");
@@ -79,6 +83,47 @@ DaemonConfig load_daemon_config(const std::filesystem::path& file) {
     c.sensors.push_back(si);
   }
   if (c.sensors.empty()) p.fail("sensors", "at least one sensor");
+  auto configured = [&](const std::string& id) {
+    for (const auto& s : c.sensors)
+      if (s.id == id) return true;
+    return false;
+  };
+  if (auto sc = p.optional_child("schedule")) {
+    const std::string rel = sc->choice("relative_to", {"first_sample", "daemon_start"});
+    c.schedule_clock = rel == "first_sample" ? ScheduleClock::first_sample : ScheduleClock::daemon_start;
+    if (c.schedule_clock == ScheduleClock::first_sample) {
+      c.schedule_sensor = sc->text("sensor");
+      if (!configured(c.schedule_sensor)) sc->fail("sensor", "the id of a configured sensor (sensors[].id)");
+    }
+    double end_s = 0;
+    std::size_t k = 0;
+    for (const auto& r : sc->children("runs")) {
+      ScheduledRun run;
+      run.at_s = r.number_in("at_s", 0, 1e7);
+      if (k > 0 && run.at_s < end_s)
+        r.fail("at_s", "a time >= " + std::to_string(end_s) + " s, the end of the previous run (runs are in time order "
+                       "and do not overlap)");
+      if (r.has("duration_s")) run.duration_s = r.number_in("duration_s", 0, 1e7, true);
+      auto& cmd = run.command;
+      cmd.action = daq::stream::RunCommand::Action::start;
+      cmd.label = r.text_or("label", "");
+      if (r.has("speed_rpm")) cmd.speed_rpm = r.number_in("speed_rpm", 0, 1e6);
+      if (r.has("filling_rate")) cmd.filling_rate = r.number_in("filling_rate", 0, 1);
+      cmd.particle_material = r.text_or("particle_material", "");
+      if (r.has("particle_diameter_m")) cmd.particle_diameter_m = r.number_in("particle_diameter_m", 0, 1, true);
+      if (r.has("sensor_id")) {
+        cmd.sensor_id = r.text("sensor_id");
+        if (!configured(*cmd.sensor_id)) r.fail("sensor_id", "the id of a configured sensor (sensors[].id)");
+      }
+      r.finish();
+      // An open-ended run lasts until the next one starts: the next may start at its own start.
+      end_s = run.duration_s > 0 ? run.at_s + run.duration_s : run.at_s;
+      c.schedule.push_back(std::move(run));
+      ++k;
+    }
+    if (c.schedule.empty()) sc->fail("runs", "at least one run: {\"at_s\": 0, \"duration_s\": 2, \"speed_rpm\": 300, ...}");
+    sc->finish();
+  }
   p.finish();
   return c;
 }

@@ -7,9 +7,24 @@
 #include <string>
 #include <vector>
 
+#include "config/analysis_config.hpp"
 #include "daq/session.hpp"
+#include "daq/stream/control.hpp"
 
 namespace pdrig::app::server {
+
+/// A run of the config's schedule (docs/stream-protocol.md, "Scheduled runs").
+struct ScheduledRun {
+  double at_s = 0;          ///< start, s after the schedule's origin
+  double duration_s = 0;    ///< > 0; 0 = open until the next start, an API stop or the end
+  daq::stream::RunCommand command;  ///< action start; sensor_id absent = every sensor
+};
+
+enum class ScheduleClock {
+  none,
+  first_sample,  ///< sample clock of schedule.sensor, from its first recorded frame: exact frames
+  daemon_start,  ///< wall clock from the daemon's start: acts at each sensor's next frame
+};
 
 struct DaemonConfig {
   std::string session_prefix = "session";
@@ -28,6 +43,10 @@ struct DaemonConfig {
   double live_history_s = 4, live_rms_window_s = 1;
   std::size_t live_nperseg = 1024;
   double shutdown_grace_s = 2;
+  config::AnalysisConfig analysis;        ///< for the served reports ("analysis", optional)
+  ScheduleClock schedule_clock = ScheduleClock::none;
+  std::string schedule_sensor;            ///< first_sample: the sensor whose clock counts
+  std::vector<ScheduledRun> schedule;     ///< in time order, not overlapping
 };
 
 DaemonConfig load_daemon_config(const std::filesystem::path& file);

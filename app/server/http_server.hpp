@@ -5,12 +5,18 @@
 //   GET  /                  dashboard (app/web, embedded at build time)
 //   GET  /api/status        sensors, counters, runs (JSON)
 //   GET  /api/live?sensor=  live RMS, trace and Welch PSD of one sensor (JSON)
+//   GET  /api/events?sensor= the same JSON pushed as server-sent events at ~4 Hz
+//                           (with /api/status every 4th event)
 //   POST /api/runs/start    JSON body: label, speed_rpm, filling_rate, particle_material,
 //   POST /api/runs/stop       particle_diameter_m, sensor_id (optional)
 //   GET  /metrics           Prometheus text format
-// When a token is configured, /api/ and /metrics need "Authorization: Bearer <token>".
+//   GET  /api/sessions      the session files of the recording folder (JSON)
+//   GET  /report?session=   HTML report of one of them (default: the one being recorded),
+//                           rendered on a worker thread (app/server/session_reports.hpp)
+// When a token is configured, /api/, /metrics and /report need "Authorization: Bearer
+// <token>" (/report and /api/events also take ?token=, for links and EventSource).
 // Requests are bounded (headers 8 KiB, body 64 KiB, 15 s to arrive); errors are JSON
-// {"error": "..."} with 400/401/404/405/413, counted in pdrig_api_errors_total.
+// {"error": "..."} with 400/401/404/405/409/413/503, counted in pdrig_api_errors_total.
 
 #include <utility>  // before Asio: Boost 1.74 awaitable.hpp uses std::exchange unincluded
 

@@ -33,4 +33,5 @@ string(APPEND _web_cpp "const WebAsset* find_web_asset(const std::string& path) 
 set(_web_out ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
 file(CONFIGURE OUTPUT ${_web_out} CONTENT "${_web_cpp}" @ONLY)
 target_sources(pdrig PRIVATE ${PDRIG_SERVER_SOURCES} ${_web_out})
-target_link_libraries(pdrig PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+# The daemon serves session reports (app/server/session_reports.cpp): compare is required.
+target_link_libraries(pdrig PRIVATE pdrig::compare nlohmann_json::nlohmann_json Threads::Threads)

@@ -1,5 +1,9 @@
-// pdrig dashboard: polls /api/status (1 Hz) and /api/live (4 Hz), draws the time trace
-// and the PSD as SVG polylines, and starts/stops runs through POST /api/runs/*.
+// pdrig dashboard: live data and status arrive as server-sent events from
+// /api/events (live ~4 Hz, status ~1 Hz); when no event has come for 1.5 s (no
+// EventSource, stream refused or broken) it polls /api/status (1 Hz) and /api/live
+// (4 Hz) instead, until events flow again. It lists /api/sessions (0.2 Hz), draws the
+// time trace and the PSD as SVG polylines, starts/stops runs through POST /api/runs/*
+// and links to each session's report (/report?session=).
 // Vanilla JS, no external resources, no build step. A token (when the daemon needs
 // one) is taken from ?token= and sent as "Authorization: Bearer".
 'use strict';
@@ -7,6 +11,9 @@ const token = new URLSearchParams(location.search).get('token');
 const headers = token ? { Authorization: 'Bearer ' + token } : {};
 const colours = ['#c00', '#070', '#00c'];
 let selected = null;
+let source = null;    // EventSource on /api/events for the selected sensor
+let lastEvent = 0;    // Date.now() of the last server-sent event
+const eventsFresh = () => Date.now() - lastEvent < 1500;
 
 function $(id) { return document.getElementById(id); }
 function fmt(v, d = 4) { return v === null || v === undefined ? '–' : Number(v).toPrecision(d); }
@@ -56,14 +63,27 @@ function drawLive(live) {
   $('rms').tBodies[0].innerHTML = rows.join('');
 }
 
+function reportUrl(name) {
+  return '/report?session=' + encodeURIComponent(name) + (token ? '&token=' + encodeURIComponent(token) : '');
+}
+function baseName(path) { return path.split('/').pop(); }
+
+function drawSessions(list) {
+  $('sessions').tBodies[0].innerHTML = list.sessions.map(s =>
+    `<tr data-session="${s.name}"><th>${s.name}${s.live ? ' (recording)' : ''}</th><td>${s.size_bytes}</td>` +
+    `<td>${s.modified_utc.slice(0, 19)}</td><td><a class="session-report" href="${reportUrl(s.name)}">report</a></td></tr>`).join('');
+}
+
 function drawStatus(st) {
   $('session').textContent = st.session_file || '(no file)';
+  if (st.session_file) $('report-link').href = reportUrl(baseName(st.session_file));
   $('recorder').textContent = 'recorder: ' + st.recorder;
   const sel = $('sensor-select');
   if (sel.options.length !== st.sensors.length) {
     sel.replaceChildren(...st.sensors.map(s => new Option(s.id, s.id)));
     selected = selected || (st.sensors[0] && st.sensors[0].id);
     sel.value = selected;
+    if (!source) openEvents();
   }
   $('sensors').tBodies[0].innerHTML = st.sensors.map(s => {
     const gaps = Object.entries(s.gaps).filter(([, v]) => v > 0).map(([k, v]) => k + ' ' + v).join(', ') || '0';
@@ -76,6 +96,19 @@ function drawStatus(st) {
     `<td>${r.sample_count}</td><td class="${r.open ? 'open' : ''}">${r.open ? 'open' : 'done'}</td></tr>`).join('');
   const open = st.runs.filter(r => r.open);
   $('current-run').textContent = open.length ? 'open: ' + open.map(r => r.label + ' (' + r.sensor_id + ')').join(', ') : 'no open run';
+}
+
+function withToken(path) { return token ? path + '&token=' + encodeURIComponent(token) : path; }
+function openEvents() {
+  if (source) source.close();
+  source = null;
+  if (!window.EventSource || !selected) return;
+  source = new EventSource(withToken('/api/events?sensor=' + encodeURIComponent(selected)));
+  source.addEventListener('live', e => { lastEvent = Date.now(); drawLive(JSON.parse(e.data)); showTransport(); });
+  source.addEventListener('status', e => { lastEvent = Date.now(); drawStatus(JSON.parse(e.data)); });
+}
+function showTransport() {
+  $('live-transport').textContent = eventsFresh() ? 'live: server-sent events' : 'live: polling';
 }
 
 async function postRun(action) {
@@ -92,20 +125,27 @@ async function postRun(action) {
   });
   const j = await r.json();
   $('run-message').textContent = r.ok ? '' : j.error;
-  pollStatus();
+  pollStatus(true);
 }
 
-async function pollStatus() {
+async function pollStatus(force = false) {
+  if (eventsFresh() && !force) return;
   try { drawStatus(await getJson('/api/status')); } catch (e) { $('recorder').textContent = String(e); }
 }
+async function pollSessions() {
+  try { drawSessions(await getJson('/api/sessions')); } catch (e) { /* next poll */ }
+}
 async function pollLive() {
-  if (!selected) return;
+  showTransport();
+  if (!selected || eventsFresh()) return;
   try { drawLive(await getJson('/api/live?sensor=' + encodeURIComponent(selected))); } catch (e) { /* next poll */ }
 }
 
-$('sensor-select').addEventListener('change', e => { selected = e.target.value; pollLive(); });
+$('sensor-select').addEventListener('change', e => { selected = e.target.value; lastEvent = 0; openEvents(); pollLive(); });
 $('run-start').addEventListener('click', () => postRun('start'));
 $('run-stop').addEventListener('click', () => postRun('stop'));
 pollStatus();
+pollSessions();
 setInterval(pollStatus, 1000);
+setInterval(pollSessions, 5000);
 setInterval(pollLive, 250);

@@ -3,6 +3,7 @@
 // quiet, finalised on exit. Internal to sim/fem.
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include <gmsh.h>
 
@@ -35,6 +36,9 @@ class GmshSession {
   }
   std::lock_guard<std::mutex> lock_;
 };
+
+/// Physical group of the entities `tags` of dimension dim, named (Gmsh 4.8 API).
+void add_named_group(int dim, const std::vector<int>& tags, const std::string& name);
 
 /// The mesh of the current Gmsh model: 3-D elements (Tet4/Tet10, other types rejected) and
 /// physical groups as node sets (all dimensions) and element sets (volumes).

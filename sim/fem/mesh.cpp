@@ -90,9 +90,11 @@ double volume_m3(const Mesh& mesh) {
   Eigen::MatrixXd dn;
   double v = 0;
   Eigen::Matrix<double, Eigen::Dynamic, 3> xe(npe, 3);
+  // det J is cubic in xi for a (curved) Tet10: a degree-3 rule integrates it exactly.
+  const auto rule = mesh.type == ElementType::tet10 ? tet_rule_collapsed(3) : tet_rule_degree2();
   for (std::size_t e = 0; e < mesh.element_count(); ++e) {
     for (int a = 0; a < npe; ++a) xe.row(a) = mesh.nodes_m[mesh.element(e)[a]].transpose();
-    for (const auto& q : tet_rule_degree2()) {
+    for (const auto& q : rule) {
       shape_functions(mesh.type, q.xi, sf, dn);
       v += q.weight * (xe.transpose() * dn).determinant();
     }

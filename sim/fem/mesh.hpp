@@ -52,7 +52,7 @@ struct Mesh {
 /// label and file), Tet10 mid-side nodes near their edge midpoints. Throws MeshError.
 void validate(const Mesh& mesh);
 
-/// Total volume [m^3] (4-point rule, exact for straight-sided elements).
+/// Total volume [m^3], exact for the element geometry (curved Tet10 included).
 double volume_m3(const Mesh& mesh);
 
 /// Tet4 -> Tet10 by inserting straight mid-side nodes (shared between elements).

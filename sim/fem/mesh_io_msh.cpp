@@ -75,6 +75,25 @@ Mesh detail::mesh_from_gmsh_model(const std::string& source) {
   }
   if (!have) throw MeshError(source + ": no tetrahedra in the mesh (was it meshed in 3-D?)");
 
+  // Drop nodes no tetrahedron uses (geometry points such as arc centres, nodes of lower-
+  // dimensional entities outside the body): they would leave zero rows in K and M.
+  std::vector<int> new_index(mesh.nodes_m.size(), -1);
+  for (int c : mesh.connectivity) new_index[c] = 0;
+  int kept = 0;
+  for (std::size_t i = 0; i < new_index.size(); ++i)
+    if (new_index[i] == 0) {
+      new_index[i] = kept;
+      mesh.nodes_m[kept] = mesh.nodes_m[i];
+      mesh.node_labels[kept] = mesh.node_labels[i];
+      ++kept;
+    }
+  if (static_cast<std::size_t>(kept) != new_index.size()) {
+    mesh.nodes_m.resize(kept);
+    mesh.node_labels.resize(kept);
+    for (int& c : mesh.connectivity) c = new_index[c];
+    for (auto& [tag, i] : index) i = new_index[i];
+  }
+
   gmsh::vectorpair groups;
   gmsh::model::getPhysicalGroups(groups);
   for (const auto& [dim, tag] : groups) {
@@ -85,7 +104,8 @@ Mesh detail::mesh_from_gmsh_model(const std::string& source) {
     std::vector<double> nc;
     gmsh::model::mesh::getNodesForPhysicalGroup(dim, tag, ntags, nc);
     auto& ns = mesh.node_sets[name];
-    for (std::size_t t : ntags) ns.push_back(index.at(t));
+    for (std::size_t t : ntags)
+      if (const int i = index.at(t); i >= 0) ns.push_back(i);
     std::sort(ns.begin(), ns.end());
     ns.erase(std::unique(ns.begin(), ns.end()), ns.end());
     if (dim == 3) {

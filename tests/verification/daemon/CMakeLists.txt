@@ -12,3 +12,19 @@ pdrig_test(test_dashboard_browser LABEL verification
   SOURCES test_dashboard_browser.cpp
   LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_dashboard_browser pdrig)
+pdrig_test(test_daemon_report LABEL verification
+  SOURCES test_daemon_report.cpp
+  LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_report pdrig)
+pdrig_test(test_daemon_events LABEL verification
+  SOURCES test_daemon_events.cpp
+  LIBS pdrig::daq_stream Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_events pdrig)
+pdrig_test(test_daemon_schedule LABEL verification
+  SOURCES test_daemon_schedule.cpp
+  LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_schedule pdrig)
+pdrig_test(test_daemon_resources LABEL verification
+  SOURCES test_daemon_resources.cpp
+  LIBS pdrig::daq_stream Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_resources pdrig)

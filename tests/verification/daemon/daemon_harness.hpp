@@ -103,6 +103,7 @@ class Daemon {
   struct Reply {
     int status = 0;
     std::string body;
+    std::string content_type;
     nlohmann::json json() const { return nlohmann::json::parse(body); }
   };
   Reply http(const std::string& method, const std::string& target, const std::string& body = "",
@@ -125,7 +126,7 @@ class Daemon {
     beast::flat_buffer buf;
     bhttp::response<bhttp::string_body> res;
     bhttp::read(stream, buf, res);
-    return {static_cast<int>(res.result_int()), res.body()};
+    return {static_cast<int>(res.result_int()), res.body(), std::string(res[bhttp::field::content_type])};
   }
   nlohmann::json status() const { return http("GET", "/api/status").json(); }
 

@@ -1,7 +1,9 @@
 // The dashboard in a real browser (Debian's headless chromium over the DevTools
-// protocol) while a replay streams into the daemon: live numbers appear and change,
+// protocol) while a replay streams into the daemon: live numbers appear and change
+// (by server-sent events, and by polling when the browser lacks EventSource),
 // and starting and stopping a run from the page creates the run with the form's
-// values. Checked against the daemon's status API, not against the page itself.
+// values; its report link opens the report of the session with that run. Checked
+// against the daemon's status API and the values typed, not against the page itself.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -36,6 +38,11 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   EXPECT_TRUE(seen["ok"].get<bool>());
   EXPECT_GT(seen["frames2"].get<double>(), seen["frames1"].get<double>());
   EXPECT_GE(seen["psd_lines"].get<int>(), 3);
+  // Live data came by server-sent events; without EventSource the page polls instead.
+  EXPECT_EQ(seen["transport"], "live: server-sent events") << seen.dump();
+  EXPECT_FALSE(seen["poll_has_event_source"].get<bool>());
+  EXPECT_EQ(seen["poll_transport"], "live: polling") << seen.dump();
+  EXPECT_GT(seen["poll_frames2"].get<double>(), seen["poll_frames1"].get<double>()) << seen.dump();
   const auto st = d.status();
   ASSERT_EQ(st["runs"].size(), 1u) << st.dump();
   const auto& run = st["runs"][0];
@@ -46,5 +53,12 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   EXPECT_DOUBLE_EQ(run["particle_diameter_m"].get<double>(), 0.002);
   EXPECT_FALSE(run["open"].get<bool>());
   EXPECT_GT(run["sample_count"].get<int>(), 0);
+  // The dashboard's report link leads to the report of the session being recorded,
+  // which holds the run made from the page: 450 rpm, so one spectra and one RMS figure.
+  const std::string name = std::filesystem::path(d.session_file()).filename().string();
+  EXPECT_EQ(seen["report_href"], "/report?session=" + name);
+  EXPECT_EQ(seen["report_url"], url + "report?session=" + name);
+  EXPECT_NE(seen["report_title"].get<std::string>().find(name), std::string::npos) << seen.dump();
+  EXPECT_EQ(seen["report_figures"], nlohmann::json({"fig-spectra-450rpm-particles", "fig-rms-450rpm"})) << seen.dump();
   EXPECT_EQ(d.stop(), 0);
 }
