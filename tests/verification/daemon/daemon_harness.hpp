@@ -22,6 +22,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/temp_dir.hpp"
+
 extern char** environ;
 
 namespace pdrig::test {
@@ -145,5 +147,16 @@ class Daemon {
   std::filesystem::path port_file_, log_;
   nlohmann::json ports_;
 };
+
+/// The shipped sample session the daemon tests replay, and its frame count.
+inline const std::string sample_session = std::string(PDRIG_SOURCE_DIR) + "/recordings/synthetic-bench-session.h5";
+inline constexpr std::uint64_t sample_session_frames = 294912;
+
+/// Writes daemon_config() for a recording folder dir/rec into dir/rig.json.
+inline std::filesystem::path write_daemon_config(const TempDir& dir) {
+  const std::filesystem::path cfg = dir / "rig.json";
+  std::ofstream(cfg) << daemon_config(dir / "rec");
+  return cfg;
+}
 
 }  // namespace pdrig::test

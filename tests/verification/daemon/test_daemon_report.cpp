@@ -19,14 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string sample = std::string(PDRIG_SOURCE_DIR) + "/recordings/synthetic-bench-session.h5";
-constexpr std::uint64_t sample_frames = 294912;
-
-fs::path write_config(const TempDir& dir) {
-  const fs::path cfg = dir / "rig.json";
-  std::ofstream(cfg) << pdrig::test::daemon_config(dir / "rec");
-  return cfg;
-}
+const std::string& sample = pdrig::test::sample_session;
+constexpr std::uint64_t sample_frames = pdrig::test::sample_session_frames;
+using pdrig::test::write_daemon_config;
 
 std::string inspect(const TempDir& dir, const std::string& html, const std::string& session) {
   const fs::path page = dir / "page.html";
@@ -41,7 +36,7 @@ TEST(DaemonReport, serves_the_report_of_a_finished_session_in_the_recording_fold
   TempDir dir;
   fs::create_directories(dir / "rec");
   fs::copy_file(sample, dir / "rec" / "bench-earlier.h5");
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   const auto r = d.http("GET", "/report?session=bench-earlier.h5");
   ASSERT_EQ(r.status, 200) << r.body;
@@ -71,7 +66,7 @@ TEST(DaemonReport, serves_the_report_of_a_finished_session_in_the_recording_fold
 
 TEST(DaemonReport, serves_the_report_of_the_session_being_recorded) {
   TempDir dir;
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   run_command(std::string(PDRIG_BINARY) + " replay " + sample + " --to 127.0.0.1:" +
               std::to_string(d.port("binary_tcp_port")) + " --speed max --quiet");
@@ -100,7 +95,7 @@ TEST(DaemonReport, names_leading_outside_the_recording_folder_are_refused) {
   fs::copy_file(sample, dir / "outside.h5");
   fs::create_symlink(dir / "outside.h5", dir / "rec" / "link.h5");
   fs::copy_file(sample, dir / "rec" / ".hidden.h5");
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   const std::string outside = (dir / "outside.h5").string();
   struct Case {

@@ -22,14 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string sample = std::string(PDRIG_SOURCE_DIR) + "/recordings/synthetic-bench-session.h5";
-constexpr std::uint64_t sample_frames = 294912;
-
-fs::path write_config(const TempDir& dir) {
-  const fs::path cfg = dir / "rig.json";
-  std::ofstream(cfg) << pdrig::test::daemon_config(dir / "rec");
-  return cfg;
-}
+const std::string& sample = pdrig::test::sample_session;
+constexpr std::uint64_t sample_frames = pdrig::test::sample_session_frames;
+using pdrig::test::write_daemon_config;
 
 std::string oracle(const std::string& recorded, const std::string& flags = "") {
   int code = 0;
@@ -85,7 +80,7 @@ void replay(const Daemon& d, const std::string& mode, const std::string& extra =
 
 void round_trip(const std::string& mode) {
   TempDir dir;
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   replay(d, mode);
   ASSERT_TRUE(d.wait_recorded(sample_frames)) << d.status().dump();
@@ -106,7 +101,7 @@ TEST(DaemonRoundTrip, text_mode_at_10x_reproduces_every_sample_and_run) { round_
 
 TEST(DaemonRoundTrip, kill_minus_nine_mid_run_then_restart) {
   TempDir dir;
-  const fs::path cfg = write_config(dir);
+  const fs::path cfg = write_daemon_config(dir);
   std::string cut_file;
   {
     Daemon d(dir.path(), cfg, "first");
@@ -142,7 +137,7 @@ TEST(DaemonRoundTrip, kill_minus_nine_mid_run_then_restart) {
 
 TEST(DaemonRoundTrip, runs_started_and_stopped_through_the_api) {
   TempDir dir;
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   std::thread t([&] { replay(d, "binary", "--no-runs"); });
   ASSERT_TRUE(d.wait_recorded(30000));
@@ -176,7 +171,7 @@ TEST(DaemonRoundTrip, udp_replay_accounts_for_every_sample) {
   // equality: recorded row k must be original row k + (lost samples of the gaps before
   // it), bit for bit, and recorded + lost must cover the stream up to its last frame.
   TempDir dir;
-  Daemon d(dir.path(), write_config(dir));
+  Daemon d(dir.path(), write_daemon_config(dir));
   ASSERT_TRUE(d.running()) << d.log();
   run_command(std::string(PDRIG_BINARY) + " replay " + sample + " --to 127.0.0.1:" +
               std::to_string(d.port("udp_port")) + " --speed 10 --mode udp --no-runs --quiet");

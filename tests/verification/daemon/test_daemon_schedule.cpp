@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string sample = std::string(PDRIG_SOURCE_DIR) + "/recordings/synthetic-bench-session.h5";
-constexpr std::uint64_t sample_frames = 294912;
+const std::string& sample = pdrig::test::sample_session;
+constexpr std::uint64_t sample_frames = pdrig::test::sample_session_frames;
 
 /// The test config with a "schedule" object added.
 fs::path config_with_schedule(const TempDir& dir, const std::string& schedule) {
