@@ -4,6 +4,9 @@ add_executable(pdrig
   main.cpp
   commands.cpp
   cli.cpp
+  sim_session.cpp
+  sweep_plan.cpp
+  sweep_local.cpp
   ${PDRIG_COMMAND_SOURCES})
 target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::config Boost::program_options HDF5::HDF5)
 # Libraries added by later folders (sim, compare) link here when present.
@@ -12,5 +15,16 @@ foreach(lib IN ITEMS pdrig::sim pdrig::compare)
     target_link_libraries(pdrig PRIVATE ${lib})
   endif()
 endforeach()
+# pdrig sweep across ranks and machines: Debian's OpenMPI (C API); without it a sweep
+# launched under mpirun refuses to run instead of repeating every point on every rank.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  target_sources(pdrig PRIVATE sweep_mpi.cpp)
+  target_link_libraries(pdrig PRIVATE MPI::MPI_C)
+  # mpi.h pulls in the deprecated C++ bindings when compiled as C++; only the C API is used.
+  target_compile_definitions(pdrig PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+else()
+  target_sources(pdrig PRIVATE sweep_no_mpi.cpp)
+endif()
 # The acquisition daemon (pdrig serve): app/server/*.cpp and the embedded dashboard.
 include(server/server.cmake)

@@ -1,0 +1,231 @@
+#include "app/sim_session.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "config/params.hpp"
+#include "config/version.hpp"
+#include "daq/hdf5_handle.hpp"
+#include "daq/recording_reader.hpp"
+#include "daq/recording_writer.hpp"
+
+namespace pdrig::app {
+
+namespace h5 = daq::h5;
+
+namespace {
+
+const char* kModel =
+    "lumped gear pair (Kahraman-Singh, sim/gear) + DEM damper in the driver's cavity, co-rotating frame, "
+    "rigid cavity walls (sim/coupling)";
+
+std::string run_group_name(std::size_t i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "run_%04zu", i);
+  return name;
+}
+
+void write_dataset(hid_t group, const char* name, const std::vector<double>& v, hsize_t columns, const std::string& file) {
+  hsize_t dims[2] = {v.size() / columns, columns};
+  h5::Handle space(H5Screate_simple(columns == 1 ? 1 : 2, dims, nullptr), H5Sclose);
+  h5::Handle ds(h5::check(H5Dcreate2(group, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file, name),
+                H5Dclose);
+  h5::check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), file, name);
+}
+
+std::vector<double> read_dataset(hid_t group, const char* name, const std::string& file) {
+  if (!h5::exists(group, name)) return {};
+  h5::Handle ds(h5::check(H5Dopen2(group, name, H5P_DEFAULT), file, name), H5Dclose);
+  h5::Handle space(H5Dget_space(ds), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<double> v(static_cast<std::size_t>(n));
+  if (n > 0) h5::check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), file, name);
+  return v;
+}
+
+void write_simulation_group(const std::string& file, const sim::SimCase& c, const std::vector<sim::PointResult>& points) {
+  h5::Handle f(h5::check(H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), file, "reopen"), H5Fclose);
+  h5::Handle g = h5::create_group(f, "simulation", file);
+  h5::write_attr(g, "case_file", c.file);
+  h5::write_attr(g, "case_digest", case_digest(c.text));
+  h5::write_attr(g, "case_text", c.text);
+  h5::write_attr(g, "model", std::string(kModel));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const sim::PointResult& r = points[i];
+    h5::Handle rg = h5::create_group(g, run_group_name(i), file);
+    h5::write_attr(rg, "speed_rpm", r.speed_rpm);
+    h5::write_attr(rg, "filling_rate", r.filling_rate);
+    h5::write_attr(rg, "particles", static_cast<std::int64_t>(r.particles));
+    h5::write_attr(rg, "n_full", static_cast<std::int64_t>(r.n_full));
+    h5::write_attr(rg, "dem_dt_s", r.dem_dt_s);
+    h5::write_attr(rg, "rayleigh_time_s", r.rayleigh_time_s);
+    h5::write_attr(rg, "stiffness_scale", r.stiffness_scale);
+    h5::write_attr(rg, "coupling_interval_s", r.coupling_interval_s);
+    h5::write_attr(rg, "load_scale", r.load_scale);
+    h5::write_attr(rg, "dissipated_j", r.dissipated_j);
+    h5::write_attr(rg, "dissipated_power_w", r.dissipated_power_w());
+    h5::write_attr(rg, "work_on_gear_j", r.work_on_gear_j);
+    h5::write_attr(rg, "stored_change_j", r.stored_change_j);
+    h5::write_attr(rg, "wall_time_gear_s", r.wall_time_gear_s);
+    h5::write_attr(rg, "wall_time_dem_s", r.wall_time_dem_s);
+    h5::write_attr(rg, "wall_time_total_s", r.wall_time_total_s);
+    if (r.damper_force_n.empty()) continue;
+    write_dataset(rg, "damper_force_n", r.damper_force_n, 2, file);
+    write_dataset(rg, "damper_torque_n_m", r.damper_torque_n_m, 1, file);
+    h5::Handle fs(H5Dopen2(rg, "damper_force_n", H5P_DEFAULT), H5Dclose);
+    h5::write_attr(fs, "unit", std::string("N"));
+    h5::write_attr(fs, "axis", std::string("x,y"));
+    h5::write_attr(fs, "sample_rate_hz", r.sample_rate_hz);
+    h5::Handle ts(H5Dopen2(rg, "damper_torque_n_m", H5P_DEFAULT), H5Dclose);
+    h5::write_attr(ts, "unit", std::string("N m"));
+    h5::write_attr(ts, "sample_rate_hz", r.sample_rate_hz);
+  }
+}
+
+void fsync_file(const std::filesystem::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    (void)::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+/// One line per finished point: what was simulated and where the time went.
+void print_point_summary(const sim::PointResult& r) {
+  if (r.filling_rate == 0) {
+    std::printf("  %s: gear pair alone, %.3g s recorded, %.1f s wall\n", point_label(r.speed_rpm, 0).c_str(),
+                r.duration_s(), r.wall_time_total_s);
+    return;
+  }
+  std::printf("  %s: %lld particles (N_full %lld, load x %.3g), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
+              "coupling %.3g s; %.3g s recorded, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
+              point_label(r.speed_rpm, r.filling_rate).c_str(), r.particles, r.n_full, r.load_scale, r.dem_dt_s,
+              r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(), r.dissipated_power_w(),
+              r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
+}
+
+std::string case_digest(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::string point_label(double rpm, double phi) {
+  char label[64];
+  std::snprintf(label, sizeof label, "%.0frpm-%g%%", rpm, std::round(phi * 1e4) / 100);
+  return label;
+}
+
+void write_sim_session(const std::filesystem::path& target, const sim::SimCase& c,
+                       const std::vector<sim::PointResult>& points, const std::string& producer) {
+  if (points.empty()) throw std::invalid_argument("simulated session " + target.string() + ": no points");
+  const double rate = points.front().sample_rate_hz;
+  daq::SessionInfo s;
+  s.session_id = c.name;
+  s.description = "SIMULATED by " + producer + " (" + c.file + "): " + c.description;
+  s.source = "simulated";
+  s.software_version = config::software_version;
+  s.start_utc_ns = daq::utc_now_ns();
+  s.rig = {c.name, c.driver_teeth, c.driven_teeth};
+  daq::SensorInfo sensor;
+  sensor.id = "sim-gear-centre";
+  sensor.location = c.output.location;
+  sensor.sample_rate_hz = rate;
+  sensor.axes = {"x", "y", "z"};
+  sensor.unit = "m/s^2";
+  sensor.axis_mapping = "x=across line of action,y=along line of action,z=axial";
+  sensor.t0_utc_ns = s.start_utc_ns;
+
+  // The recording writer is atomic by itself; the /simulation group is added before
+  // the final rename so that the target never exists without it.
+  const std::filesystem::path partial = target.parent_path() / ("." + target.filename().string() + ".sim-partial");
+  std::error_code ec;
+  std::filesystem::remove(partial, ec);
+  try {
+    {
+      daq::RecordingWriter w(partial, s);
+      const std::size_t si = w.add_sensor(sensor);
+      for (const auto& p : points) {
+        if (p.sample_rate_hz != rate)
+          throw std::invalid_argument("simulated session " + target.string() + ": points at different sample rates");
+        daq::RunInfo run;
+        run.label = point_label(p.speed_rpm, p.filling_rate);
+        run.sensor_id = sensor.id;
+        run.speed_rpm = p.speed_rpm;
+        run.filling_rate = p.filling_rate;
+        run.first_sample = w.frames(si);
+        w.append(si, p.acceleration_xyz);
+        run.sample_count = w.frames(si) - run.first_sample;
+        run.start_utc_ns = s.start_utc_ns + static_cast<std::int64_t>(run.first_sample / rate * 1e9);
+        w.add_run(run);
+      }
+      w.commit();
+    }
+    write_simulation_group(partial.string(), c, points);
+    fsync_file(partial);
+    std::filesystem::rename(partial, target);
+  } catch (...) {
+    std::filesystem::remove(partial, ec);
+    throw;
+  }
+}
+
+std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file, std::string* digest) {
+  const std::string name = file.string();
+  daq::RecordingReader reader(file);
+  const auto& s = reader.session();
+  if (s.source != "simulated") throw config::ConfigError(name + ": not a simulated session (source = " + s.source + ")");
+  h5::Handle f(h5::check(H5Fopen(name.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), name, "open"), H5Fclose);
+  if (!h5::exists(f, "simulation")) throw config::ConfigError(name + ": no /simulation group (not written by pdrig sim or sweep)");
+  h5::Handle g = h5::open_group(f, "simulation", name);
+  if (digest) *digest = h5::has_attr(g, "case_digest") ? h5::read_attr_string(g, "case_digest", name) : std::string();
+  std::vector<sim::PointResult> out;
+  for (std::size_t i = 0; i < s.runs.size(); ++i) {
+    const std::string gname = run_group_name(i);
+    if (!h5::exists(g, gname)) throw config::ConfigError(name + ": /simulation/" + gname + " missing");
+    h5::Handle rg = h5::open_group(g, gname, name);
+    const std::string where = name + ": /simulation/" + gname;
+    sim::PointResult r;
+    r.speed_rpm = h5::read_attr_double(rg, "speed_rpm", where);
+    r.filling_rate = h5::read_attr_double(rg, "filling_rate", where);
+    r.particles = h5::read_attr_int(rg, "particles", where);
+    r.n_full = h5::read_attr_int(rg, "n_full", where);
+    r.dem_dt_s = h5::read_attr_double(rg, "dem_dt_s", where);
+    r.rayleigh_time_s = h5::read_attr_double(rg, "rayleigh_time_s", where);
+    r.stiffness_scale = h5::read_attr_double(rg, "stiffness_scale", where);
+    r.coupling_interval_s = h5::read_attr_double(rg, "coupling_interval_s", where);
+    r.load_scale = h5::read_attr_double(rg, "load_scale", where);
+    r.dissipated_j = h5::read_attr_double(rg, "dissipated_j", where);
+    r.work_on_gear_j = h5::read_attr_double(rg, "work_on_gear_j", where);
+    r.stored_change_j = h5::read_attr_double(rg, "stored_change_j", where);
+    r.wall_time_gear_s = h5::read_attr_double(rg, "wall_time_gear_s", where);
+    r.wall_time_dem_s = h5::read_attr_double(rg, "wall_time_dem_s", where);
+    r.wall_time_total_s = h5::read_attr_double(rg, "wall_time_total_s", where);
+    r.damper_force_n = read_dataset(rg, "damper_force_n", name);
+    r.damper_torque_n_m = read_dataset(rg, "damper_torque_n_m", name);
+    const auto& run = s.runs[i];
+    r.sample_rate_hz = s.sensors.at(reader.sensor_index(run.sensor_id)).sample_rate_hz;
+    r.acceleration_xyz.resize(static_cast<std::size_t>(run.sample_count) * 3);
+    auto src = reader.open_run(i);
+    std::size_t got = 0;
+    while (got < static_cast<std::size_t>(run.sample_count)) {
+      const std::size_t n = src->read(std::span<float>(r.acceleration_xyz).subspan(got * 3));
+      if (n == 0) break;
+      got += n;
+    }
+    if (got != static_cast<std::size_t>(run.sample_count)) throw config::ConfigError(where + ": run samples truncated");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace pdrig::app

@@ -1,0 +1,144 @@
+#include "sim/case/sim_case.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <omp.h>
+
+#include "sim/coupling/coupled_simulation.hpp"
+#include "sim/coupling/dem_damper.hpp"
+#include "sim/gear/gear_case.hpp"
+#include "sim/gear/gear_response.hpp"
+
+namespace pdrig::sim {
+
+using config::ConfigError;
+
+double CaseOutput::duration_at(double speed_rpm) const {
+  if (revolutions > 0) return std::round(revolutions * 60.0 / speed_rpm * sample_rate_hz) / sample_rate_hz;
+  return duration_s;
+}
+
+double PointResult::duration_s() const {
+  return sample_rate_hz > 0 ? static_cast<double>(acceleration_xyz.size() / 3) / sample_rate_hz : 0;
+}
+
+SimCase load_sim_case(const std::filesystem::path& file) {
+  SimCase c;
+  c.file = file.string();
+  c.base_dir = file.parent_path();
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw ConfigError(c.file + ": cannot open the simulation case");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    c.text = ss.str();
+  }
+  config::Params root = config::Params::load_file(file);
+  config::Params info = root.child("case");
+  c.name = info.text("name");
+  c.description = info.text_or("description", "");
+  info.finish();
+
+  config::Params o = root.child("output");
+  c.output.sample_rate_hz = o.positive("sample_rate_hz");
+  if (o.has("duration_s") == o.has("revolutions"))
+    throw ConfigError(o.where("duration_s") + ": give exactly one of duration_s [s] and revolutions "
+                      "(whole driver revolutions recorded; PHYSICS.md section 8 asks for whole revolutions)");
+  if (o.has("duration_s")) c.output.duration_s = o.positive("duration_s");
+  if (o.has("revolutions")) c.output.revolutions = o.number_in("revolutions", 0, 1e5, true);
+  c.output.warmup_revolutions = o.number_in("warmup_revolutions", 0, 1e4);
+  c.output.sensor_gear = o.choice("sensor_gear", {"driver", "driven"}) == "driver" ? 1 : 2;
+  c.output.location = o.text_or("location", "gear centre (simulated)");
+  o.finish();
+
+  config::Params runs = root.child("runs");
+  c.speeds_rpm = runs.numbers("speeds_rpm");
+  c.filling_rates = runs.numbers("filling_rates");
+  runs.finish();
+
+  if (root.has("damper")) {
+    (void)root.optional_child("damper");  // validated per point by the DEM loader
+    c.damper = nlohmann::json::parse(c.text)["damper"];
+    config::Params cp = root.child("coupling");
+    c.dem_steps_per_interval = static_cast<int>(cp.integer_in("dem_steps_per_interval", 1, 100000));
+    c.cavity_length_m = cp.positive("cavity_length_m");
+    cp.finish();
+  }
+  (void)root.optional_child("gear_pair");
+  c.gear_pair = nlohmann::json::parse(c.text)["gear_pair"];
+  check_points(c, c.speeds_rpm, c.filling_rates, c.file + ": runs");
+  // Validate the gear pair once, before anything runs.
+  const auto gp = gear::load_gear_pair(root.child("gear_pair"), c.speeds_rpm.at(0));
+  c.driver_teeth = gp.geometry.driver_teeth;
+  c.driven_teeth = gp.geometry.driven_teeth;
+  root.finish();
+  return c;
+}
+
+void check_points(const SimCase& c, const std::vector<double>& speeds, const std::vector<double>& fills,
+                  const std::string& what) {
+  if (speeds.empty()) throw ConfigError(what + ": no speeds");
+  if (fills.empty()) throw ConfigError(what + ": no filling rates");
+  for (double s : speeds)
+    if (!(s > 0 && s < 1e5)) throw ConfigError(what + ": speed " + std::to_string(s) + " rpm: must be in (0, 1e5)");
+  for (double f : fills) {
+    if (!(f >= 0 && f <= 1)) throw ConfigError(what + ": filling rate " + std::to_string(f) + ": must be in [0, 1]");
+    if (f > 0 && !c.damper)
+      throw ConfigError(what + ": filling rate " + std::to_string(f) + ": the case " + c.file +
+                        " has no \"damper\" object (particles need the DEM coupling); simulate the "
+                        "no-particle baseline with fill 0");
+  }
+}
+
+PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads, const PointProgress& progress) {
+  if (threads > 0) omp_set_num_threads(threads);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto gp = gear::load_gear_pair(config::Params::from_json(c.gear_pair, c.file + ": gear_pair"), rpm);
+  const gear::GearPairModel model(gp);
+  PointResult r;
+  r.speed_rpm = rpm;
+  r.filling_rate = phi;
+  r.sample_rate_hz = c.output.sample_rate_hz;
+  const double duration = c.output.duration_at(rpm);
+  if (phi == 0) {
+    gear::GearResponseOptions ro;
+    ro.sample_rate_hz = c.output.sample_rate_hz;
+    ro.duration_s = duration;
+    ro.warmup_revolutions = c.output.warmup_revolutions;
+    ro.sensor_gear = c.output.sensor_gear;
+    auto resp = gear::simulate_gear_response(model, ro, progress);
+    r.acceleration_xyz = std::move(resp.acceleration_xyz);
+  } else {
+    auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, rpm, phi, 1.0 / c.output.sample_rate_hz,
+                                           c.dem_steps_per_interval, c.cavity_length_m);
+    coupling::CoupledOptions co;
+    co.coupling_interval_s = setup.coupling_interval_s;
+    co.sample_rate_hz = c.output.sample_rate_hz;
+    co.duration_s = duration;
+    co.warmup_s = c.output.warmup_revolutions * 60.0 / rpm;
+    co.sensor_gear = c.output.sensor_gear;
+    auto cr = coupling::run_coupled(model, *setup.damper, co, progress);
+    r.acceleration_xyz = std::move(cr.acceleration_xyz);
+    r.damper_force_n = std::move(cr.damper_force_n);
+    r.damper_torque_n_m = std::move(cr.damper_torque_n_m);
+    r.dissipated_j = cr.dissipated_j;
+    r.work_on_gear_j = cr.work_on_gear_j;
+    r.stored_change_j = cr.stored_change_j;
+    r.particles = setup.particles;
+    r.n_full = setup.n_full;
+    r.dem_dt_s = setup.dt_s;
+    r.rayleigh_time_s = setup.rayleigh_time_s;
+    r.stiffness_scale = setup.stiffness_scale;
+    r.coupling_interval_s = setup.coupling_interval_s;
+    r.load_scale = setup.load_scale;
+    r.wall_time_gear_s = cr.gear_seconds;
+    r.wall_time_dem_s = cr.damper_seconds;
+  }
+  r.wall_time_total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+}  // namespace pdrig::sim

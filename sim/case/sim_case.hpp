@@ -1,0 +1,81 @@
+#pragma once
+// A simulation case (docs/sim-case.md) loaded once and validated before anything runs,
+// and the simulation of one point of it (one driver speed, one filling rate): the gear
+// pair alone at filling rate 0, the gear pair coupled with the DEM damper otherwise.
+// `pdrig sim` runs the case's points one after another; `pdrig sweep` runs them in
+// parallel (threads and MPI ranks). Both write the PointResults with the same session
+// writer (app/sim_session), so a sweep's file is the same as a sim's. Units: SI, speeds
+// in rpm and filling rates as fractions at the interface (bench units).
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/params.hpp"
+
+namespace pdrig::sim {
+
+/// What is recorded per run (the "output" object).
+struct CaseOutput {
+  double sample_rate_hz = 0;
+  double duration_s = 0;              ///< fixed duration, or 0 when `revolutions` is set
+  double revolutions = 0;             ///< whole driver revolutions recorded (speed dependent duration)
+  double warmup_revolutions = 0;
+  int sensor_gear = 1;                ///< 1 driver, 2 driven
+  std::string location;
+  /// Recorded duration at a driver speed: duration_s, or `revolutions` revolutions
+  /// rounded to whole samples.
+  double duration_at(double speed_rpm) const;
+};
+
+struct SimCase {
+  std::string file;                   ///< as given (names the case in errors and metadata)
+  std::filesystem::path base_dir;     ///< relative files in the case resolve here
+  std::string name, description;
+  std::string text;                   ///< the case file's bytes (a sweep's point store keys on them)
+  nlohmann::json gear_pair;           ///< re-read per point (Params are not thread-safe)
+  std::optional<nlohmann::json> damper;   ///< DEM scenario of the damper, when the case has one
+  int dem_steps_per_interval = 0;
+  double cavity_length_m = 0;
+  CaseOutput output;
+  std::vector<double> speeds_rpm, filling_rates;
+  int driver_teeth = 0, driven_teeth = 0;
+};
+
+/// Loads and validates a case: unknown keys, bad values and filling rates > 0 without
+/// a damper are ConfigErrors naming the file and key.
+SimCase load_sim_case(const std::filesystem::path& file);
+
+/// Throws ConfigError when a run list entry is out of range (speed <= 0, fill outside
+/// [0, 1], a fill > 0 without a damper); `what` names the source (file or option).
+void check_points(const SimCase& c, const std::vector<double>& speeds_rpm,
+                  const std::vector<double>& filling_rates, const std::string& what);
+
+/// The simulated response of one point, and the damper figures for the metadata.
+struct PointResult {
+  double speed_rpm = 0, filling_rate = 0;
+  double sample_rate_hz = 0;
+  std::vector<float> acceleration_xyz;        ///< sensor gear centre [m/s^2], x, y, z interleaved
+  std::vector<double> damper_force_n;         ///< x, y interleaved, per sample
+  std::vector<double> damper_torque_n_m;
+  double dissipated_j = 0, work_on_gear_j = 0, stored_change_j = 0;
+  long long particles = 0, n_full = 0;
+  double dem_dt_s = 0, rayleigh_time_s = 0, stiffness_scale = 1, coupling_interval_s = 0, load_scale = 1;
+  double wall_time_gear_s = 0, wall_time_dem_s = 0, wall_time_total_s = 0;
+  double duration_s() const;
+  /// Mean power dissipated by the damper over the recorded stretch [W].
+  double dissipated_power_w() const { return duration_s() > 0 ? dissipated_j / duration_s() : 0; }
+};
+
+/// progress(simulated_s, recorded_total_s), called from the simulating thread.
+using PointProgress = std::function<void(double, double)>;
+
+/// Simulates one point. `threads` > 0 sets the DEM's OpenMP threads for this call's
+/// thread (0: the OpenMP default, OMP_NUM_THREADS).
+PointResult simulate_point(const SimCase& c, double speed_rpm, double filling_rate, int threads = 0,
+                           const PointProgress& progress = {});
+
+}  // namespace pdrig::sim
