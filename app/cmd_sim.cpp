@@ -16,7 +16,7 @@ namespace {
 
 int run_sim(int argc, char** argv) {
   const std::string usage =
-      "usage: pdrig sim --config CASE.json [--speed-rpm N[,N...]] [--fill F[,F...]] --out SIM.h5\n\n"
+      "usage: pdrig sim --config CASE.json [--speed-rpm N[,N...]] [--fill F[,F...]] [--set K.P=V ...] --out SIM.h5\n\n"
       "Simulates the case's gear pair (lumped Kahraman-Singh model: time-varying mesh\n"
       "stiffness, transmission error, backlash, bearings) and writes the three-axis\n"
       "acceleration of the sensor gear's centre as a simulated session, one run per speed\n"
@@ -28,6 +28,8 @@ int run_sim(int argc, char** argv) {
   po::options_description opts;
   opts.add_options()
     ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
+    ("set", po::value<std::vector<std::string>>()->composing(),
+     "override a case value, KEY.PATH=JSON (repeatable), e.g. --set damper.stiffness_scale=0.01")
     ("speed-rpm", po::value<std::string>(), "driver speeds [rpm], overriding the case's runs.speeds_rpm")
     ("fill", po::value<std::string>(), "filling rates (fraction or %), overriding runs.filling_rates")
     ("out,o", po::value<std::string>(), "output session (.h5)")
@@ -37,7 +39,8 @@ int run_sim(int argc, char** argv) {
   if (!vm->count("config")) throw config::ConfigError("--config CASE.json is required");
   if (!vm->count("out")) throw config::ConfigError("--out SIM.h5 is required");
 
-  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>());
+  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>(),
+      vm->count("set") ? (*vm)["set"].as<std::vector<std::string>>() : std::vector<std::string>{});
   std::vector<double> speeds = c.speeds_rpm, fills = c.filling_rates;
   if (vm->count("speed-rpm")) speeds = number_list((*vm)["speed-rpm"].as<std::string>(), "--speed-rpm");
   if (vm->count("fill")) {

@@ -20,7 +20,7 @@ namespace {
 int run_sweep(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sweep --config CASE.json [--fill F,F,...] [--speed-rpm N,N,...] --out SWEEP.h5\n"
-      "                   [--jobs N] [--threads-per-point T] [--points-dir DIR] [--quiet]\n"
+      "                   [--set K.P=V ...] [--jobs N] [--threads-per-point T] [--points-dir DIR] [--quiet]\n"
       "       mpirun -np R pdrig sweep ...   (one point per rank at a time)\n\n"
       "Runs the filling-rate study of a simulation case: every speed x every filling rate,\n"
       "plus the no-particle baseline (fill 0) at each speed. Points run in parallel (--jobs\n"
@@ -35,6 +35,8 @@ int run_sweep(int argc, char** argv) {
   po::options_description opts;
   opts.add_options()
     ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
+    ("set", po::value<std::vector<std::string>>()->composing(),
+     "override a case value, KEY.PATH=JSON (repeatable), e.g. --set damper.stiffness_scale=0.01")
     ("fill", po::value<std::string>(), "filling rates (fraction or %); default: the case's runs.filling_rates")
     ("speed-rpm", po::value<std::string>(), "driver speeds [rpm]; default: the case's runs.speeds_rpm")
     ("out,o", po::value<std::string>(), "merged output session (.h5)")
@@ -48,7 +50,8 @@ int run_sweep(int argc, char** argv) {
   if (!vm->count("out")) throw config::ConfigError("--out SWEEP.h5 is required");
   const std::filesystem::path out = (*vm)["out"].as<std::string>();
 
-  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>());
+  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>(),
+      vm->count("set") ? (*vm)["set"].as<std::vector<std::string>>() : std::vector<std::string>{});
   std::vector<double> speeds = c.speeds_rpm, fills = c.filling_rates;
   if (vm->count("speed-rpm")) speeds = number_list((*vm)["speed-rpm"].as<std::string>(), "--speed-rpm");
   if (vm->count("fill")) {

@@ -17,9 +17,14 @@ namespace h5 = daq::h5;
 
 namespace {
 
-const char* kModel =
-    "lumped gear pair (Kahraman-Singh, sim/gear) + DEM damper in the driver's cavity, co-rotating frame, "
-    "rigid cavity walls (sim/coupling)";
+std::string model_text(const sim::SimCase& c) {
+  std::string m = "lumped gear pair (Kahraman-Singh, sim/gear)";
+  if (c.damper) m += " + DEM damper in the driver's cavity, co-rotating frame, rigid cavity walls (sim/coupling)";
+  if (c.flexible_body)
+    m += " + finite-element driver body clamped at the bore, one-way (driven by the hub motion, mesh force and "
+         "particle wall loads; not fed back; docs/flexible-body.md)";
+  return m;
+}
 
 std::string run_group_name(std::size_t i) {
   char name[32];
@@ -51,7 +56,7 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
   h5::write_attr(g, "case_file", c.file);
   h5::write_attr(g, "case_digest", case_digest(c.text));
   h5::write_attr(g, "case_text", c.text);
-  h5::write_attr(g, "model", std::string(kModel));
+  h5::write_attr(g, "model", model_text(c));
   for (std::size_t i = 0; i < points.size(); ++i) {
     const sim::PointResult& r = points[i];
     h5::Handle rg = h5::create_group(g, run_group_name(i), file);
@@ -71,6 +76,11 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
     h5::write_attr(rg, "wall_time_gear_s", r.wall_time_gear_s);
     h5::write_attr(rg, "wall_time_dem_s", r.wall_time_dem_s);
     h5::write_attr(rg, "wall_time_total_s", r.wall_time_total_s);
+    if (r.flexible) {
+      h5::write_attr(rg, "wall_time_flexible_s", r.wall_time_flexible_s);
+      h5::write_attr(rg, "cavity_displacement_peak_m", r.cavity_displacement_peak_m);
+      h5::write_attr(rg, "modal_dissipated_j", r.modal_dissipated_j);
+    }
     if (r.damper_force_n.empty()) continue;
     write_dataset(rg, "damper_force_n", r.damper_force_n, 2, file);
     write_dataset(rg, "damper_torque_n_m", r.damper_torque_n_m, 1, file);
@@ -97,15 +107,18 @@ void fsync_file(const std::filesystem::path& p) {
 /// One line per finished point: what was simulated and where the time went.
 void print_point_summary(const sim::PointResult& r) {
   if (r.filling_rate == 0) {
-    std::printf("  %s: gear pair alone, %.3g s recorded, %.1f s wall\n", point_label(r.speed_rpm, 0).c_str(),
+    std::printf("  %s: no particles, %.3g s recorded, %.1f s wall\n", point_label(r.speed_rpm, 0).c_str(),
                 r.duration_s(), r.wall_time_total_s);
-    return;
+  } else {
+    std::printf("  %s: %lld particles (N_full %lld, load x %.3g), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
+                "coupling %.3g s; %.3g s recorded, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
+                point_label(r.speed_rpm, r.filling_rate).c_str(), r.particles, r.n_full, r.load_scale, r.dem_dt_s,
+                r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(), r.dissipated_power_w(),
+                r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
   }
-  std::printf("  %s: %lld particles (N_full %lld, load x %.3g), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
-              "coupling %.3g s; %.3g s recorded, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
-              point_label(r.speed_rpm, r.filling_rate).c_str(), r.particles, r.n_full, r.load_scale, r.dem_dt_s,
-              r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(), r.dissipated_power_w(),
-              r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
+  if (r.flexible)
+    std::printf("    flexible body: %.1f s wall, peak elastic cavity-wall displacement %.3g um, modal damping %.3g J\n",
+                r.wall_time_flexible_s, r.cavity_displacement_peak_m * 1e6, r.modal_dissipated_j);
 }
 
 std::string case_digest(const std::string& text) {
@@ -210,6 +223,12 @@ std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file
     r.wall_time_gear_s = h5::read_attr_double(rg, "wall_time_gear_s", where);
     r.wall_time_dem_s = h5::read_attr_double(rg, "wall_time_dem_s", where);
     r.wall_time_total_s = h5::read_attr_double(rg, "wall_time_total_s", where);
+    r.flexible = h5::has_attr(rg, "wall_time_flexible_s");
+    if (r.flexible) {
+      r.wall_time_flexible_s = h5::read_attr_double(rg, "wall_time_flexible_s", where);
+      r.cavity_displacement_peak_m = h5::read_attr_double(rg, "cavity_displacement_peak_m", where);
+      r.modal_dissipated_j = h5::read_attr_double(rg, "modal_dissipated_j", where);
+    }
     r.damper_force_n = read_dataset(rg, "damper_force_n", name);
     r.damper_torque_n_m = read_dataset(rg, "damper_torque_n_m", name);
     const auto& run = s.runs[i];

@@ -4,7 +4,8 @@ add_library(pdrig_config
   params.cpp
   units.cpp
   analysis_config.cpp
-  session_manifest.cpp)
+  session_manifest.cpp
+  overrides.cpp)
 add_library(pdrig::config ALIAS pdrig_config)
 target_include_directories(pdrig_config PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

@@ -23,6 +23,10 @@ Params::Params(std::shared_ptr<const json> root, const json* node, std::string o
     : root_(std::move(root)), node_(node), origin_(std::move(origin)), prefix_(std::move(prefix)) {}
 
 Params Params::load_file(const std::filesystem::path& file) {
+  return from_json(load_json_file(file), file.string());
+}
+
+json load_json_file(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string() + ": cannot open configuration file");
   json j;
@@ -44,7 +48,7 @@ Params Params::load_file(const std::filesystem::path& file) {
     throw ConfigError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(col) +
                       ": invalid JSON (" + e.what() + ")");
   }
-  return from_json(std::move(j), file.string());
+  return j;
 }
 
 Params Params::from_json(json object, std::string origin) {

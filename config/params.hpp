@@ -23,6 +23,9 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Parses a JSON file; syntax errors name the file, line and column.
+nlohmann::json load_json_file(const std::filesystem::path& file);
+
 class Params {
  public:
   /// Parses a JSON file; syntax errors name the file, line and column.

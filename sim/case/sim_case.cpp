@@ -3,18 +3,39 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include <omp.h>
 
+#include "config/overrides.hpp"
 #include "sim/coupling/coupled_simulation.hpp"
 #include "sim/coupling/dem_damper.hpp"
+#include "sim/coupling/flexible_gear.hpp"
 #include "sim/gear/gear_case.hpp"
 #include "sim/gear/gear_response.hpp"
 
 namespace pdrig::sim {
 
 using config::ConfigError;
+
+struct FlexibleBodyCache {
+  std::once_flag built;
+  std::shared_ptr<const coupling::FlexibleBodyModel> model;
+};
+
+namespace {
+
+std::shared_ptr<const coupling::FlexibleBodyModel> flexible_model(const SimCase& c) {
+  std::call_once(c.flexible_cache->built, [&c] {
+    const auto spec = coupling::flexible_body_spec_from_params(
+        config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"), c.base_dir);
+    c.flexible_cache->model = coupling::build_flexible_body_model(spec);
+  });
+  return c.flexible_cache->model;
+}
+
+}  // namespace
 
 double CaseOutput::duration_at(double speed_rpm) const {
   if (revolutions > 0) return std::round(revolutions * 60.0 / speed_rpm * sample_rate_hz) / sample_rate_hz;
@@ -25,10 +46,11 @@ double PointResult::duration_s() const {
   return sample_rate_hz > 0 ? static_cast<double>(acceleration_xyz.size() / 3) / sample_rate_hz : 0;
 }
 
-SimCase load_sim_case(const std::filesystem::path& file) {
+SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
   SimCase c;
   c.file = file.string();
   c.base_dir = file.parent_path();
+  c.overrides = overrides;
   {
     std::ifstream in(file, std::ios::binary);
     if (!in) throw ConfigError(c.file + ": cannot open the simulation case");
@@ -36,7 +58,10 @@ SimCase load_sim_case(const std::filesystem::path& file) {
     ss << in.rdbuf();
     c.text = ss.str();
   }
-  config::Params root = config::Params::load_file(file);
+  nlohmann::json j = config::load_json_file(file);  // syntax errors with line and column
+  config::apply_overrides(j, overrides, c.file);
+  for (const auto& o : overrides) c.text += "\n--set " + o;
+  config::Params root = config::Params::from_json(j, overrides.empty() ? c.file : c.file + " (with --set)");
   config::Params info = root.child("case");
   c.name = info.text("name");
   c.description = info.text_or("description", "");
@@ -61,14 +86,21 @@ SimCase load_sim_case(const std::filesystem::path& file) {
 
   if (root.has("damper")) {
     (void)root.optional_child("damper");  // validated per point by the DEM loader
-    c.damper = nlohmann::json::parse(c.text)["damper"];
+    c.damper = j["damper"];
     config::Params cp = root.child("coupling");
     c.dem_steps_per_interval = static_cast<int>(cp.integer_in("dem_steps_per_interval", 1, 100000));
     c.cavity_length_m = cp.positive("cavity_length_m");
     cp.finish();
   }
+  if (root.has("flexible_body")) {
+    (void)root.optional_child("flexible_body");  // validated by the body's loader, below
+    c.flexible_body = j["flexible_body"];
+    c.flexible_cache = std::make_shared<FlexibleBodyCache>();
+    (void)coupling::flexible_body_spec_from_params(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
+                                                   c.base_dir);
+  }
   (void)root.optional_child("gear_pair");
-  c.gear_pair = nlohmann::json::parse(c.text)["gear_pair"];
+  c.gear_pair = j["gear_pair"];
   check_points(c, c.speeds_rpm, c.filling_rates, c.file + ": runs");
   // Validate the gear pair once, before anything runs.
   const auto gp = gear::load_gear_pair(root.child("gear_pair"), c.speeds_rpm.at(0));
@@ -103,7 +135,7 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
   r.filling_rate = phi;
   r.sample_rate_hz = c.output.sample_rate_hz;
   const double duration = c.output.duration_at(rpm);
-  if (phi == 0) {
+  if (phi == 0 && !c.flexible_body) {
     gear::GearResponseOptions ro;
     ro.sample_rate_hz = c.output.sample_rate_hz;
     ro.duration_s = duration;
@@ -112,30 +144,55 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
     auto resp = gear::simulate_gear_response(model, ro, progress);
     r.acceleration_xyz = std::move(resp.acceleration_xyz);
   } else {
-    auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, rpm, phi, 1.0 / c.output.sample_rate_hz,
-                                           c.dem_steps_per_interval, c.cavity_length_m);
+    std::unique_ptr<coupling::DemDamper> dem;
+    double interval_s = 1.0 / (c.output.sample_rate_hz * c.flexible_intervals_per_sample);
+    if (phi > 0) {
+      auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, rpm, phi, 1.0 / c.output.sample_rate_hz,
+                                             c.dem_steps_per_interval, c.cavity_length_m);
+      interval_s = setup.coupling_interval_s;
+      r.particles = setup.particles;
+      r.n_full = setup.n_full;
+      r.dem_dt_s = setup.dt_s;
+      r.rayleigh_time_s = setup.rayleigh_time_s;
+      r.stiffness_scale = setup.stiffness_scale;
+      r.load_scale = setup.load_scale;
+      dem = std::move(setup.damper);
+    }
+    coupling::FlexibleGear* flexible = nullptr;
+    std::unique_ptr<coupling::DamperSubsystem> damper;
+    if (c.flexible_body) {
+      auto fg = coupling::make_flexible_gear(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
+                                             c.base_dir, std::move(dem), interval_s, gp.geometry, flexible_model(c));
+      flexible = fg.get();
+      damper = std::move(fg);
+    } else {
+      damper = std::move(dem);
+    }
+    r.coupling_interval_s = interval_s;
     coupling::CoupledOptions co;
-    co.coupling_interval_s = setup.coupling_interval_s;
+    co.coupling_interval_s = interval_s;
     co.sample_rate_hz = c.output.sample_rate_hz;
     co.duration_s = duration;
     co.warmup_s = c.output.warmup_revolutions * 60.0 / rpm;
     co.sensor_gear = c.output.sensor_gear;
-    auto cr = coupling::run_coupled(model, *setup.damper, co, progress);
+    auto cr = coupling::run_coupled(model, *damper, co, progress);
     r.acceleration_xyz = std::move(cr.acceleration_xyz);
-    r.damper_force_n = std::move(cr.damper_force_n);
-    r.damper_torque_n_m = std::move(cr.damper_torque_n_m);
+    if (phi > 0) {
+      r.damper_force_n = std::move(cr.damper_force_n);
+      r.damper_torque_n_m = std::move(cr.damper_torque_n_m);
+    }
     r.dissipated_j = cr.dissipated_j;
     r.work_on_gear_j = cr.work_on_gear_j;
     r.stored_change_j = cr.stored_change_j;
-    r.particles = setup.particles;
-    r.n_full = setup.n_full;
-    r.dem_dt_s = setup.dt_s;
-    r.rayleigh_time_s = setup.rayleigh_time_s;
-    r.stiffness_scale = setup.stiffness_scale;
-    r.coupling_interval_s = setup.coupling_interval_s;
-    r.load_scale = setup.load_scale;
     r.wall_time_gear_s = cr.gear_seconds;
     r.wall_time_dem_s = cr.damper_seconds;
+    if (flexible) {
+      r.flexible = true;
+      r.wall_time_flexible_s = flexible->flexible_seconds();
+      r.wall_time_dem_s -= r.wall_time_flexible_s;  // damper_seconds covered both
+      r.cavity_displacement_peak_m = flexible->cavity_displacement_peak_m();
+      r.modal_dissipated_j = flexible->modal_dissipated_j();
+    }
   }
   r.wall_time_total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;

@@ -8,6 +8,7 @@
 // in rpm and filling rates as fractions at the interface (bench units).
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,19 +36,27 @@ struct SimCase {
   std::string file;                   ///< as given (names the case in errors and metadata)
   std::filesystem::path base_dir;     ///< relative files in the case resolve here
   std::string name, description;
-  std::string text;                   ///< the case file's bytes (a sweep's point store keys on them)
+  std::string text;                   ///< the case file's bytes and the overrides (a sweep's point store keys on them)
+  std::vector<std::string> overrides; ///< --set key.path=value, applied in order
   nlohmann::json gear_pair;           ///< re-read per point (Params are not thread-safe)
   std::optional<nlohmann::json> damper;   ///< DEM scenario of the damper, when the case has one
+  /// Finite-element driver body in the loop (docs/flexible-body.md), when the case has one.
+  std::optional<nlohmann::json> flexible_body;
+  /// Coupling intervals per output sample for runs without particles but with the body.
+  int flexible_intervals_per_sample = 8;
   int dem_steps_per_interval = 0;
   double cavity_length_m = 0;
   CaseOutput output;
   std::vector<double> speeds_rpm, filling_rates;
   int driver_teeth = 0, driven_teeth = 0;
+  /// The body's modal model, built on first use and shared by every point (and thread).
+  std::shared_ptr<struct FlexibleBodyCache> flexible_cache;
 };
 
-/// Loads and validates a case: unknown keys, bad values and filling rates > 0 without
-/// a damper are ConfigErrors naming the file and key.
-SimCase load_sim_case(const std::filesystem::path& file);
+/// Loads and validates a case, after applying `overrides` ("key.path=value", see
+/// config/overrides.hpp): unknown keys, bad values and filling rates > 0 without a
+/// damper are ConfigErrors naming the file and key.
+SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
 /// Throws ConfigError when a run list entry is out of range (speed <= 0, fill outside
 /// [0, 1], a fill > 0 without a damper); `what` names the source (file or option).
@@ -65,6 +74,10 @@ struct PointResult {
   long long particles = 0, n_full = 0;
   double dem_dt_s = 0, rayleigh_time_s = 0, stiffness_scale = 1, coupling_interval_s = 0, load_scale = 1;
   double wall_time_gear_s = 0, wall_time_dem_s = 0, wall_time_total_s = 0;
+  // With a flexible body (one-way, docs/flexible-body.md): its share of the wall time,
+  // peak elastic displacement of the cavity wall, energy its modal damping dissipated.
+  bool flexible = false;
+  double wall_time_flexible_s = 0, cavity_displacement_peak_m = 0, modal_dissipated_j = 0;
   double duration_s() const;
   /// Mean power dissipated by the damper over the recorded stretch [W].
   double dissipated_power_w() const { return duration_s() > 0 ? dissipated_j / duration_s() : 0; }

@@ -23,6 +23,7 @@ GearMotion motion_of(const gear::GearPairModel& m, double t, const Eigen::Vector
   g.angle_rad = omega0 * t + z[gear::th1];
   g.speed_rad_per_s = omega0 + z[dof_count + gear::th1];
   g.angular_acceleration_rad_per_s2 = dz[dof_count + gear::th1];
+  g.mesh_force_n = m.mesh_force_n(t, z);
   return g;
 }
 

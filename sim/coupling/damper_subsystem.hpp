@@ -20,6 +20,10 @@ struct GearMotion {
   double angle_rad = 0;                ///< total rotation angle (nominal + vibration)
   double speed_rad_per_s = 0;          ///< total angular velocity
   double angular_acceleration_rad_per_s2 = 0;
+  /// Mesh force W of the lumped model [N] (GearPairModel::mesh_force_n), >= 0 while the
+  /// teeth push: the damper gear (the driver) feels -W along +y (the line of action) at
+  /// the pitch point, torque -r_b1 W in its sense of rotation.
+  double mesh_force_n = 0;
 };
 
 /// Mean load on the gear over an interval, from the damper.

@@ -30,12 +30,27 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
 
   dem::Vec3 force = dem::Vec3::Zero();
   double torque = 0;
+  if (keep_triangles_) {
+    tri_force_.assign(engine_->walls().size(), dem::Vec3::Zero());
+    tri_moment_.assign(engine_->walls().size(), dem::Vec3::Zero());
+  }
   for (long long k = 0; k < n; ++k) {
     engine_->step(1);
     const auto& l = engine_->wall_loads();
     force += l.total_force_n;
     torque += l.total_moment_nm.z();
+    if (keep_triangles_ && !l.force_n.empty())
+      for (std::size_t t = 0; t < tri_force_.size(); ++t) {
+        tri_force_[t] += l.force_n[t];
+        tri_moment_[t] += l.moment_nm[t];
+      }
   }
+  if (keep_triangles_)
+    for (std::size_t t = 0; t < tri_force_.size(); ++t) {
+      tri_force_[t] /= static_cast<double>(n);
+      tri_moment_[t] /= static_cast<double>(n);
+    }
+  mean_force_ = force / static_cast<double>(n);
   force *= scale_ / static_cast<double>(n);
   torque *= scale_ / static_cast<double>(n);
   // Frame axes -> inertial axes at the interval's mid angle.

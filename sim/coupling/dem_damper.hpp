@@ -33,11 +33,25 @@ class DemDamper final : public DamperSubsystem {
   double load_scale() const { return scale_; }
 
   dem::Engine& engine() { return *engine_; }
+  const dem::Engine& engine() const { return *engine_; }
   std::size_t particles() const { return engine_->size(); }
+
+  /// Per-triangle loads for a flexible body (FlexibleGear): when on, each advance() also
+  /// averages the engine's per-step triangle loads (WallLoads::force_n, moment_nm about the
+  /// triangle centroid) over the interval; O(triangles) per DEM step. Frame axes (= the
+  /// gear-fixed axes of the co-rotating frame), NOT scaled by load_scale.
+  void keep_triangle_loads(bool on) { keep_triangles_ = on; }
+  const std::vector<dem::Vec3>& mean_triangle_force_n() const { return tri_force_; }
+  const std::vector<dem::Vec3>& mean_triangle_moment_nm() const { return tri_moment_; }
+  /// Mean resultant of the last interval in the frame axes, not scaled.
+  const dem::Vec3& mean_force_frame_n() const { return mean_force_; }
 
  private:
   std::unique_ptr<dem::Engine> engine_;
   double scale_ = 1;
+  bool keep_triangles_ = false;
+  std::vector<dem::Vec3> tri_force_, tri_moment_;
+  dem::Vec3 mean_force_ = dem::Vec3::Zero();
 };
 
 struct DemDamperSetup {

@@ -93,3 +93,49 @@ TEST(SimCli, quick_case_with_particles_records_the_damper) {
   EXPECT_DOUBLE_EQ(r.session().runs[0].filling_rate, 0.88);
   EXPECT_EQ(r.session().runs[0].sample_count, 128);  // 0.02 s at 6400 Hz
 }
+
+// The finite-element driver body in the loop, one way (docs/flexible-body.md): the body
+// follows the hub and carries the loads, so the recorded gear-centre response must be
+// the same, sample for sample, as without it, while the body's figures are recorded:
+// the elastic cavity-wall displacement of a steel gear under a ~1e4 N mesh force is of
+// the order of micrometres (it is 1-2 um for the 12 mm Tet10 mesh), nowhere near a
+// particle radius (1 mm).
+TEST(SimCli, flexible_body_one_way_leaves_the_gear_response_and_records_the_body) {
+  pdrig::test::TempDir dir;
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  json c = json::parse(in);
+  c["output"]["duration_s"] = 0.005;
+  c["output"]["warmup_revolutions"] = 0.02;
+  const auto rigid_cfg = dir / "rigid.json", flex_cfg = dir / "flexible.json";
+  std::ofstream(rigid_cfg) << c.dump();
+  std::ifstream gin(std::string(PDRIG_SOURCE_DIR) + "/config/fem/paper-gear.json");
+  json gear = json::parse(gin);
+  gear["mesh"] = {{"size_m", 0.03}, {"element", "tet4"}};  // coarse: the test is about the loop, not the modes
+  c["flexible_body"] = {{"gear", gear},
+                        {"material", {{"youngs_modulus_pa", 2.1e11}, {"poisson_ratio", 0.3}, {"density_kg_per_m3", 7850}}},
+                        {"modes", 6},
+                        {"damping_ratio", 0.02},
+                        {"sensor_point_m", {0, 0.15, 0.065}}};
+  std::ofstream(flex_cfg) << c.dump();
+  const std::string rigid = (dir / "r.h5").string(), flex = (dir / "f.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + rigid_cfg.string() + " --fill 0.5 --out " + rigid);
+  const std::string log = run_command(pdrig_exe + " sim --config " + flex_cfg.string() + " --fill 0.5 --out " + flex);
+  EXPECT_NE(log.find("flexible body:"), std::string::npos) << log;
+  auto samples = [](const std::string& file) {
+    pdrig::daq::RecordingReader r(file);
+    std::vector<float> v(r.session().runs.at(0).sample_count * 3);
+    auto src = r.open_run(0);
+    std::size_t got = 0;
+    while (std::size_t n = src->read(std::span<float>(v).subspan(got * 3))) got += n;
+    return v;
+  };
+  EXPECT_EQ(samples(rigid), samples(flex));
+  const std::string probe = std::string(PDRIG_PYTHON) + " -c \"import h5py,json; a=dict(h5py.File('" + flex +
+                            "')['simulation/run_0000'].attrs); print(json.dumps({k: float(v) for k, v in a.items() "
+                            "if k != 'model'}))\"";
+  json a = json::parse(run_command(probe));
+  ASSERT_TRUE(a.contains("cavity_displacement_peak_m")) << a.dump();
+  EXPECT_GT(a["cavity_displacement_peak_m"].get<double>(), 1e-8);
+  EXPECT_LT(a["cavity_displacement_peak_m"].get<double>(), 1e-4);
+  EXPECT_GT(a["wall_time_flexible_s"].get<double>(), 0.0);
+}

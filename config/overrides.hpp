@@ -1,0 +1,21 @@
+#pragma once
+// Command-line overrides of a JSON configuration: `--set damper.stiffness_scale=0.01`.
+// The value is parsed as JSON (numbers, booleans, arrays, objects, quoted strings) and
+// taken as a plain string when it is not JSON. Every object on the path must exist, so
+// a misspelt path is an error naming it; the last key may be new (the loader's finish()
+// then rejects it if it is unknown).
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace pdrig::config {
+
+/// Applies "a.b.c=value" to `root`; `origin` names the configuration in errors.
+/// Throws ConfigError.
+void apply_override(nlohmann::json& root, const std::string& assignment, const std::string& origin);
+
+void apply_overrides(nlohmann::json& root, const std::vector<std::string>& assignments, const std::string& origin);
+
+}  // namespace pdrig::config

@@ -1,0 +1,296 @@
+#include "sim/coupling/flexible_gear.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace pdrig::sim::coupling {
+
+namespace {
+
+/// Van Loan (IEEE TAC 23, 1978): int_0^h E(s)^T Q E(s) ds with E(s) = exp(A s) is
+/// F22^T F12 of exp([[-A^T, Q], [0, A]] h).
+Eigen::Matrix4d quadratic_integral(const Eigen::Matrix4d& a, const Eigen::Matrix4d& q, double h) {
+  Eigen::Matrix<double, 8, 8> c = Eigen::Matrix<double, 8, 8>::Zero();
+  c.topLeftCorner<4, 4>() = -a.transpose();
+  c.topRightCorner<4, 4>() = q;
+  c.bottomRightCorner<4, 4>() = a;
+  const Eigen::Matrix<double, 8, 8> e = (c * h).exp();
+  const Eigen::Matrix4d g = e.bottomRightCorner<4, 4>().transpose() * e.topRightCorner<4, 4>();
+  return 0.5 * (g + g.transpose());
+}
+
+Eigen::Vector2d rotate(double angle, const Eigen::Vector2d& v) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
+}
+
+}  // namespace
+
+FlexibleGear::FlexibleGear(std::shared_ptr<const FlexibleBodyModel> model, std::unique_ptr<DemDamper> inner,
+                           const FlexibleGearOptions& o)
+    : model_(std::move(model)),
+      inner_(std::move(inner)),
+      opt_(o),
+      integrator_(model_ ? model_->omega_rad_per_s : Eigen::VectorXd(), model_ ? model_->zeta : Eigen::VectorXd(),
+                  o.coupling_interval_s) {
+  if (!model_) throw std::invalid_argument("flexible gear: no body model");
+  const FlexibleBodyModel& m = *model_;
+  const double h = o.coupling_interval_s;
+  for (Eigen::Index r = 0; r < m.omega_rad_per_s.size(); ++r) {
+    const double w = m.omega_rad_per_s[r], z = m.zeta[r];
+    Eigen::Matrix4d a = Eigen::Matrix4d::Zero();  // state [q, q', p, p'], p'' = 0
+    a(0, 1) = 1;
+    a(1, 0) = -w * w;
+    a(1, 1) = -2 * z * w;
+    a(1, 2) = 1;
+    a(2, 3) = 1;
+    Eigen::Matrix4d qw = Eigen::Matrix4d::Zero(), qd = Eigen::Matrix4d::Zero();
+    qw(1, 2) = qw(2, 1) = 0.5;  // p q'
+    qd(1, 1) = 2 * z * w;       // 2 zeta w q'^2
+    work_form_.push_back(quadratic_integral(a, qw, h));
+    dissipation_form_.push_back(quadratic_integral(a, qd, h));
+  }
+  per_fe_.resize(m.cavity.wall.triangles.size());
+  if (!inner_) return;
+
+  inner_->keep_triangle_loads(true);
+  const dem::Engine& eng = inner_->engine();
+  const dem::WallMesh& walls = eng.walls();
+  const std::vector<dem::Vec3> v = eng.wall_vertices_now();  // co-rotating frame = gear-fixed
+  const std::size_t nt = walls.size();
+  if (nt == 0) throw std::invalid_argument("flexible gear: the DEM damper has no walls");
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = walls.triangles[t];
+    dem_vertices_.push_back({v[tri[0]], v[tri[1]], v[tri[2]]});
+    dem_centroid_.push_back((v[tri[0]] + v[tri[1]] + v[tri[2]]) / 3.0);
+    dem_normal_.push_back((v[tri[1]] - v[tri[0]]).cross(v[tri[2]] - v[tri[0]]).normalized());
+  }
+  const auto& eo = eng.options();
+  slice_ = eo.periodic_z;
+  const double cav_len = m.cavity_z_hi_m - m.cavity_z_lo_m;
+  if (slice_) {
+    slice_lo_m_ = eo.z_lo_m;
+    slice_len_m_ = eo.z_hi_m - eo.z_lo_m;
+    if (!(slice_len_m_ > 0) || slice_len_m_ > cav_len * (1 + 1e-9))
+      throw std::invalid_argument("flexible gear: DEM slice length " + std::to_string(slice_len_m_) +
+                                  " m must be > 0 and at most the FE cavity length " + std::to_string(cav_len) + " m");
+    stations_ = o.axial_stations > 0 ? o.axial_stations
+                                     : std::max(1, static_cast<int>(std::lround(inner_->load_scale())));
+    cache_.assign(nt * stations_, -1);
+    // The slice must lie on the FE cavity (same x, y): every DEM triangle centroid, moved to
+    // the cavity's mid-length, within a quarter element size of the FE cavity surface.
+    const double tol = 0.25 * m.spec.gear.mesh_size_m;
+    for (std::size_t t = 0; t < nt; ++t) {
+      Eigen::Vector3d p = dem_centroid_[t], c;
+      p.z() = 0.5 * (m.cavity_z_lo_m + m.cavity_z_hi_m);
+      m.locate_cavity_triangle(p, c);
+      if ((c - p).norm() > tol)
+        throw std::invalid_argument("flexible gear: DEM wall triangle " + std::to_string(t) + " at (" +
+                                    std::to_string(p.x()) + ", " + std::to_string(p.y()) + ") m is " +
+                                    std::to_string((c - p).norm()) + " m from the FE cavity '" + m.spec.cavity_set +
+                                    "' (limit " + std::to_string(tol) + " m): the DEM cavity must sit on it");
+    }
+  } else {
+    // Direct mode: the DEM walls are the FE cavity surface (element ids and corners).
+    if (std::abs(inner_->load_scale() - 1) > 1e-9)
+      throw std::invalid_argument("flexible gear: DEM walls that are not a periodic slice need load_scale 1");
+    for (std::size_t t = 0; t < nt; ++t) {
+      std::size_t ft = 0;
+      try {
+        ft = m.cavity.triangle_of_id(walls.element_ids[t]);
+      } catch (const std::out_of_range&) {
+        throw std::invalid_argument("flexible gear: DEM wall element id " + std::to_string(walls.element_ids[t]) +
+                                    " is not a face of the FE cavity '" + m.spec.cavity_set +
+                                    "' (use the FE cavity surface or a periodic slice)");
+      }
+      const auto& ftri = m.cavity.wall.triangles[ft];
+      const Eigen::Vector3d fc =
+          (m.cavity.wall.vertices_m[ftri[0]] + m.cavity.wall.vertices_m[ftri[1]] + m.cavity.wall.vertices_m[ftri[2]]) / 3.0;
+      if ((fc - dem_centroid_[t]).norm() > 1e-6)
+        throw std::invalid_argument("flexible gear: DEM wall element " + std::to_string(walls.element_ids[t]) +
+                                    " does not coincide with the FE cavity face of that id");
+      direct_triangle_.push_back(static_cast<int>(ft));
+    }
+  }
+}
+
+double FlexibleGear::modal_energy_j() const {
+  const auto& w = model_->omega_rad_per_s;
+  return 0.5 * (integrator_.q_dot().squaredNorm() + (w.array() * integrator_.q().array()).matrix().squaredNorm());
+}
+
+double FlexibleGear::stored_energy_j() const {
+  return (inner_ ? inner_->stored_energy_j() : 0.0) + modal_energy_j();
+}
+
+double FlexibleGear::dissipated_j() const { return (inner_ ? inner_->dissipated_j() : 0.0) + dissipated_j_; }
+
+void FlexibleGear::add_particle_loads(Eigen::VectorXd& load) {
+  const FlexibleBodyModel& m = *model_;
+  const auto& f = inner_->mean_triangle_force_n();
+  const auto& mom = inner_->mean_triangle_moment_nm();
+  const double scale = inner_->load_scale();
+  const double cav_len = m.cavity_z_hi_m - m.cavity_z_lo_m;
+  particle_sum_.setZero();
+  for (std::size_t t = 0; t < f.size(); ++t) {
+    const double fn2 = f[t].squaredNorm();
+    if (fn2 == 0) continue;
+    // Centre of pressure: d in the plane with d x f = tangential part of the moment.
+    const Eigen::Vector3d& n = dem_normal_[t];
+    const double fn = f[t].dot(n);
+    Eigen::Vector3d p = dem_centroid_[t];
+    if (std::abs(fn) > 1e-12 * std::sqrt(fn2)) {
+      const Eigen::Vector3d mt = mom[t] - mom[t].dot(n) * n;
+      p += n.cross(mt) / fn;
+    }
+    p = closest_point_on_triangle(p, dem_vertices_[t][0], dem_vertices_[t][1], dem_vertices_[t][2]);
+    if (!slice_) {
+      per_fe_[direct_triangle_[t]].push_back({p, f[t] * scale});
+      touched_.push_back(direct_triangle_[t]);
+      continue;
+    }
+    double zr = std::fmod(p.z() - slice_lo_m_, slice_len_m_);
+    if (zr < 0) zr += slice_len_m_;
+    const Eigen::Vector3d fk = f[t] * (scale / stations_);
+    for (int k = 0; k < stations_; ++k) {
+      Eigen::Vector3d q(p.x(), p.y(), m.cavity_z_lo_m + (k + zr / slice_len_m_) * cav_len / stations_);
+      int& c = cache_[t * stations_ + k];
+      if (c < 0 || !m.cavity_triangle_contains(c, q)) {
+        Eigen::Vector3d closest;
+        c = m.locate_cavity_triangle(q, closest);
+        q = closest;
+      }
+      per_fe_[c].push_back({q, fk});
+      touched_.push_back(c);
+    }
+  }
+  const int npf = m.cavity.nodes_per_face;
+  std::vector<Eigen::Vector3d> x(npf);
+  for (int t : touched_) {
+    auto& contacts = per_fe_[t];
+    if (contacts.empty()) continue;  // already mapped (listed twice)
+    for (int k = 0; k < npf; ++k) x[k] = m.mesh.nodes_m[m.cavity.face_nodes[t][k]];
+    const auto nodal = fem::equivalent_nodal_forces(x, contacts);
+    for (int k = 0; k < npf; ++k) {
+      load.segment<3>(3 * m.load_index_of_node[m.cavity.face_nodes[t][k]]) += nodal[k];
+      particle_sum_ += nodal[k];
+    }
+    contacts.clear();
+  }
+  touched_.clear();
+}
+
+Eigen::VectorXd FlexibleGear::mesh_and_base_forces(const GearMotion& g) const {
+  const FlexibleBodyModel& m = *model_;
+  const double th = g.angle_rad;
+  // Mesh force on the driver (0, -W) in inertial axes -> gear-fixed axes.
+  const Eigen::Vector2d fg = rotate(-th, Eigen::Vector2d(0, -g.mesh_force_n));
+  const Eigen::Vector3d f(fg.x(), fg.y(), 0);
+  std::vector<std::pair<int, double>> w;
+  m.rim_weights(opt_.pressure_angle_rad - th, w);
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(m.omega_rad_per_s.size());
+  for (const auto& [i, x] : w) p.noalias() += m.load_shapes.middleRows(3 * i, 3).transpose() * (x * f);
+  const Eigen::Vector2d a = rotate(-th, g.centre_acceleration_m_per_s2);
+  p -= m.hub_participation.col(0) * a.x() + m.hub_participation.col(1) * a.y() +
+       m.hub_participation.col(2) * g.angular_acceleration_rad_per_s2;
+  return p;
+}
+
+DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
+  const double h = e.t_s - s.t_s;
+  if (std::abs(h - opt_.coupling_interval_s) > 1e-9 * opt_.coupling_interval_s)
+    throw std::invalid_argument("flexible gear: interval " + std::to_string(h) + " s differs from the coupling interval " +
+                                std::to_string(opt_.coupling_interval_s) + " s it was built for");
+  const DamperLoad inner = inner_ ? inner_->advance(s, e) : DamperLoad{};
+  const auto c0 = std::chrono::steady_clock::now();
+  const FlexibleBodyModel& m = *model_;
+  const Eigen::Index n = m.omega_rad_per_s.size();
+
+  Eigen::VectorXd p_part = Eigen::VectorXd::Zero(n);
+  if (inner_) {
+    Eigen::VectorXd load = Eigen::VectorXd::Zero(m.load_shapes.rows());
+    add_particle_loads(load);
+    p_part = m.load_shapes.transpose() * load;
+  }
+  const Eigen::VectorXd p0 = mesh_and_base_forces(s) + p_part;
+  const Eigen::VectorXd p1 = mesh_and_base_forces(e) + p_part;
+  if (!started_) {  // static equilibrium under the first load
+    integrator_.set_state((p0.array() / m.omega_rad_per_s.array().square()).matrix(), Eigen::VectorXd::Zero(n));
+    started_ = true;
+    initial_energy_j_ = modal_energy_j();
+  }
+  const Eigen::VectorXd qd0 = integrator_.q_dot();
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const Eigen::Vector4d z(integrator_.q()[r], qd0[r], p0[r], (p1[r] - p0[r]) / h);
+    work_in_j_ += z.dot(work_form_[r] * z);
+    dissipated_j_ += z.dot(dissipation_form_[r] * z);
+  }
+  integrator_.step(p0, p1);
+  const Eigen::VectorXd dqd = integrator_.q_dot() - qd0;
+  // Interval mean of -sum L_r q_r'' (exact), less the kept modes' added mass (L^T L) times
+  // the mean hub acceleration, which the lumped model carries implicitly (its driver mass
+  // and inertia are reduced by it: with_flexible_driver()).
+  const Eigen::Vector2d a0 = rotate(-s.angle_rad, s.centre_acceleration_m_per_s2);
+  const Eigen::Vector2d a1 = rotate(-e.angle_rad, e.centre_acceleration_m_per_s2);
+  const Eigen::Vector3d a_mean(0.5 * (a0.x() + a1.x()), 0.5 * (a0.y() + a1.y()),
+                               0.5 * (s.angular_acceleration_rad_per_s2 + e.angular_acceleration_rad_per_s2));
+  const Eigen::Vector3d corr =
+      -(m.hub_participation.transpose() * dqd) / h - m.hub_participation.transpose() * (m.hub_participation * a_mean);
+  correction_.force_n = rotate(0.5 * (s.angle_rad + e.angle_rad), corr.head<2>());
+  correction_.torque_n_m = corr[2];
+  sensor_accel_ = m.sensor_shapes * integrator_.q_ddot();
+  const Eigen::VectorXd u = m.cavity_shapes * integrator_.q();
+  cavity_u_ = 0;
+  for (Eigen::Index i = 0; i < u.size(); i += 3) cavity_u_ = std::max(cavity_u_, u.segment<3>(i).norm());
+  cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
+  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+
+  DamperLoad out = inner;
+  if (opt_.feedback) {
+    out.force_n += correction_.force_n;
+    out.torque_n_m += correction_.torque_n_m;
+  }
+  return out;
+}
+
+std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& p, const std::filesystem::path& base_dir,
+                                                 std::unique_ptr<DemDamper> inner, double coupling_interval_s,
+                                                 const gear::GearPairGeometry& geometry,
+                                                 std::shared_ptr<const FlexibleBodyModel> model) {
+  const FlexibleBodySpec spec = flexible_body_spec_from_params(p, base_dir);
+  if (!model) model = build_flexible_body_model(spec);
+  const double rp = geometry.pitch_radius_m(1);
+  if (std::abs(model->rim_radius_m - rp) > 0.01 * rp)
+    throw config::ConfigError(p.where("gear") + ": rim radius " + std::to_string(model->rim_radius_m) +
+                              " m differs from the driver's pitch radius " + std::to_string(rp) +
+                              " m of gear_pair.geometry by more than 1 %");
+  FlexibleGearOptions o;
+  o.coupling_interval_s = coupling_interval_s;
+  o.pressure_angle_rad = geometry.working_pressure_angle_rad();
+  o.axial_stations = spec.axial_stations;
+  o.feedback = spec.feedback;
+  return std::make_unique<FlexibleGear>(std::move(model), std::move(inner), o);
+}
+
+}  // namespace pdrig::sim::coupling
+
+namespace pdrig::sim::coupling {
+
+gear::GearPairParams with_flexible_driver(gear::GearPairParams p, const FlexibleBodyModel& m) {
+  const Eigen::Matrix3d added = m.hub_participation.transpose() * m.hub_participation;
+  const double mass = 0.5 * (added(0, 0) + added(1, 1)), inertia = added(2, 2);
+  if (!(p.driver.mass_kg - mass > 0) || !(p.driver.inertia_kg_m2 - inertia > 0))
+    throw std::invalid_argument("flexible gear: the driver's lumped mass " + std::to_string(p.driver.mass_kg) +
+                                " kg / inertia " + std::to_string(p.driver.inertia_kg_m2) +
+                                " kg m^2 must exceed the kept modes' effective mass " + std::to_string(mass) +
+                                " kg / inertia " + std::to_string(inertia) + " kg m^2");
+  p.driver.mass_kg -= mass;
+  p.driver.inertia_kg_m2 -= inertia;
+  return p;
+}
+
+}  // namespace pdrig::sim::coupling

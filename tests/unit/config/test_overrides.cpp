@@ -1,0 +1,42 @@
+#include <gtest/gtest.h>
+
+#include "config/overrides.hpp"
+#include "config/params.hpp"
+
+namespace {
+
+using nlohmann::json;
+using pdrig::config::apply_override;
+using pdrig::config::ConfigError;
+
+json sample() { return json::parse(R"({"damper": {"stiffness_scale": 1, "walls": {"length_m": 0.13}}, "name": "x"})"); }
+
+TEST(Overrides, values_are_json_or_plain_strings) {
+  json j = sample();
+  apply_override(j, "damper.stiffness_scale=0.01", "case.json");
+  apply_override(j, "damper.walls.length_m=[0, 0.0058]", "case.json");
+  apply_override(j, "name=paper rig", "case.json");
+  apply_override(j, "damper.new_key=true", "case.json");
+  EXPECT_EQ(j["damper"]["stiffness_scale"], 0.01);
+  EXPECT_EQ(j["damper"]["walls"]["length_m"], json::parse("[0, 0.0058]"));
+  EXPECT_EQ(j["name"], "paper rig");
+  EXPECT_EQ(j["damper"]["new_key"], true);
+}
+
+TEST(Overrides, bad_paths_name_what_is_wrong) {
+  json j = sample();
+  auto message = [&](const std::string& a) {
+    try {
+      apply_override(j, a, "case.json");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("dampr.stiffness_scale=2"), "case.json: --set dampr.stiffness_scale: no key dampr in the configuration");
+  EXPECT_EQ(message("damper.stiffness_scale.x=2"), "case.json: --set damper.stiffness_scale.x: damper.stiffness_scale is not an object");
+  EXPECT_EQ(message("stiffness"), "case.json: --set stiffness: expected key.path=value");
+  EXPECT_EQ(message("damper..x=1"), "case.json: --set damper..x=1: empty key in the path");
+}
+
+}  // namespace

@@ -1,0 +1,8 @@
+# The flexible gear body in the coupling loop (sim/coupling/flexible_gear.hpp).
+pdrig_test(verify_flexible_body LABEL verification
+  SOURCES flexible_body.cpp
+  LIBS pdrig::sim_coupling pdrig::sim_fem pdrig::config)
+# Not a test: prints the clamped frequencies and build time of a gear body JSON.
+add_executable(flexible_body_report flexible_body_report.cpp)
+target_link_libraries(flexible_body_report PRIVATE pdrig::sim_coupling)
+target_include_directories(flexible_body_report PRIVATE ${PROJECT_SOURCE_DIR})
