@@ -17,6 +17,31 @@ namespace pdrig::app {
 
 namespace {
 
+/// The damper's figure of merit beside the RMS table of pdrig analyze: mean dissipated
+/// power over the recorded (whole-revolution) stretch, per filling rate and speed.
+void print_dissipation_table(const std::vector<sim::PointResult>& all) {
+  std::vector<double> speeds, fills;
+  for (const auto& p : all) {
+    if (std::find(speeds.begin(), speeds.end(), p.speed_rpm) == speeds.end()) speeds.push_back(p.speed_rpm);
+    if (p.filling_rate > 0 && std::find(fills.begin(), fills.end(), p.filling_rate) == fills.end())
+      fills.push_back(p.filling_rate);
+  }
+  if (fills.empty()) return;
+  std::sort(fills.begin(), fills.end());
+  std::printf("damper dissipated power [W] by filling rate (rows) and speed (columns)\n  filling rate");
+  for (double s : speeds) std::printf("  %8.0f rpm", s);
+  std::printf("\n");
+  for (double f : fills) {
+    std::printf("  %10.4g %%", f * 100);
+    for (double s : speeds) {
+      auto it = std::find_if(all.begin(), all.end(), [&](const auto& p) { return p.speed_rpm == s && p.filling_rate == f; });
+      if (it == all.end()) std::printf("  %12s", "-");
+      else std::printf("  %12.4g", it->dissipated_power_w());
+    }
+    std::printf("\n");
+  }
+}
+
 int run_sweep(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sweep --config CASE.json [--fill F,F,...] [--speed-rpm N,N,...] --out SWEEP.h5\n"
@@ -105,6 +130,7 @@ int run_sweep(int argc, char** argv) {
     simulated += p.duration_s();
     cpu += p.wall_time_total_s;
   }
+  print_dissipation_table(all);
   std::printf("wrote %s: %zu points, %.3g s recorded; %.1f s wall this time, %.1f s of point time in all "
               "(%.3g s per simulated s). Next: pdrig analyze %s\n",
               out.string().c_str(), all.size(), simulated, wall, cpu, cpu / simulated, out.string().c_str());
