@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "sim/dem/contact/contact_law.hpp"
 #include "sim/dem/engine.hpp"
@@ -37,12 +39,24 @@ struct Args {
   double rpm = 300;
   int nwarm = 100, nprod = 300;
   bool liggghts = true;
+  std::vector<int> threads{1, 2};
+  int repeats = 1;
 };
 
 struct Rate {
   double psteps_per_s = 0, contacts_per_particle = 0, rss_mb = 0;
+  double psteps_per_cpu_s = 0;  // per second of this process's CPU time (pdrig only)
   long long builds = 0;
+  double pairs_per_particle = 0, wall_contacts_per_particle = 0;  // pdrig: listed pairs (half list)
 };
+
+// User + system CPU time of this process [s]: less sensitive than wall time to other jobs
+// on a shared machine (for one thread it is the work itself; for two it includes spinning).
+double cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 double dt_for(double scale) { return scale == 1.0 ? 2.66e-7 : 2.66e-7 / std::sqrt(scale); }
 
@@ -73,14 +87,18 @@ Rate run_pdrig(const Args& a, int threads, const fs::path& liggghts_dir) {
     eng.add_particle(p);
   }
   eng.step(a.nwarm);
+  Rate r;
   const long long b0 = eng.stats().list_builds;
+  const double c0 = cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   eng.step(a.nprod);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  Rate r;
+  r.psteps_per_cpu_s = eng.size() * static_cast<double>(a.nprod) / (cpu_s() - c0);
   r.psteps_per_s = eng.size() * static_cast<double>(a.nprod) / s;
   r.contacts_per_particle = 2.0 * eng.stats().pair_contacts / eng.size();
   r.builds = eng.stats().list_builds - b0;
+  r.pairs_per_particle = static_cast<double>(eng.stats().neighbour_pairs) / eng.size();
+  r.wall_contacts_per_particle = static_cast<double>(eng.stats().wall_contacts) / eng.size();
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   r.rss_mb = u.ru_maxrss / 1024.0;
@@ -172,8 +190,21 @@ int main(int argc, char** argv) {
     else if (k == "--nwarm") a.nwarm = std::stoi(next());
     else if (k == "--nprod") a.nprod = std::stoi(next());
     else if (k == "--no-liggghts") a.liggghts = false;
+    else if (k == "--threads") {
+      a.threads.clear();
+      std::stringstream ss(next());
+      for (std::string t; std::getline(ss, t, ',');) a.threads.push_back(std::stoi(t));
+      for (int t : a.threads)
+        if (t < 1) { std::fprintf(stderr, "--threads: counts must be >= 1\n"); return 2; }
+    } else if (k == "--repeats") {
+      a.repeats = std::stoi(next());
+      if (a.repeats < 1) { std::fprintf(stderr, "--repeats must be >= 1\n"); return 2; }
+    }
     else if (k == "--help" || k == "-h") {
-      std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n");
+      std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n"
+                "                 [--threads 1,2] [--repeats 1]\n"
+                "Runs pdrig then LIGGGHTS at each core count, --repeats times in turn; prints every run,\n"
+                "then per core count the median ratio pdrig/LIGGGHTS and its range over the repeats.\n");
       return 0;
     } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
@@ -184,26 +215,47 @@ int main(int argc, char** argv) {
   std::printf("workload: %s damper, E scale %g, dt %.3g s, %g rpm, nwarm %d, nprod %d (timed)\n", a.geom.c_str(),
               a.stiffness, dt, a.rpm, a.nwarm, a.nprod);
   std::printf("%-10s %-8s %14s %12s %10s %10s\n", "code", "cores", "psteps/s", "contacts/p", "phys s/h", "RSS MB");
-  Rate p[2], l[2];
-  for (int t = 1; t <= 2; ++t) {
-    p[t - 1] = run_pdrig(a, t, src);
-    std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f  (%lld list builds)\n", "pdrig", t, p[t - 1].psteps_per_s,
-                p[t - 1].contacts_per_particle, p[t - 1].psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600,
-                p[t - 1].rss_mb, p[t - 1].builds);
-    std::fflush(stdout);
-  }
-  if (a.liggghts) {
-    std::size_t n = 0;
-    for (int t = 1; t <= 2; ++t) {
-      l[t - 1] = run_liggghts(a, t, src, tmp, &n);
-      std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f\n", "liggghts", t, l[t - 1].psteps_per_s,
-                  l[t - 1].contacts_per_particle, l[t - 1].psteps_per_s / std::max<std::size_t>(n, 1) * dt * 3600, l[t - 1].rss_mb);
+  const std::size_t nt = a.threads.size();
+  std::vector<std::vector<double>> ratios(nt), prate(nt), lrate(nt);
+  for (int rep = 0; rep < a.repeats; ++rep) {
+    if (a.repeats > 1) std::printf("-- repeat %d of %d\n", rep + 1, a.repeats);
+    for (std::size_t k = 0; k < nt; ++k) {
+      const int t = a.threads[k];
+      const Rate p = run_pdrig(a, t, src);
+      std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f  (%lld list builds, %.3e psteps per CPU-s, %.2f listed pairs/p, %.3f wall contacts/p)\n",
+                  "pdrig", t, p.psteps_per_s, p.contacts_per_particle,
+                  p.psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600, p.rss_mb, p.builds, p.psteps_per_cpu_s,
+                  p.pairs_per_particle, p.wall_contacts_per_particle);
       std::fflush(stdout);
+      prate[k].push_back(p.psteps_per_s);
+      if (!a.liggghts) continue;
+      std::size_t n = 0;
+      const Rate l = run_liggghts(a, t, src, tmp, &n);
+      std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f\n", "liggghts", t, l.psteps_per_s, l.contacts_per_particle,
+                  l.psteps_per_s / std::max<std::size_t>(n, 1) * dt * 3600, l.rss_mb);
+      std::printf("ratio pdrig/liggghts at %d core(s): %.2f\n", t, p.psteps_per_s / l.psteps_per_s);
+      std::fflush(stdout);
+      lrate[k].push_back(l.psteps_per_s);
+      ratios[k].push_back(p.psteps_per_s / l.psteps_per_s);
     }
-    for (int t = 1; t <= 2; ++t)
-      std::printf("ratio pdrig/liggghts at %d core(s): %.2f\n", t, p[t - 1].psteps_per_s / l[t - 1].psteps_per_s);
-    fs::remove_all(tmp);
   }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  };
+  std::printf("summary over %d repeat(s): median [min, max]\n", a.repeats);
+  for (std::size_t k = 0; k < nt; ++k) {
+    std::printf("cores %d: pdrig %.3e [%.3e, %.3e] psteps/s", a.threads[k], median(prate[k]),
+                *std::min_element(prate[k].begin(), prate[k].end()), *std::max_element(prate[k].begin(), prate[k].end()));
+    if (a.liggghts)
+      std::printf(", liggghts %.3e [%.3e, %.3e], ratio %.2f [%.2f, %.2f]", median(lrate[k]),
+                  *std::min_element(lrate[k].begin(), lrate[k].end()), *std::max_element(lrate[k].begin(), lrate[k].end()),
+                  median(ratios[k]), *std::min_element(ratios[k].begin(), ratios[k].end()),
+                  *std::max_element(ratios[k].begin(), ratios[k].end()));
+    std::printf("\n");
+  }
+  if (a.liggghts) fs::remove_all(tmp);
   std::printf("(pdrig RSS is the peak of this process over its runs; LIGGGHTS RSS summed over ranks)\n");
   return 0;
 }

@@ -123,11 +123,16 @@ double FlexibleGear::modal_energy_j() const {
   return 0.5 * (integrator_.q_dot().squaredNorm() + (w.array() * integrator_.q().array()).matrix().squaredNorm());
 }
 
+// One way (feedback off) the body exchanges no work with the lumped gear, so the loop's
+// bookkeeping (work of the damper load on the gear = stored change + dissipated) holds
+// for the particles alone; the modal part has its own balance (modal_*_j()).
 double FlexibleGear::stored_energy_j() const {
-  return (inner_ ? inner_->stored_energy_j() : 0.0) + modal_energy_j();
+  return (inner_ ? inner_->stored_energy_j() : 0.0) + (opt_.feedback ? modal_energy_j() : 0.0);
 }
 
-double FlexibleGear::dissipated_j() const { return (inner_ ? inner_->dissipated_j() : 0.0) + dissipated_j_; }
+double FlexibleGear::dissipated_j() const {
+  return (inner_ ? inner_->dissipated_j() : 0.0) + (opt_.feedback ? dissipated_j_ : 0.0);
+}
 
 void FlexibleGear::add_particle_loads(Eigen::VectorXd& load) {
   const FlexibleBodyModel& m = *model_;

@@ -92,8 +92,8 @@ class FlexibleGear final : public DamperSubsystem {
                const FlexibleGearOptions& options);
 
   DamperLoad advance(const GearMotion& start, const GearMotion& end) override;
-  double stored_energy_j() const override;  ///< inner + modal
-  double dissipated_j() const override;     ///< inner + modal damping
+  double stored_energy_j() const override;  ///< inner (+ modal with feedback)
+  double dissipated_j() const override;     ///< inner (+ modal damping with feedback)
 
   const FlexibleBodyModel& model() const { return *model_; }
   DemDamper* inner() { return inner_.get(); }

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "sim/dem/contact/hertz_mindlin.hpp"
 #include "sim/dem/contact/kernels.hpp"
 #include "sim/dem/sphere_triangle.hpp"
 
@@ -92,6 +93,14 @@ void Engine::set_walls(WallMesh mesh, int material) {
   tri_centroid_.clear();
   for (const auto& t : mesh_.triangles)
     tri_centroid_.push_back((mesh_.vertices_m[t[0]] + mesh_.vertices_m[t[1]] + mesh_.vertices_m[t[2]]) / 3.0);
+  tri_normal_.clear();
+  tri_offset_m_.clear();
+  for (const auto& t : mesh_.triangles) {
+    const Vec3& a = mesh_.vertices_m[t[0]];
+    const Vec3 nrm = (mesh_.vertices_m[t[1]] - a).cross(mesh_.vertices_m[t[2]] - a).normalized();
+    tri_normal_.push_back(nrm);
+    tri_offset_m_.push_back(nrm.dot(a));
+  }
   loads_.force_n.assign(mesh_.size(), Vec3::Zero());
   loads_.moment_nm.assign(mesh_.size(), Vec3::Zero());
   grid_n_ = {0, 0, 0};
@@ -143,8 +152,10 @@ void Engine::update_mesh_transform() {
     // Inertial vectors seen in the frame: R(-theta) v.
     frame_body_accel_ = rot_z(std::cos(th), -std::sin(th), opt_.gravity_m_per_s2 - origin_accel);
   }
-  mesh_cos_ = std::cos(mesh_angle_);
-  mesh_sin_ = std::sin(mesh_angle_);
+  const MeshPose pose = mesh_pose_at(time_s_);  // same arithmetic as the rebuild test's pose
+  mesh_cos_ = pose.cos;
+  mesh_sin_ = pose.sin;
+  if (frame_.kind == FrameKind::inertial) mesh_u_ = pose.u;
 }
 
 Vec3 Engine::to_body(const Vec3& x) const {
@@ -361,17 +372,20 @@ void Engine::build_lists() {
     pair_hist_.insert(pair_hist_.end(), local_h[t].begin(), local_h[t].end());
   }
   assert(i == n);
-  pair_fj_.assign(total, Vec3::Zero());
-  pair_tj_.assign(total, Vec3::Zero());
+  pair_share_.assign(total, PairShare{Vec3::Zero(), Vec3::Zero()});
   pair_active_.assign(total, 1);  // the first force pass clears pairs that are not touching
   // Partner (transpose) lists in increasing pair order: fixed gather order.
   partner_offset_.assign(n + 1, 0);
   for (int j : nbr_j_) ++partner_offset_[j + 1];
   for (std::size_t k = 0; k < n; ++k) partner_offset_[k + 1] += partner_offset_[k];
   partner_pair_.assign(total, 0);
+  pair_slot_.assign(total, 0);
   {
     std::vector<int> fill(partner_offset_.begin(), partner_offset_.end() - 1);
-    for (std::size_t p = 0; p < total; ++p) partner_pair_[fill[nbr_j_[p]]++] = static_cast<int>(p);
+    for (std::size_t p = 0; p < total; ++p) {
+      pair_slot_[p] = fill[nbr_j_[p]]++;
+      partner_pair_[pair_slot_[p]] = static_cast<int>(p);
+    }
   }
   stats_.neighbour_pairs = static_cast<long long>(total);
 
@@ -405,6 +419,8 @@ void Engine::build_lists() {
           const double reach = radius_[k] + opt_.skin_m;
           for (int q = grid_offset_[cell]; q < grid_offset_[cell + 1]; ++q) {
             const int tri = grid_tri_[q];
+            // Plane distance first (a lower bound of the distance to the triangle).
+            if (std::abs(tri_normal_[tri].dot(pb) - tri_offset_m_[tri]) > reach * (1.0 + 1e-9)) continue;
             const auto& tv = mesh_.triangles[tri];
             const ClosestPoint cp = closest_point_on_triangle(pb, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]],
                                                               mesh_.vertices_m[tv[2]]);
@@ -468,7 +484,11 @@ void Engine::build_triangle_grid() {
 // ---------------------------------------------------------------------------------
 // Forces.
 
-void Engine::wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, double& d_r, double& w_wall) {
+inline ContactForce Engine::evaluate_law(const ContactGeometry& g, ContactHistory& h) const {
+  return hm_inline_ ? hertz_mindlin_force(g, h, opt_.dt_s) : law_->evaluate(g, h, opt_.dt_s);
+}
+
+void Engine::wall_forces(std::size_t i, ChunkSums& sums) {
   struct Hit { int tri; TriangleRegion region; Vec3 q; double dist; };
   Hit hits[32];
   int nh = 0;
@@ -476,12 +496,17 @@ void Engine::wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, 
   const double r = radius_[i];
   for (int q = cand_offset_[i]; q < cand_offset_[i + 1]; ++q) {
     const int tri = cand_tri_[q];
+    // The closest point is no nearer than the triangle's plane: most candidates (within
+    // the skin) are rejected by one dot product. The margin covers the round-off of the
+    // plane distance, so no contact the exact test would find is skipped.
+    if (std::abs(tri_normal_[tri].dot(pb) - tri_offset_m_[tri]) > r * (1.0 + 1e-9)) continue;
     const auto& tv = mesh_.triangles[tri];
     const ClosestPoint cp = closest_point_on_triangle(pb, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]],
                                                       mesh_.vertices_m[tv[2]]);
     const double d2 = (pb - cp.point).squaredNorm();
     if (d2 < r * r && nh < 32) hits[nh++] = {tri, cp.region, cp.point, std::sqrt(d2)};
   }
+  if (nh == 0 && wall_count_[i] == 0) return;  // near the wall, not touching it
   // Faces first, then edges, then vertices; an edge or vertex contact whose point lies on
   // a triangle already accepted is the same contact seen from a neighbour (shared edge or
   // vertex) or is covered by a face contact: it is dropped, so nothing counts twice.
@@ -509,6 +534,7 @@ void Engine::wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, 
   const double c = mesh_cos_, s = mesh_sin_;
   const PairConstants& pc = materials_.pair(material_[i], wall_material_);
   const Vec3 w_mesh(0, 0, mesh_omega_);
+  Vec3 f_sum = Vec3::Zero(), t_sum = Vec3::Zero();
   for (int a = 0; a < na; ++a) {
     const Hit& h = hits[accepted[a]];
     WallSlot& slot = next[a];
@@ -527,29 +553,49 @@ void Engine::wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, 
     g.r_star_m = r;
     g.m_star_kg = mass_[i];
     g.pair = &pc;
-    const ContactForce f = law_->evaluate(g, slot.history, opt_.dt_s);
-    force_[i] += f.force_n;
-    torque_[i] += lever.cross(f.force_n) + f.rolling_torque_nm;
+    const ContactForce f = evaluate_law(g, slot.history);
+    f_sum += f.force_n;
+    t_sum += lever.cross(f.force_n) + f.rolling_torque_nm;
     slot.point_m = point;
     slot.force_n = f.force_n;
     slot.rolling_torque_nm = f.rolling_torque_nm;
-    e_el += f.elastic_energy_j;
-    d_n += f.dissipated_normal_j;
-    d_f += f.dissipated_friction_j;
-    d_r += f.dissipated_rolling_j;
-    w_wall += (f.force_n.dot(v_wall) + f.rolling_torque_nm.dot(w_mesh)) * opt_.dt_s;
+    sums.e_el += f.elastic_energy_j;
+    sums.d_n += f.dissipated_normal_j;
+    sums.d_f += f.dissipated_friction_j;
+    sums.d_r += f.dissipated_rolling_j;
+    sums.w_wall += (f.force_n.dot(v_wall) + f.rolling_torque_nm.dot(w_mesh)) * opt_.dt_s;
   }
-  wall_slots_[i] = next;
+  force_[i] += f_sum;
+  torque_[i] += t_sum;
+  for (int a = 0; a < na; ++a) wall_slots_[i][a] = next[a];
   wall_count_[i] = static_cast<unsigned char>(na);
 }
 
+Engine::MeshPose Engine::mesh_pose_at(double t) const {
+  MeshPose p;
+  if (frame_.kind != FrameKind::inertial) return p;
+  const double wv = 2.0 * std::numbers::pi * frame_.vibration_frequency_hz;
+  const double angle = frame_.speed_rad_per_s * t;
+  p.cos = std::cos(angle);
+  p.sin = std::sin(angle);
+  p.u = frame_.vibration_amplitude_m * std::sin(wv * t) * frame_.vibration_direction;
+  return p;
+}
+
 void Engine::compute_forces() {
+  force_pass(After::none);
+  accumulate_wall_loads();
+  forces_valid_ = true;
+}
+
+bool Engine::force_pass(After after) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
-  e_el_.resize(n); d_n_.resize(n); d_f_.resize(n); d_r_.resize(n);
-  w_wall_.assign(n, 0); w_body_.resize(n);
+  const std::ptrdiff_t nchunk = (n + kChunk - 1) / kChunk;
+  chunk_.assign(nchunk, ChunkSums{});
   const double dt = opt_.dt_s;
   const bool walls = !mesh_.triangles.empty();
   const bool rot = frame_.kind == FrameKind::co_rotating;
+  const bool periodic = opt_.periodic_z;
   const double w = frame_.speed_rad_per_s;
   const double w_dot = frame_.prescribed ? frame_.angular_acceleration_rad_per_s2 : 0.0;
   const Vec3 o = frame_.axis_origin_m;
@@ -558,94 +604,213 @@ void Engine::compute_forces() {
   for (int a = 0; a < nmat; ++a)
     for (int b = 0; b < nmat; ++b)
       if (materials_.has_pair(a, b)) pair_table[a * nmat + b] = &materials_.pair(a, b);
-  long long contacts = 0;
+  hm_inline_ = law_->inline_kernel() == InlineKernel::hertz_mindlin;
+  // Kicks of the fused update: the closing half of this step plus the opening half of the
+  // next (kick_drift), or the closing half only (half_kick).
+  const double kick = after == After::kick_drift ? dt : 0.5 * dt;
+  const MeshPose next = mesh_pose_at(time_s_ + dt);  // pose at the drifted positions' time
+  const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
+  const double z_lo = opt_.z_lo_m, z_len = opt_.z_hi_m - opt_.z_lo_m;
 
-// One parallel region for both passes: a single fork/join per force evaluation.
+  Vec3* const pos = pos_.data();
+  Vec3* const vel = vel_.data();
+  Vec3* const omega = omega_.data();
+  Vec3* const force = force_.data();
+  Vec3* const torque = torque_.data();
+  const double* const radius = radius_.data();
+  const double* const inv_mass = inv_mass_.data();
+  const int* const material = material_.data();
+  const int* const nbr_offset = nbr_offset_.data();
+  const int* const nbr_j = nbr_j_.data();
+  ContactHistory* const hist = pair_hist_.data();
+  PairShare* const share = pair_share_.data();
+  const int* const slot = pair_slot_.data();
+  unsigned char* const active = pair_active_.data();
+  ChunkSums* const chunk = chunk_.data();
+  long long contacts = 0;
+  int flag = 0;
+
+// One parallel region per force evaluation: fork, one barrier between the passes, join.
 #pragma omp parallel if (n >= kParallelMin)
   {
-#pragma omp for schedule(static) reduction(+ : contacts)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-    double e_el = 0, d_n = 0, d_f = 0, d_r = 0;
-    const Vec3 xi = pos_[i], vi = vel_[i], wi = omega_[i];
-    const double ri = radius_[i];
-    for (int p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
-      const int j = nbr_j_[p];
-      const Vec3 d = min_image(xi - pos_[j]);
-      const double rs = ri + radius_[j];
-      const double dist2 = d.squaredNorm();
-      if (dist2 >= rs * rs) {
-        // Only pairs that were touching need clearing: most listed pairs are not in
-        // contact, and not writing them saves most of the loop's memory traffic.
-        if (pair_active_[p]) {
-          pair_hist_[p] = ContactHistory{};
-          pair_active_[p] = 0;
+// Blocks are handed out dynamically: on a shared machine a preempted thread then holds
+// up the others only for the block it is in. Sums stay per block, so the bits do not
+// depend on which thread ran which block.
+#pragma omp for schedule(dynamic, 1) reduction(+ : contacts)
+  for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
+    ChunkSums cs;
+    const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
+    if (hm_inline_) {
+      // Hertz-Mindlin inline, in scalars (hertz_mindlin.hpp).
+      for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
+        P3 f{0, 0, 0}, tq{0, 0, 0};
+        const P3 xi = p3(pos[i]), vi = p3(vel[i]), wi = p3(omega[i]);
+        const double ri = radius[i], inv_mi = inv_mass[i];
+        const PairConstants* const* pc_row = pair_table.data() + material[i] * nmat;
+        const int p_end = nbr_offset[i + 1];
+        for (int p = nbr_offset[i]; p < p_end; ++p) {
+          const int j = nbr_j[p];
+          P3 d = xi - p3(pos[j]);
+          if (periodic) d.z -= z_len * std::nearbyint(d.z / z_len);
+          const double rj = radius[j];
+          const double rs = ri + rj;
+          const double dist2 = dot(d, d);
+          if (dist2 >= rs * rs) {
+            // Only pairs that were touching need clearing: most listed pairs are not in
+            // contact, and not writing them saves most of the loop's memory traffic.
+            if (active[p]) {
+              hist[p] = ContactHistory{};
+              active[p] = 0;
+              share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
+            }
+            continue;
+          }
+          ++contacts;
+          active[p] = 1;
+          const double dist = std::sqrt(dist2);
+          const P3 nrm = (1.0 / dist) * d;
+          const double overlap = rs - dist;
+          const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
+          const P3 wj = p3(omega[j]);
+          HmInput in;
+          in.normal = nrm;
+          in.overlap_m = overlap;
+          in.v_rel = (vi - ai * cross(wi, nrm)) - (p3(vel[j]) + aj * cross(wj, nrm));
+          in.omega_rel = wi - wj;
+          in.r_star_m = ri * rj / rs;
+          in.m_star_kg = 1.0 / (inv_mi + inv_mass[j]);
+          ContactHistory& hp = hist[p];
+          HmHistory hh{p3(hp.tangential_m), hp.tangential_energy_j};
+          const HmOutput o = hertz_mindlin_kernel(in, *pc_row[material[j]], hh, dt);  // pair checked in initialise_energy
+          hp.tangential_m.x() = hh.tangential_m.x;
+          hp.tangential_m.y() = hh.tangential_m.y;
+          hp.tangential_m.z() = hh.tangential_m.z;
+          hp.tangential_energy_j = hh.tangential_energy_j;
+          const P3 nxf = cross(nrm, o.force_n);
+          f = f + o.force_n;
+          tq = tq + ((-ai) * nxf + o.rolling_torque_nm);
+          const P3 tj = (-aj) * nxf - o.rolling_torque_nm;
+          PairShare& sh = share[slot[p]];
+          sh.force_n.x() = -o.force_n.x;
+          sh.force_n.y() = -o.force_n.y;
+          sh.force_n.z() = -o.force_n.z;
+          sh.torque_nm.x() = tj.x;
+          sh.torque_nm.y() = tj.y;
+          sh.torque_nm.z() = tj.z;
+          cs.e_el += o.elastic_energy_j;
+          cs.d_n += o.dissipated_normal_j;
+          cs.d_f += o.dissipated_friction_j;
+          cs.d_r += o.dissipated_rolling_j;
         }
-        continue;
+        force[i] = vec3(f);
+        torque[i] = vec3(tq);
       }
-      ++contacts;
-      pair_active_[p] = 1;
-      const double dist = std::sqrt(dist2);
-      const Vec3 nrm = d / dist;
-      const double overlap = rs - dist;
-      const double ai = ri - 0.5 * overlap, aj = radius_[j] - 0.5 * overlap;
-      const PairConstants* pc = pair_table[material_[i] * nmat + material_[j]];  // checked in initialise_energy
-      ContactGeometry g;
-      g.normal = nrm;
-      g.overlap_m = overlap;
-      g.v_rel_m_per_s = (vi - ai * wi.cross(nrm)) - (vel_[j] + aj * omega_[j].cross(nrm));
-      g.omega_rel_rad_per_s = wi - omega_[j];
-      g.r_star_m = effective_radius_m(ri, radius_[j]);
-      g.m_star_kg = effective_mass_kg(inv_mass_[i], inv_mass_[j]);
-      g.pair = pc;
-      const ContactForce cf = law_->evaluate(g, pair_hist_[p], dt);
-      const Vec3 nxf = nrm.cross(cf.force_n);
-      f += cf.force_n;
-      tq += -ai * nxf + cf.rolling_torque_nm;
-      pair_fj_[p] = -cf.force_n;
-      pair_tj_[p] = -aj * nxf - cf.rolling_torque_nm;
-      e_el += cf.elastic_energy_j;
-      d_n += cf.dissipated_normal_j;
-      d_f += cf.dissipated_friction_j;
-      d_r += cf.dissipated_rolling_j;
+      chunk[c] = cs;
+      continue;
     }
-    force_[i] = f;
-    torque_[i] = tq;
-    e_el_[i] = e_el; d_n_[i] = d_n; d_f_[i] = d_f; d_r_[i] = d_r;
+    for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
+      Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
+      const Vec3 xi = pos[i], vi = vel[i], wi = omega[i];
+      const double ri = radius[i], inv_mi = inv_mass[i];
+      const PairConstants* const* pc_row = pair_table.data() + material[i] * nmat;
+      const int p_end = nbr_offset[i + 1];
+      for (int p = nbr_offset[i]; p < p_end; ++p) {
+        const int j = nbr_j[p];
+        Vec3 d = xi - pos[j];
+        if (periodic) d.z() -= z_len * std::nearbyint(d.z() / z_len);
+        const double rj = radius[j];
+        const double rs = ri + rj;
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rs * rs) {
+          if (active[p]) {
+            hist[p] = ContactHistory{};
+            active[p] = 0;
+            share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
+          }
+          continue;
+        }
+        ++contacts;
+        active[p] = 1;
+        const double dist = std::sqrt(dist2);
+        const Vec3 nrm = d * (1.0 / dist);
+        const double overlap = rs - dist;
+        const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
+        ContactGeometry g;
+        g.normal = nrm;
+        g.overlap_m = overlap;
+        g.v_rel_m_per_s = (vi - ai * wi.cross(nrm)) - (vel[j] + aj * omega[j].cross(nrm));
+        g.omega_rel_rad_per_s = wi - omega[j];
+        g.r_star_m = ri * rj / rs;
+        g.m_star_kg = 1.0 / (inv_mi + inv_mass[j]);
+        g.pair = pc_row[material[j]];  // checked in initialise_energy
+        const ContactForce cf = law_->evaluate(g, hist[p], dt);
+        const Vec3 nxf = nrm.cross(cf.force_n);
+        f += cf.force_n;
+        tq += -ai * nxf + cf.rolling_torque_nm;
+        PairShare& sh = share[slot[p]];
+        sh.force_n = -cf.force_n;
+        sh.torque_nm = -aj * nxf - cf.rolling_torque_nm;
+        cs.e_el += cf.elastic_energy_j;
+        cs.d_n += cf.dissipated_normal_j;
+        cs.d_f += cf.dissipated_friction_j;
+        cs.d_r += cf.dissipated_rolling_j;
+      }
+      force[i] = f;
+      torque[i] = tq;
+    }
+    chunk[c] = cs;
   }
 
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    Vec3 f = force_[i], tq = torque_[i];
-    for (int q = partner_offset_[i]; q < partner_offset_[i + 1]; ++q) {
-      const int p = partner_pair_[q];
-      if (!pair_active_[p]) continue;
-      f += pair_fj_[p];
-      tq += pair_tj_[p];
+#pragma omp for schedule(dynamic, 1) reduction(| : flag)
+  for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
+    ChunkSums& cs = chunk[c];
+    const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
+    for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
+      Vec3 f = force[i], tq = torque[i];
+      for (int q = partner_offset_[i]; q < partner_offset_[i + 1]; ++q) {  // zero when not touching
+        f += share[q].force_n;
+        tq += share[q].torque_nm;
+      }
+      force[i] = f;
+      torque[i] = tq;
+      if (walls && (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0))
+        wall_forces(i, cs);
+      // Body forces: gravity (turned into the frame) and fictitious forces.
+      Vec3 a_body = frame_body_accel_;
+      if (rot) {
+        const Vec3 r = pos[i] - o;
+        a_body += Vec3(w * w * r.x(), w * w * r.y(), 0.0) + Vec3(2.0 * w * vel[i].y(), -2.0 * w * vel[i].x(), 0.0);
+        // Euler force -w' z x r of a frame whose speed changes (prescribed frames only).
+        a_body += Vec3(w_dot * r.y(), -w_dot * r.x(), 0.0);
+        // Spin relative to the frame: I dw/dt = T - I (W x w) - I W' (W x w does no work).
+        torque[i] -= Vec3(-w * omega[i].y(), w * omega[i].x(), w_dot) / inv_inertia_[i];
+      }
+      force[i] += mass_[i] * a_body;
+      cs.w_body += mass_[i] * a_body.dot(vel[i]) * dt;
+      if (after == After::none) continue;
+      // Velocity Verlet: the closing half kick of this step (plus the next opening one).
+      vel[i] += kick * inv_mass[i] * force[i];
+      omega[i] += kick * inv_inertia_[i] * torque[i];
+      if (after != After::kick_drift) continue;
+      pos[i] += dt * vel[i];
+      if (periodic) {
+        double z = pos[i].z();
+        if (z < z_lo || z >= opt_.z_hi_m) z -= z_len * std::floor((z - z_lo) / z_len);
+        pos[i].z() = z;
+      }
+      if (min_image(pos[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
+      if (walls) {
+        const Vec3 pb = o + rot_z(next.cos, -next.sin, pos[i] - o - next.u);
+        if (min_image(pb - body_build_[i]).squaredNorm() > lim2) flag = 1;
+      }
     }
-    force_[i] = f;
-    torque_[i] = tq;
-    if (walls && (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0))
-      wall_forces(i, e_el_[i], d_n_[i], d_f_[i], d_r_[i], w_wall_[i]);
-    else if (walls)
-      wall_count_[i] = 0;
-    // Body forces: gravity (turned into the frame) and fictitious forces.
-    Vec3 a_body = frame_body_accel_;
-    if (rot) {
-      const Vec3 r = pos_[i] - o;
-      a_body += Vec3(w * w * r.x(), w * w * r.y(), 0.0) + Vec3(2.0 * w * vel_[i].y(), -2.0 * w * vel_[i].x(), 0.0);
-      // Euler force -w' z x r of a frame whose speed changes (prescribed frames only).
-      a_body += Vec3(w_dot * r.y(), -w_dot * r.x(), 0.0);
-      // Spin relative to the frame: I dw/dt = T - I (W x w) - I W' (W x w does no work).
-      torque_[i] -= Vec3(-w * omega_[i].y(), w * omega_[i].x(), w_dot) / inv_inertia_[i];
-    }
-    force_[i] += mass_[i] * a_body;
-    w_body_[i] = mass_[i] * a_body.dot(vel_[i]) * dt;
   }
   }  // omp parallel
   stats_.pair_contacts = contacts;
-  accumulate_wall_loads();
-  forces_valid_ = true;
+  double e_el = 0;
+  for (const ChunkSums& cs : chunk_) e_el += cs.e_el;
+  elastic_now_j_ = e_el;
+  return flag != 0;
 }
 
 void Engine::accumulate_wall_loads() {
@@ -694,50 +859,50 @@ void Engine::step(long long nsteps) {
   const double dt = opt_.dt_s;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
   initialise_energy();
+  energies_valid_ = false;
+  if (nsteps <= 0) return;
   const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
   const bool walls = !mesh_.triangles.empty();
-  for (long long s = 0; s < nsteps; ++s) {
-    // Kick (the closing half-kick of the previous step fused with this step's opening one),
-    // drift and the displacement check in one pass: fewer fork/join points per step.
-    const double kick = s == 0 ? 0.5 * dt : dt;
-    // The rebuild test uses the mesh pose at the new time.
-    time_s_ += dt;
-    update_mesh_transform();
-    int flag = lists_valid_ ? 0 : 1;
+  // Opening half kick and drift of the first step (later ones are fused into force_pass);
+  // the rebuild test uses the mesh pose at the new time.
+  time_s_ += dt;
+  update_mesh_transform();
+  int flag = lists_valid_ ? 0 : 1;
+  const double kick = 0.5 * dt;
 #pragma omp parallel for schedule(static) reduction(| : flag) if (n >= kParallelMin)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      vel_[i] += kick * inv_mass_[i] * force_[i];
-      omega_[i] += kick * inv_inertia_[i] * torque_[i];
-      pos_[i] += dt * vel_[i];
-      if (opt_.periodic_z) {
-        const double l = opt_.z_hi_m - opt_.z_lo_m;
-        double z = pos_[i].z();
-        if (z < opt_.z_lo_m || z >= opt_.z_hi_m) z -= l * std::floor((z - opt_.z_lo_m) / l);
-        pos_[i].z() = z;
-      }
-      if (min_image(pos_[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
-      if (walls && min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    vel_[i] += kick * inv_mass_[i] * force_[i];
+    omega_[i] += kick * inv_inertia_[i] * torque_[i];
+    pos_[i] += dt * vel_[i];
+    if (opt_.periodic_z) {
+      const double l = opt_.z_hi_m - opt_.z_lo_m;
+      double z = pos_[i].z();
+      if (z < opt_.z_lo_m || z >= opt_.z_hi_m) z -= l * std::floor((z - opt_.z_lo_m) / l);
+      pos_[i].z() = z;
     }
+    if (min_image(pos_[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
+    if (walls && min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
+  }
+  for (long long s = 0; s < nsteps; ++s) {
     if (flag) build_lists();
-    compute_forces();
-    double d_n = 0, d_f = 0, d_r = 0, w_wall = 0, w_body = 0;
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      d_n += d_n_[i]; d_f += d_f_[i]; d_r += d_r_[i]; w_wall += w_wall_[i]; w_body += w_body_[i];
+    const bool last = s + 1 == nsteps;
+    flag = force_pass(last ? After::half_kick : After::kick_drift) ? 1 : 0;
+    ChunkSums sum;
+    for (const ChunkSums& cs : chunk_) {
+      sum.d_n += cs.d_n; sum.d_f += cs.d_f; sum.d_r += cs.d_r; sum.w_wall += cs.w_wall; sum.w_body += cs.w_body;
     }
-    acc_.dissipated_normal_j += d_n;
-    acc_.dissipated_friction_j += d_f;
-    acc_.dissipated_rolling_j += d_r;
-    acc_.wall_work_j += w_wall;
-    acc_.body_work_j += w_body;
-  }
-  if (nsteps > 0) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      vel_[i] += 0.5 * dt * inv_mass_[i] * force_[i];
-      omega_[i] += 0.5 * dt * inv_inertia_[i] * torque_[i];
+    acc_.dissipated_normal_j += sum.d_n;
+    acc_.dissipated_friction_j += sum.d_f;
+    acc_.dissipated_rolling_j += sum.d_r;
+    acc_.wall_work_j += sum.w_wall;
+    acc_.body_work_j += sum.w_body;
+    if (!last) {
+      time_s_ += dt;
+      update_mesh_transform();
     }
   }
-  energies_valid_ = false;
+  accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
+  forces_valid_ = true;
 }
 
 Energies Engine::energies() {
@@ -746,12 +911,12 @@ Energies Engine::energies() {
     compute_forces();
   }
   Energies e = acc_;
-  e.kinetic_translational_j = e.kinetic_rotational_j = e.elastic_j = 0;
+  e.kinetic_translational_j = e.kinetic_rotational_j = 0;
   for (std::size_t i = 0; i < pos_.size(); ++i) {
     e.kinetic_translational_j += 0.5 * mass_[i] * vel_[i].squaredNorm();
     e.kinetic_rotational_j += 0.5 * omega_[i].squaredNorm() / inv_inertia_[i];
-    e.elastic_j += e_el_[i];
   }
+  e.elastic_j = elastic_now_j_;
   return e;
 }
 
@@ -772,7 +937,7 @@ std::vector<PairContact> Engine::pair_contacts() const {
       const double dist = d.norm();
       const Vec3 nrm = d / dist;
       const double overlap = rs - dist;
-      out.push_back({id_[i], id_[j], pos_[i] - (radius_[i] - 0.5 * overlap) * nrm, -pair_fj_[p]});
+      out.push_back({id_[i], id_[j], pos_[i] - (radius_[i] - 0.5 * overlap) * nrm, -pair_share_[pair_slot_[p]].force_n});
     }
   return out;
 }

@@ -12,7 +12,12 @@
 // Data layout: structure of arrays (one contiguous array per particle quantity).
 // Threading: step() runs the force loop on OpenMP threads; results are bitwise
 // independent of the thread count: pair forces are computed once per pair (half list,
-// owner = lower index) and the partner's share is gathered in a fixed order.
+// owner = lower index) and the partner's share is gathered in a fixed order; energy sums
+// run over fixed blocks of particles (kChunk) whose partial sums are added in order.
+// Step structure: one parallel region per step with two passes: (1) pair forces; (2)
+// gather of partner shares, wall and body forces, then at once the closing kick of this
+// step, the opening kick and the drift of the next one and the list-displacement test
+// (velocity Verlet, kick-drift-kick, with the two half kicks fused).
 // Units: SI. Angular velocities are relative to the integration frame.
 #include <array>
 #include <memory>
@@ -173,12 +178,25 @@ class Engine {
   };
   static constexpr int kWallSlots = 6;
 
+  struct ChunkSums {  // per block of kChunk particles, this force evaluation [J]
+    double e_el = 0, d_n = 0, d_f = 0, d_r = 0, w_wall = 0, w_body = 0;
+  };
+  static constexpr std::ptrdiff_t kChunk = 256;
+  // What force_pass() does to each particle once its force is complete.
+  enum class After { none, kick_drift, half_kick };
+  struct MeshPose { double cos = 1, sin = 0; Vec3 u = Vec3::Zero(); };
+
   void compute_forces();
+  /// Forces at the current time; then `after` per particle. Returns the rebuild flag of
+  /// the drifted positions (kick_drift), tested against the mesh pose at time + dt.
+  bool force_pass(After after);
+  MeshPose mesh_pose_at(double t) const;
+  [[gnu::always_inline]] inline ContactForce evaluate_law(const ContactGeometry& g, ContactHistory& h) const;
   void build_lists();
   void resort();
   void build_triangle_grid();
   void update_mesh_transform();
-  void wall_forces(std::size_t i, double& e_el, double& d_n, double& d_f, double& d_r, double& w_wall);
+  void wall_forces(std::size_t i, ChunkSums& sums);
   Vec3 to_body(const Vec3& x) const;
   Vec3 from_body(const Vec3& x) const;
   Vec3 min_image(Vec3 d) const;
@@ -197,13 +215,19 @@ class Engine {
   std::vector<int> material_, id_;
   std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;
   std::vector<unsigned char> wall_count_;
-  std::vector<double> e_el_, d_n_, d_f_, d_r_, w_wall_, w_body_;  // per-particle step shares
+  std::vector<ChunkSums> chunk_;
+  double elastic_now_j_ = 0;  // stored elastic energy at the last force evaluation
+  bool hm_inline_ = false;    // law is Hertz-Mindlin: call its kernel inline
   double max_radius_ = 0;
 
   // Half neighbour list (CSR by owner i < j) with per-pair history and partner results.
   std::vector<int> nbr_offset_, nbr_j_;
   std::vector<ContactHistory> pair_hist_;
-  std::vector<Vec3> pair_fj_, pair_tj_;
+  // The partner's share of each pair, stored in partner order (slot q of partner_pair_) so
+  // the gather reads each particle's shares contiguously; zero for pairs not in contact.
+  struct PairShare { Vec3 force_n, torque_nm; };  // on the partner j
+  std::vector<PairShare> pair_share_;
+  std::vector<int> pair_slot_;  // pair -> its slot in partner order
   std::vector<unsigned char> pair_active_;  // in contact at the last force pass
   std::vector<int> partner_offset_, partner_pair_;  // pairs in which a particle is j
   long long builds_since_resort_ = 0;
@@ -212,6 +236,8 @@ class Engine {
   WallMesh mesh_;
   int wall_material_ = -1;
   std::vector<Vec3> tri_centroid_;
+  std::vector<Vec3> tri_normal_;      // unit, body frame
+  std::vector<double> tri_offset_m_;  // normal . vertex 0: plane distance = n . x - offset
   Vec3 grid_lo_ = Vec3::Zero();
   double grid_cell_ = 0;
   std::array<int, 3> grid_n_{0, 0, 0};

@@ -64,6 +64,7 @@ void MaterialTable::rebuild() {
                                                 mb.youngs_modulus_pa * stiffness_scale_, mb.poisson_ratio);
       k.g_star_pa = effective_shear_modulus_pa(ma.youngs_modulus_pa * stiffness_scale_, ma.poisson_ratio,
                                                mb.youngs_modulus_pa * stiffness_scale_, mb.poisson_ratio);
+      k.sqrt_st_over_sn = std::sqrt(4.0 * k.g_star_pa / k.e_star_pa);
       const PairCoefficients& c = coeffs_[a * n + b];
       k.restitution = c.restitution;
       k.beta = set_[a * n + b] ? damping_beta(c.restitution) : 0.0;

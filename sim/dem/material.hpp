@@ -30,6 +30,7 @@ struct PairConstants {
   double g_star_pa = 0;
   double restitution = 0;
   double beta = 0;  // ln(e)/sqrt(ln(e)^2+pi^2), <= 0
+  double sqrt_st_over_sn = 0;  // sqrt(S_t / S_n) = sqrt(4 G*/E*): c_t = c_n sqrt(S_t/S_n)
   double sliding_friction = 0;
   double rolling_friction = 0;
 };

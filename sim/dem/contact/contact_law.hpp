@@ -43,10 +43,15 @@ struct ContactForce {
   double dissipated_rolling_j = 0;     // this step, rolling resistance
 };
 
+/// Laws whose evaluate() the engine may call as an inline function of the same arithmetic
+/// (a speed path only: `none`, the default, goes through the virtual call).
+enum class InlineKernel { none, hertz_mindlin };
+
 class ContactLaw {
  public:
   virtual ~ContactLaw() = default;
   virtual ContactForce evaluate(const ContactGeometry& g, ContactHistory& h, double dt_s) const = 0;
+  virtual InlineKernel inline_kernel() const { return InlineKernel::none; }
   virtual std::string name() const = 0;
 };
 

@@ -4,8 +4,8 @@
 // zeta = -beta, so the restitution is exactly e: e = exp(-pi zeta / sqrt(1 - zeta^2)).
 // Tangential: k_t = k_n * S_t/S_n of Hertz-Mindlin (= 4 G*/E*), c_t = 2 zeta sqrt(m* k_t),
 // Coulomb limit. Parameter: reference_velocity_m_per_s (> 0).
-#include "sim/dem/contact/contact_law.hpp"
 #include "sim/dem/contact/kernels.hpp"
+#include "sim/dem/contact/tangential.hpp"
 
 namespace pdrig::sim::dem {
 
@@ -23,7 +23,7 @@ class LinearSpringDashpot final : public ContactLaw {
     const double d = g.overlap_m;
     const double v_n = g.v_rel_m_per_s.dot(g.normal);
     const double f_n = k_n * d - c_n * v_n;
-    ContactForce f = finish_tangential_and_rolling(g, h, dt_s, f_n, k_t, c_t);
+    ContactForce f = tangential_and_rolling(g, h, dt_s, f_n, v_n, k_t, c_t);
     f.dissipated_normal_j = c_n * v_n * v_n * dt_s;
     f.elastic_energy_j += 0.5 * k_n * d * d;
     return f;

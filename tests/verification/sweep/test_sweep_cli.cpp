@@ -106,8 +106,11 @@ TEST(SweepCli, restart_skips_finished_points_and_a_kill_loses_only_running_ones)
   ASSERT_TRUE(std::filesystem::exists(points / "300rpm-0%.h5"));
   EXPECT_FALSE(std::filesystem::exists(out));
   // Every visible point file is complete (partial files are hidden and never picked up).
-  for (const auto& e : std::filesystem::directory_iterator(points))
-    if (e.path().filename().string()[0] != '.') EXPECT_NO_THROW(read_runs(e.path().string())) << e.path();
+  for (const auto& e : std::filesystem::directory_iterator(points)) {
+    if (e.path().filename().string()[0] != '.') {
+      EXPECT_NO_THROW(read_runs(e.path().string())) << e.path();
+    }
+  }
   const auto kept = std::filesystem::last_write_time(points / "300rpm-0%.h5");
 
   const std::string log = run_command(pdrig_exe + " sweep --quiet --jobs 2 --config " + cfg +
@@ -159,6 +162,44 @@ TEST(SweepCli, mpi_sweep_of_two_ranks_equals_the_local_sweep) {
   EXPECT_NE(log.find("4 of 4 points to simulate on 2 MPI ranks"), std::string::npos) << log;
   EXPECT_NE(log.find("from rank 1 stored"), std::string::npos) << log;
   expect_same_runs(read_runs(local), read_runs(mpi));
+}
+
+}  // namespace
+
+namespace {
+
+// The paper case runs through a sweep as the study runs it (docs/study.md: 5.8 mm
+// periodic slice, reduced stiffness, via --set), shortened to a few coupling intervals;
+// its flexible body is built once and shared by the points. The overrides are part of
+// the case text the points are keyed on: another --set is another case.
+TEST(SweepCli, paper_case_as_a_slice_through_overrides) {
+  pdrig::test::TempDir dir;
+  const std::string out = (dir / "p.h5").string();
+  // A coarse body mesh (the test is about the sweep, not the modes): the case's gear file
+  // with another mesh, given to --set as a file name.
+  std::ifstream gin(source_dir + "/config/fem/paper-gear.json");
+  json gear = json::parse(gin);
+  gear["mesh"] = {{"size_m", 0.03}, {"element", "tet4"}};
+  const auto gear_file = dir / "coarse-gear.json";
+  std::ofstream(gear_file) << gear.dump();
+  const std::string slice =
+      " --set 'damper.periodic_z_m=[0,0.0058]' --set damper.walls.length_m=0.0058 --set damper.walls.caps=false"
+      " --set damper.walls.axial_divisions=2 --set damper.stiffness_scale=0.001"
+      " --set flexible_body.gear=" + gear_file.string() +
+      " --set output.revolutions=0.01 --set output.warmup_revolutions=0.01";
+  const std::string cmd = pdrig_exe + " sweep --quiet --jobs 2 --config " + source_dir + "/config/sim/paper-rig.json" + slice +
+                          " --speed-rpm 1000 --fill 0.88 --out " + out;
+  const std::string log = run_command(cmd);
+  EXPECT_NE(log.find("flexible body:"), std::string::npos) << log;
+  const auto runs = read_runs(out);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[1].filling_rate, 0.88);
+  // 0.01 revolution at 1000 rpm = 0.6 ms = 4 samples at 6400 Hz (whole samples).
+  EXPECT_EQ(runs[1].samples.size(), 3u * 4);
+  int code = 0;
+  const std::string msg = run_command(cmd + " --set damper.stiffness_scale=0.01 2>&1", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(msg.find("simulated from a different case"), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -29,7 +29,9 @@ TEST(Assembly, free_body_mass_and_rigid_null_space) {
     for (int d = 0; d < 6; ++d) {
       const Eigen::VectorXd r = rigid_body_vector(mesh, sys.dofs, d, Eigen::Vector3d(0.1, 0.05, 0));
       EXPECT_LT(symmetric_product(sys.stiffness, r).norm(), 1e-9 * 2.06e11 * r.norm()) << d;
-      if (d < 3) EXPECT_NEAR(r.dot(symmetric_product(sys.mass, r)), mass, 1e-12 * mass);
+      if (d < 3) {
+        EXPECT_NEAR(r.dot(symmetric_product(sys.mass, r)), mass, 1e-12 * mass);
+      }
     }
   }
 }

@@ -73,7 +73,9 @@ TEST_P(ElementMatrices, rigid_modes_are_stress_free_and_mass_is_rho_v) {
       r.segment<3>(3 * a) = u;
     }
     EXPECT_LT((ke * r).norm(), 1e-6 * ke.norm() * r.norm()) << "rigid mode " << d;
-    if (d < 3) EXPECT_NEAR(r.dot(me * r), steel.density_kg_per_m3 * vol, 1e-9 * steel.density_kg_per_m3 * vol);
+    if (d < 3) {
+      EXPECT_NEAR(r.dot(me * r), steel.density_kg_per_m3 * vol, 1e-9 * steel.density_kg_per_m3 * vol);
+    }
   }
   EXPECT_LT((ke - ke.transpose()).norm(), 1e-12 * ke.norm());
   // Six zero eigenvalues, the rest positive.
