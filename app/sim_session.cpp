@@ -20,9 +20,14 @@ namespace {
 std::string model_text(const sim::SimCase& c) {
   std::string m = "lumped gear pair (Kahraman-Singh, sim/gear)";
   if (c.damper) m += " + DEM damper in the driver's cavity, co-rotating frame, rigid cavity walls (sim/coupling)";
-  if (c.flexible_body)
-    m += " + finite-element driver body clamped at the bore, one-way (driven by the hub motion, mesh force and "
-         "particle wall loads; not fed back; docs/flexible-body.md)";
+  if (c.flexible_body) {
+    if (c.flexible_body->value("coupling", std::string("one_way")) == "two_way")
+      m += " + finite-element driver body clamped at the bore, two-way (its modes in the gear model's equations; "
+           "docs/flexible-body.md)";
+    else
+      m += " + finite-element driver body clamped at the bore, one-way (driven by the hub motion, mesh force and "
+           "particle wall loads; not fed back; docs/flexible-body.md)";
+  }
   return m;
 }
 

@@ -1,5 +1,6 @@
 #include "app/server/http_server.hpp"
 
+#include <array>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <chrono>
@@ -144,7 +145,8 @@ class Session : public std::enable_shared_from_this<Session> {
   // GET /api/events?sensor=ID: server-sent events (text/event-stream). After the header,
   // an "event: live" with the JSON of /api/live for the sensor every event_interval,
   // and an "event: status" with the JSON of /api/status every fourth one, until the
-  // client goes away (a write fails or stalls for 15 s) or the server stops. The body
+  // client goes away (its end of the connection closes, a write fails or stalls for
+  // 15 s) or the server stops. The body
   // has no length: it ends when the connection closes ("Connection: close").
   void events(const Request& req) {
     auto reply = [&](http::status st, const std::string& error) {
@@ -182,6 +184,23 @@ class Session : public std::enable_shared_from_this<Session> {
     send_event(std::make_shared<std::string>(
         "HTTP/1.1 200 OK\r\nServer: pdrig\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
         "Connection: close\r\n\r\nretry: 2000\n\n"));
+    watch_client();
+  }
+
+  // An event-stream client never sends anything: a read that completes with an error
+  // (EOF, reset) means it has gone, and its slot is freed at once instead of at the next
+  // failing write, which for a gracefully closed peer may take two event intervals.
+  void watch_client() {
+    auto buf = std::make_shared<std::array<char, 256>>();
+    stream_.socket().async_read_some(asio::buffer(*buf), [self = shared_from_this(), buf](beast::error_code ec, std::size_t) {
+      if (!self->in_events_) return;
+      if (ec) {
+        self->timer_.cancel();
+        self->end_events();
+        return;
+      }
+      self->watch_client();  // stray bytes from the client: ignored
+    });
   }
 
   void event_tick() {

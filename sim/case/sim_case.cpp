@@ -129,7 +129,7 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
   if (threads > 0) omp_set_num_threads(threads);
   const auto wall0 = std::chrono::steady_clock::now();
   const auto gp = gear::load_gear_pair(config::Params::from_json(c.gear_pair, c.file + ": gear_pair"), rpm);
-  const gear::GearPairModel model(gp);
+  gear::GearPairModel model(gp);
   PointResult r;
   r.speed_rpm = rpm;
   r.filling_rate = phi;
@@ -164,6 +164,9 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
       auto fg = coupling::make_flexible_gear(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
                                              c.base_dir, std::move(dem), interval_s, gp.geometry, flexible_model(c));
       flexible = fg.get();
+      if (fg->coupling() == coupling::FlexibleCoupling::two_way)  // the modes ride in the gear ODE
+        model.set_flexible_driver(
+            coupling::flexible_driver_modes(flexible_model(c), gp.geometry.working_pressure_angle_rad()));
       damper = std::move(fg);
     } else {
       damper = std::move(dem);

@@ -24,6 +24,12 @@ GearMotion motion_of(const gear::GearPairModel& m, double t, const Eigen::Vector
   g.speed_rad_per_s = omega0 + z[dof_count + gear::th1];
   g.angular_acceleration_rad_per_s2 = dz[dof_count + gear::th1];
   g.mesh_force_n = m.mesh_force_n(t, z);
+  if (const auto* f = m.flexible_driver()) {
+    g.modal_q = z.segment(m.modal_offset(), f->count());
+    g.modal_q_dot = z.segment(m.modal_velocity_offset(), f->count());
+    g.modal_q_ddot = dz.segment(m.modal_velocity_offset(), f->count());
+    g.modal_dissipated_j = z[m.energy_offset() + 1];
+  }
   return g;
 }
 
@@ -41,9 +47,11 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
 
   DamperLoad load;  // of the previous interval
   gear::DormandPrince dp(
-      [&m, &load](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { m.rhs(t, y, dy, load.force_n, load.torque_n_m); },
+      [&m, &load](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+        m.rhs(t, y, dy, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr);
+      },
       {o.rtol, 1e-15, 0.125 / m.mesh_frequency_hz()});
-  Eigen::VectorXd z = m.static_state(), dz(2 * dof_count);
+  Eigen::VectorXd z = m.static_state(), dz(m.state_size());
   double t = 0;
   m.rhs(t, z, dz, load.force_n, load.torque_n_m);
   GearMotion before = motion_of(m, t, z, dz);
@@ -55,10 +63,17 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   const int xd = o.sensor_gear == 1 ? gear::x1 : gear::x2, yd = o.sensor_gear == 1 ? gear::y1 : gear::y2;
   using clock = std::chrono::steady_clock;
   double stored0 = 0, dissipated0 = 0;
+  const int oe = m.energy_offset();
+  Eigen::Vector4d driver0 = Eigen::Vector4d::Zero();  // energy, in, damping, rotation at the warm-up's end
+  auto driver_energies = [&] {
+    return m.flexible_driver() ? Eigen::Vector4d(m.driver_energy_j(t, z), z[oe], z[oe + 1], z[oe + 2])
+                               : Eigen::Vector4d::Zero();
+  };
   for (long long i = 0; i < total; ++i) {
     if (i == warm) {
       stored0 = damper.stored_energy_j();
       dissipated0 = damper.dissipated_j();
+      driver0 = driver_energies();
     }
     const double t1 = (i + 1) * dtc;
     auto c0 = clock::now();
@@ -68,7 +83,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
       a = j;
     }
     dp.advance(a, t1, z);
-    m.rhs(t1, z, dz, load.force_n, load.torque_n_m);
+    m.rhs(t1, z, dz, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr);
     const GearMotion after = motion_of(m, t1, z, dz);
     auto c1 = clock::now();
     const DamperLoad applied = load;
@@ -95,6 +110,11 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
     t = t1;
   }
   r.stored_change_j = damper.stored_energy_j() - stored0;
+  const Eigen::Vector4d driver1 = driver_energies() - driver0;
+  r.driver_energy_change_j = driver1[0];
+  r.driver_work_in_j = driver1[1];
+  r.driver_modal_damping_j = driver1[2];
+  r.driver_rotation_work_j = driver1[3];
   r.dissipated_j = damper.dissipated_j() - dissipated0;
   return r;
 }

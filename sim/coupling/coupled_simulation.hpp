@@ -8,6 +8,10 @@
 // damper load does on the gear, the energy the damper dissipated and its stored energy
 // are accumulated; over a steady stretch the damper's dissipation equals the work the
 // gear does on it.
+// A two-way flexible driver (GearPairModel::set_flexible_driver) is part of the gear model:
+// its modal states ride in the gear ODE, the damper's modal force (DamperLoad::modal_force)
+// is held over the next interval like its resultant, and the motion handed to the damper
+// carries the modal state (GearMotion::modal_*).
 
 #include <functional>
 #include <vector>
@@ -35,6 +39,9 @@ struct CoupledResult {
   double dissipated_j = 0;                   ///< by the damper, recorded stretch
   double stored_change_j = 0;                ///< damper stored energy, end - start of the recording
   double gear_seconds = 0, damper_seconds = 0;  ///< wall time split
+  /// Flexible driver in the gear model (two-way), recorded stretch (GearPairModel top
+  /// comment): change of the driver energy = work in - modal damping + rotation work.
+  double driver_energy_change_j = 0, driver_work_in_j = 0, driver_modal_damping_j = 0, driver_rotation_work_j = 0;
 };
 
 /// The damper sits in gear 1 (the driver). progress(simulated_s, total_s).

@@ -24,12 +24,19 @@ struct GearMotion {
   /// teeth push: the damper gear (the driver) feels -W along +y (the line of action) at
   /// the pitch point, torque -r_b1 W in its sense of rotation.
   double mesh_force_n = 0;
+  /// Flexible driver in the gear model (two-way, GearPairModel::set_flexible_driver): its
+  /// modal coordinates eta, eta', eta'' [sqrt(kg) m, /s, /s^2]; empty otherwise.
+  Eigen::VectorXd modal_q, modal_q_dot, modal_q_ddot;
+  double modal_dissipated_j = 0;  ///< its modal damping since the start [J]
 };
 
 /// Mean load on the gear over an interval, from the damper.
 struct DamperLoad {
   Eigen::Vector2d force_n = Eigen::Vector2d::Zero();   ///< on the gear centre, (x, y)
   double torque_n_m = 0;                               ///< about the gear axis, in its sense of rotation
+  /// Two-way flexible driver only: the modal force Phi^T F of the damper's nodal loads
+  /// (gear-fixed), held over the next interval by the gear model; empty: none.
+  Eigen::VectorXd modal_force;
 };
 
 class DamperSubsystem {

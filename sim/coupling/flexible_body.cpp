@@ -83,7 +83,10 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
   s.cavity_set = p.text_or("cavity_set", "cavity_0");
   s.rim_set = p.text_or("rim_set", "rim");
   s.axial_stations = static_cast<int>(p.has("axial_stations") ? p.integer_in("axial_stations", 1, 100000) : 0);
-  s.feedback = p.flag_or("feedback", false);
+  if (p.has("feedback"))
+    p.fail("feedback", "replaced by \"coupling\": \"two_way\" (modes inside the gear model) or \"one_way\" "
+                       "(docs/flexible-body.md); staggered feedback was unstable");
+  s.two_way = p.choice_or("coupling", {"two_way", "one_way"}, "one_way") == "two_way";
   p.finish();
   return s;
 }

@@ -48,13 +48,14 @@ struct FlexibleBodySpec {
   std::string cavity_set = "cavity_0";  ///< the damper cavity's wall
   std::string rim_set = "rim";        ///< where the mesh force acts
   int axial_stations = 0;             ///< slice replication K; 0: round(load scale)
-  bool feedback = false;              ///< FlexibleGearOptions::feedback
+  bool two_way = false;               ///< "coupling": "one_way" (default) | "two_way" (FlexibleGearOptions)
 };
 
 /// Reads the `flexible_body` object: "gear" (file name, resolved against base_dir, or an
 /// object in the format of config/fem/paper-gear.json), "material" {youngs_modulus_pa,
 /// poisson_ratio, density_kg_per_m3}, "modes", "damping_ratio", "sensor_point_m" [x, y, z];
-/// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "feedback" (false).
+/// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
+/// "one_way", default "one_way"; the former "feedback" key is rejected with a pointer to it).
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);
 

@@ -30,6 +30,14 @@ Eigen::Vector2d rotate(double angle, const Eigen::Vector2d& v) {
 
 }  // namespace
 
+FlexibleCoupling flexible_coupling_from_name(const std::string& name) {
+  if (name == "one_way") return FlexibleCoupling::one_way;
+  if (name == "two_way") return FlexibleCoupling::two_way;
+  throw std::invalid_argument("flexible coupling '" + name + "': expected \"one_way\" or \"two_way\"");
+}
+
+const char* flexible_coupling_name(FlexibleCoupling c) { return c == FlexibleCoupling::two_way ? "two_way" : "one_way"; }
+
 FlexibleGear::FlexibleGear(std::shared_ptr<const FlexibleBodyModel> model, std::unique_ptr<DemDamper> inner,
                            const FlexibleGearOptions& o)
     : model_(std::move(model)),
@@ -120,19 +128,16 @@ FlexibleGear::FlexibleGear(std::shared_ptr<const FlexibleBodyModel> model, std::
 
 double FlexibleGear::modal_energy_j() const {
   const auto& w = model_->omega_rad_per_s;
-  return 0.5 * (integrator_.q_dot().squaredNorm() + (w.array() * integrator_.q().array()).matrix().squaredNorm());
+  if (two_way() && q_.size() != w.size()) return 0;  // before the first advance()
+  return 0.5 * (q_dot().squaredNorm() + (w.array() * q().array()).matrix().squaredNorm());
 }
 
-// One way (feedback off) the body exchanges no work with the lumped gear, so the loop's
-// bookkeeping (work of the damper load on the gear = stored change + dissipated) holds
-// for the particles alone; the modal part has its own balance (modal_*_j()).
-double FlexibleGear::stored_energy_j() const {
-  return (inner_ ? inner_->stored_energy_j() : 0.0) + (opt_.feedback ? modal_energy_j() : 0.0);
-}
+// One way the body exchanges no work with the lumped gear; two way the modes belong to the
+// gear model, which keeps their balance. Either way the loop's bookkeeping (work of the
+// damper load on the gear = stored change + dissipated) is the particles'.
+double FlexibleGear::stored_energy_j() const { return inner_ ? inner_->stored_energy_j() : 0.0; }
 
-double FlexibleGear::dissipated_j() const {
-  return (inner_ ? inner_->dissipated_j() : 0.0) + (opt_.feedback ? dissipated_j_ : 0.0);
-}
+double FlexibleGear::dissipated_j() const { return inner_ ? inner_->dissipated_j() : 0.0; }
 
 void FlexibleGear::add_particle_loads(Eigen::VectorXd& load) {
   const FlexibleBodyModel& m = *model_;
@@ -221,6 +226,29 @@ DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
     add_particle_loads(load);
     p_part = m.load_shapes.transpose() * load;
   }
+  if (two_way()) {
+    if (e.modal_q.size() != n || e.modal_q_dot.size() != n || e.modal_q_ddot.size() != n)
+      throw std::invalid_argument("flexible gear: two-way coupling needs the gear model's flexible driver "
+                                  "(GearPairModel::set_flexible_driver(flexible_driver_modes(...))) with " +
+                                  std::to_string(n) + " modes; the gear motion carries " +
+                                  std::to_string(e.modal_q.size()));
+    q_ = e.modal_q;
+    q_dot_ = e.modal_q_dot;
+    q_ddot_ = e.modal_q_ddot;
+    dissipated_j_ = e.modal_dissipated_j;
+    const Eigen::Vector3d corr = -(m.hub_participation.transpose() * q_ddot_);
+    correction_.force_n = rotate(e.angle_rad, corr.head<2>());
+    correction_.torque_n_m = corr[2];
+    sensor_accel_ = m.sensor_shapes * q_ddot_;
+    const Eigen::VectorXd u = m.cavity_shapes * q_;
+    cavity_u_ = 0;
+    for (Eigen::Index i = 0; i < u.size(); i += 3) cavity_u_ = std::max(cavity_u_, u.segment<3>(i).norm());
+    cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    DamperLoad out = inner;
+    if (inner_) out.modal_force = std::move(p_part);
+    return out;
+  }
   const Eigen::VectorXd p0 = mesh_and_base_forces(s) + p_part;
   const Eigen::VectorXd p1 = mesh_and_base_forces(e) + p_part;
   if (!started_) {  // static equilibrium under the first load
@@ -254,12 +282,7 @@ DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
   cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
 
-  DamperLoad out = inner;
-  if (opt_.feedback) {
-    out.force_n += correction_.force_n;
-    out.torque_n_m += correction_.torque_n_m;
-  }
-  return out;
+  return inner;
 }
 
 std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& p, const std::filesystem::path& base_dir,
@@ -277,7 +300,7 @@ std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& p, const 
   o.coupling_interval_s = coupling_interval_s;
   o.pressure_angle_rad = geometry.working_pressure_angle_rad();
   o.axial_stations = spec.axial_stations;
-  o.feedback = spec.feedback;
+  o.coupling = spec.two_way ? FlexibleCoupling::two_way : FlexibleCoupling::one_way;
   return std::make_unique<FlexibleGear>(std::move(model), std::move(inner), o);
 }
 
@@ -285,17 +308,24 @@ std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& p, const 
 
 namespace pdrig::sim::coupling {
 
-gear::GearPairParams with_flexible_driver(gear::GearPairParams p, const FlexibleBodyModel& m) {
-  const Eigen::Matrix3d added = m.hub_participation.transpose() * m.hub_participation;
-  const double mass = 0.5 * (added(0, 0) + added(1, 1)), inertia = added(2, 2);
-  if (!(p.driver.mass_kg - mass > 0) || !(p.driver.inertia_kg_m2 - inertia > 0))
-    throw std::invalid_argument("flexible gear: the driver's lumped mass " + std::to_string(p.driver.mass_kg) +
-                                " kg / inertia " + std::to_string(p.driver.inertia_kg_m2) +
-                                " kg m^2 must exceed the kept modes' effective mass " + std::to_string(mass) +
-                                " kg / inertia " + std::to_string(inertia) + " kg m^2");
-  p.driver.mass_kg -= mass;
-  p.driver.inertia_kg_m2 -= inertia;
-  return p;
+std::shared_ptr<const gear::FlexibleDriverModes> flexible_driver_modes(std::shared_ptr<const FlexibleBodyModel> model,
+                                                                       double pressure_angle_rad) {
+  if (!model) throw std::invalid_argument("flexible driver modes: no body model");
+  auto f = std::make_shared<gear::FlexibleDriverModes>();
+  f->omega_rad_per_s = model->omega_rad_per_s;
+  f->zeta = model->zeta;
+  f->hub_participation = model->hub_participation;
+  f->body_mass_kg = model->body_mass_kg;
+  f->body_inertia_kg_m2 = model->body_inertia_kg_m2;
+  f->mesh_modal_force_per_n = [model, pressure_angle_rad](double theta, Eigen::VectorXd& out) {
+    thread_local std::vector<std::pair<int, double>> w;
+    model->rim_weights(pressure_angle_rad - theta, w);
+    // (0, -1) N in inertial axes, turned into the gear-fixed axes by -theta.
+    const Eigen::Vector3d unit(-std::sin(theta), -std::cos(theta), 0);
+    out.setZero(model->omega_rad_per_s.size());
+    for (const auto& [i, x] : w) out.noalias() += model->load_shapes.middleRows(3 * i, 3).transpose() * (x * unit);
+  };
+  return f;
 }
 
 }  // namespace pdrig::sim::coupling

@@ -2,8 +2,9 @@
 // The damper gear as a flexible body in the coupling loop (PHYSICS.md section 7, steps 3-4):
 // a DamperSubsystem decorator around an optional DEM damper (none for the no-particle
 // baseline) that puts the particle and mesh loads on the clamped-at-the-bore finite-element
-// body (FlexibleBodyModel, sim/coupling/flexible_body.hpp), advances its modes and hands
-// the lumped gear model the force the body transmits to the hub.
+// body (FlexibleBodyModel, sim/coupling/flexible_body.hpp). Two-way (default) the modes are
+// integrated inside the gear ODE and this object supplies their particle load; one-way it
+// advances them itself, following the lumped hub, and only reports what they transmit.
 //
 // Per coupling interval [t0, t1] (gear-fixed = co-rotating frame of the DEM and the mesh):
 //  (a) particles: the DEM damper's MEAN per-triangle wall force f_t and moment m_t (about
@@ -29,38 +30,43 @@
 //      -L^T [a_x, a_y, theta''] (gear-fixed axes), linear over the interval (exact: the
 //      gear model's end values). Centrifugal (static at constant speed), Coriolis and
 //      spin-softening terms of the rotating frame are neglected: Omega / omega_1 < 1e-2.
-//  Modal forces p = Phi^T F, advanced with fem::ModalIntegrator (exact for loads linear
-//  in the interval). The body starts in static equilibrium with the first interval's load.
-//  Back to the lumped model, mode-acceleration form (kept modes dynamic, the rest static):
-//  force on the hub = applied load resultant - sum_r L_r q_r''. The lumped model already
-//  carries the mesh force, the inner damper's load is the particle resultant, so the
-//  returned load = inner load + correction. Of -sum L_r q_r'', the part -(L^T L) a_hub
-//  (the kept modes' effective mass riding on the hub, 78 % of the paper gear's inertia for
-//  its first mode) is carried IMPLICITLY by the lumped model, whose driver mass and inertia
-//  are reduced by L^T L (with_flexible_driver()); handing it over one interval late makes the
-//  staggered loop unstable (added-mass instability). So the correction is the interval mean
-//      -L^T (q'(t1) - q'(t0)) / (t1 - t0) - (L^T L) mean(a_hub)
-//  = mean of sum_r L_r (w_r^2 q_r + 2 zeta w_r q_r' - p_r): the modes act on the hub
-//  through their springs, a coupling the one-interval lag keeps stable for w h < ~1.
-//  Turned into inertial axes at the mid angle. The recorded sensor stays the lumped
-//  gear-centre acceleration, which with feedback includes the body's dynamics.
-//  STATUS (measured, tests/verification/flexible_body): fed back with the loop's
-//  one-interval lag this spring coupling is UNSTABLE for the paper gear at practical
-//  intervals: a spring coupling delayed by h acts as damping zeta ~ -w h / 2 (w h ~ 0.5-1
-//  here, against zeta = 0.02), so the gear response diverges within a few mesh periods.
-//  feedback therefore defaults to off (one-way: the body follows the lumped hub and the
-//  loads, the correction/transmitted force is reported, the lumped model is unchanged).
-//  Two-way coupling needs the kept modes integrated together with the lumped ODE (modal
-//  DOFs in GearPairModel::rhs), not staggered.
+//  Two ways to run it (FlexibleGearOptions::coupling, JSON "coupling"):
+//  TWO-WAY (default): the kept modes are states of the gear ODE (GearPairModel::
+//  set_flexible_driver with flexible_driver_modes() below; the monolithic hub + modes
+//  equations are in gear_pair_model.hpp). The gear model evaluates (b) at every right-hand
+//  side call and carries (c) implicitly through the coupled mass matrix [[M_rr, L^T],
+//  [L, I]]; this object only maps (a) to the modal force p_particles = Phi^T F of the
+//  interval, handed back in DamperLoad::modal_force and held by the gear model over the
+//  next interval (the same one-interval lag as the particle resultant, which stays the
+//  DEM's), and reads eta, eta', eta'' back from GearMotion for its reports. The recorded
+//  gear-centre acceleration then includes the body's dynamics.
+//  ONE-WAY: the body follows the lumped hub and the loads; the lumped model is unchanged.
+//  Modal forces p = Phi^T F of (a)-(c), advanced with fem::ModalIntegrator (exact for loads
+//  linear in the interval); the body starts in static equilibrium with the first interval's
+//  load. The force it transmits to the hub (mode-acceleration form, applied resultant -
+//  sum_r L_r q_r''), is only reported: last_correction() = interval mean of -sum L_r q_r''
+//  less the added-mass part -(L^T L) mean(a_hub), inertial axes at the mid angle.
+//  Why not staggered feedback of that correction (measured, earlier version): fed back one
+//  interval late, the added-mass part -(L^T L) a_hub (78 % of the paper gear's inertia in
+//  its first mode) is an added-mass instability, and even with it carried implicitly (driver
+//  reduced by L^T L) the remaining spring coupling delayed by h acts as damping
+//  zeta ~ -w h / 2 (w h ~ 0.5-1 at practical intervals, against zeta = 0.02), so the gear
+//  response diverged within a few mesh periods. The monolithic two-way form has no lag in
+//  the body-hub coupling, hence no such instability.
 //  NOT done here: the elastic wall displacement is NOT fed back into the DEM walls (rigid
 //  walls); cavity_displacement_*_m() report it so that a later step can judge whether it
-//  matters. Mesh friction (across the line of action) is not applied to the body.
-// Energies (modal part, exact per interval by Van Loan's integrals of the piecewise-linear
-// modal state): work in = int p . q' dt, dissipated = int sum 2 zeta w q'^2 dt, stored =
-// 1/2 sum (q'^2 + w^2 q^2); work in = stored change + dissipated to round-off.
+//  matters. Mesh friction (across the line of action) is not applied to the body (it acts
+//  on the hub only).
+// Energies, one-way (modal part, exact per interval by Van Loan's integrals of the
+// piecewise-linear modal state): work in = int p . q' dt, dissipated = int sum 2 zeta w q'^2
+// dt, stored = 1/2 sum (q'^2 + w^2 q^2); work in = stored change + dissipated to round-off.
+// Two-way: the driver's balance is the gear model's (CoupledResult::driver_*); here the
+// modal energy and the modal damping are read from the gear state. stored_energy_j() and
+// dissipated_j() are the inner damper's in both ways (the loop's particle bookkeeping).
 // Units: SI.
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -75,13 +81,20 @@
 
 namespace pdrig::sim::coupling {
 
+enum class FlexibleCoupling { one_way, two_way };
+/// "one_way" | "two_way"; throws std::invalid_argument otherwise.
+FlexibleCoupling flexible_coupling_from_name(const std::string& name);
+const char* flexible_coupling_name(FlexibleCoupling c);
+
 struct FlexibleGearOptions {
   double coupling_interval_s = 0;
   double pressure_angle_rad = 0;  ///< working pressure angle: the pitch point's inertial angle
   int axial_stations = 0;         ///< slice mode K; 0: round(load_scale)
-  /// Add the correction to the load handed to the gear (needs the reduced driver of
-  /// with_flexible_driver). Off: one-way coupling, the correction is only reported.
-  bool feedback = false;
+  /// two_way: the gear model integrates the modes (it must have flexible_driver_modes()
+  /// attached); one_way: this object integrates them, the gear model is unchanged. (The
+  /// JSON key "coupling" and this struct default to one_way, which needs nothing
+  /// of the gear model.)
+  FlexibleCoupling coupling = FlexibleCoupling::one_way;
 };
 
 class FlexibleGear final : public DamperSubsystem {
@@ -92,23 +105,28 @@ class FlexibleGear final : public DamperSubsystem {
                const FlexibleGearOptions& options);
 
   DamperLoad advance(const GearMotion& start, const GearMotion& end) override;
-  double stored_energy_j() const override;  ///< inner (+ modal with feedback)
-  double dissipated_j() const override;     ///< inner (+ modal damping with feedback)
+  double stored_energy_j() const override;  ///< the inner damper's
+  double dissipated_j() const override;     ///< the inner damper's
 
   const FlexibleBodyModel& model() const { return *model_; }
   DemDamper* inner() { return inner_.get(); }
   bool slice_mode() const { return slice_; }
   int axial_stations() const { return stations_; }
 
+  FlexibleCoupling coupling() const { return opt_.coupling; }
   double modal_energy_j() const;
+  /// One-way only (0 two-way): int p . q' dt, and the modal energy of the static start state.
   double modal_work_in_j() const { return work_in_j_; }
-  /// Modal energy of the static start state (set by the first advance()).
   double initial_modal_energy_j() const { return initial_energy_j_; }
   double modal_dissipated_j() const { return dissipated_j_; }
-  const Eigen::VectorXd& q() const { return integrator_.q(); }
-  const Eigen::VectorXd& q_dot() const { return integrator_.q_dot(); }
+  const Eigen::VectorXd& q() const { return two_way() ? q_ : integrator_.q(); }
+  const Eigen::VectorXd& q_dot() const { return two_way() ? q_dot_ : integrator_.q_dot(); }
+  /// The last interval end's modal accelerations.
+  const Eigen::VectorXd& q_ddot() const { return two_way() ? q_ddot_ : integrator_.q_ddot(); }
 
-  /// The last interval's flexible correction (inertial axes, what was added to the inner load).
+  /// One-way: the last interval's transmitted-force correction (inertial axes, reported
+  /// only). Two-way: -sum L_r q_r'' at the interval end, inertial axes (what the modes put
+  /// on the hub beyond the applied loads; already in the gear model).
   const DamperLoad& last_correction() const { return correction_; }
   /// Sum of the last interval's particle nodal forces [N, gear-fixed] (scaled).
   const Eigen::Vector3d& last_particle_nodal_sum_n() const { return particle_sum_; }
@@ -121,6 +139,7 @@ class FlexibleGear final : public DamperSubsystem {
   double flexible_seconds() const { return seconds_; }
 
  private:
+  bool two_way() const { return opt_.coupling == FlexibleCoupling::two_way; }
   void add_particle_loads(Eigen::VectorXd& load);
   Eigen::VectorXd mesh_and_base_forces(const GearMotion& g) const;
 
@@ -140,6 +159,7 @@ class FlexibleGear final : public DamperSubsystem {
   std::vector<int> touched_;
   double work_in_j_ = 0, dissipated_j_ = 0, seconds_ = 0, initial_energy_j_ = 0;
   DamperLoad correction_;
+  Eigen::VectorXd q_, q_dot_, q_ddot_;  // two-way: from the gear state
   Eigen::Vector3d particle_sum_ = Eigen::Vector3d::Zero(), sensor_accel_ = Eigen::Vector3d::Zero();
   double cavity_u_ = 0, cavity_u_peak_ = 0;
 };
@@ -156,9 +176,11 @@ std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& flexible_
                                                  double coupling_interval_s, const gear::GearPairGeometry& geometry,
                                                  std::shared_ptr<const FlexibleBodyModel> model = nullptr);
 
-/// The lumped pair to run with a FlexibleGear: the driver's mass and inertia less the kept
-/// modes' effective (added) mass L^T L (mean of x and y) and inertia (rz), which the modes
-/// carry. Throws std::invalid_argument if that leaves no rigid mass.
-gear::GearPairParams with_flexible_driver(gear::GearPairParams pair, const FlexibleBodyModel& model);
+/// The body's modes as the gear model's flexible driver (two-way): omega, zeta, hub
+/// participation, and the modal force of a unit mesh force (0, -1) N at the pitch point
+/// (inertial angle pressure_angle_rad, gear-fixed angle pressure_angle_rad - theta, spread
+/// as in (b)). Thread-safe; shares the model.
+std::shared_ptr<const gear::FlexibleDriverModes> flexible_driver_modes(std::shared_ptr<const FlexibleBodyModel> model,
+                                                                       double pressure_angle_rad);
 
 }  // namespace pdrig::sim::coupling

@@ -17,9 +17,30 @@
 // centre (the particle damper's resultant when gear 1 carries the damper; the coupling
 // supplies it, with its torque T_p). The undamped torsional mesh mode of the free pair with rigid bearings
 // has omega^2 = k (r_b1^2 / I1 + r_b2^2 / I2) = k / m_eq.
+//
+// Optional flexible driver (set_flexible_driver, docs/flexible-body.md): the driver is an
+// elastic body clamped at its hub with N mass-normalised modes (omega_r, zeta_r) and hub
+// participation L = Phi^T M R (N x 3: hub x, y, rotation z, gear-fixed axes). The modal
+// coordinates eta join the state, z = [q; q'; eta; eta'; e_in, e_damp, e_rot] (12 + 2N + 3),
+// and the driver's hub accelerations a = (x1'', y1'', th1'') and eta'' obey the monolithic
+//   [M_rr     L_i^T] [a   ]   [F_rigid                                  ]
+//   [L_i      I    ] [eta''] = [p - 2 zeta omega eta' - omega^2 eta      ],
+//   L_i = L T(theta), T(theta) = blockdiag(Rot(-theta), 1) (inertial -> gear-fixed),
+// M_rr = diag(m1, m1, I1) (the lumped driver; it should equal the FE body's rigid mass and
+// inertia), F_rigid the forces on the driver above (bearing, mesh, friction, motor,
+// external), p = W g(theta) + p_ext: the mesh force's modal force (FlexibleDriverModes::
+// mesh_modal_force_per_n at the total angle theta, every call) plus an external modal force
+// held by the caller (the particles). Eliminated: (M_rr - L_i^T L_i) a = F_rigid - L_i^T r,
+// eta'' = r - L_i a, r = p - 2 zeta omega eta' - omega^2 eta. Rotating-frame terms of the
+// body (centrifugal, Coriolis) are neglected, as in the one-way body. The last three states
+// integrate the driver's energy flows (energy_*): e_in = int (F_rigid . v + p . eta') dt,
+// e_damp = int eta'^T 2 zeta omega eta' dt, e_rot = int theta' v^T T'(theta)^T L^T eta' dt
+// (the work of L_i's rotation, O(Omega / omega_1)); d/dt driver_energy_j = e_in' - e_damp' +
+// e_rot' holds exactly for the equations above. Without a flexible driver nothing changes.
 
 #include <Eigen/Dense>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "sim/gear/gear_geometry.hpp"
@@ -52,6 +73,19 @@ struct GearPairParams {
 
 enum Dof { x1 = 0, y1, th1, x2, y2, th2, dof_count };
 
+/// Elastic modes of the driver relative to its hub (see the top comment). Gear-fixed axes.
+struct FlexibleDriverModes {
+  Eigen::VectorXd omega_rad_per_s;     ///< N
+  Eigen::VectorXd zeta;                ///< N
+  Eigen::MatrixXd hub_participation;   ///< N x 3 [sqrt(kg), sqrt(kg), sqrt(kg) m]
+  /// Modal force of a unit mesh force (W = 1 N) on the driver at total rotation angle
+  /// theta [1/sqrt(kg)]; `out` has N entries. Must be thread-safe (shared by runs).
+  std::function<void(double theta_rad, Eigen::VectorXd& out)> mesh_modal_force_per_n;
+  /// Rigid mass and inertia of the body the modes belong to (reported, not used) [kg, kg m^2].
+  double body_mass_kg = 0, body_inertia_kg_m2 = 0;
+  int count() const { return static_cast<int>(omega_rad_per_s.size()); }
+};
+
 class GearPairModel {
  public:
   explicit GearPairModel(GearPairParams p);
@@ -61,22 +95,45 @@ class GearPairModel {
   /// Equivalent mass of the torsional mesh mode, I1 I2 / (I1 r_b2^2 + I2 r_b1^2) [kg].
   double equivalent_mass_kg() const;
 
-  /// State z = [q; q'] (12 values). External load on gear 1 (the damper's resultant):
-  /// force on its centre (x, y) [N] and torque about its axis in its sense of rotation [N m].
+  /// Makes the driver flexible (top comment): the state grows to 12 + 2N + 3. Throws
+  /// std::invalid_argument when the sizes disagree, a mode is not > 0, or M_rr - L^T L is
+  /// not positive definite (the modes' effective mass exceeds the lumped driver's).
+  void set_flexible_driver(std::shared_ptr<const FlexibleDriverModes> modes);
+  const FlexibleDriverModes* flexible_driver() const { return flex_.get(); }
+  /// 12, or 12 + 2N + 3 with a flexible driver.
+  int state_size() const { return flex_ ? 2 * dof_count + 2 * flex_->count() + 3 : 2 * dof_count; }
+  /// Offsets in z of eta, eta' and the three energy integrals (flexible driver only).
+  int modal_offset() const { return 2 * dof_count; }
+  int modal_velocity_offset() const { return 2 * dof_count + (flex_ ? flex_->count() : 0); }
+  int energy_offset() const { return 2 * dof_count + 2 * (flex_ ? flex_->count() : 0); }
+  /// Driver energy of the flexible driver [J]: 1/2 [v; eta']^T [[M_rr, L_i^T], [L_i, I]]
+  /// [v; eta'] + 1/2 eta^T omega^2 eta, v = (x1', y1', th1') (top comment). 0 without one.
+  double driver_energy_j(double t, const Eigen::VectorXd& z) const;
+
+  /// State z = [q; q'] (12 values; state_size() with a flexible driver). External load on
+  /// gear 1 (the damper's resultant): force on its centre (x, y) [N] and torque about its
+  /// axis in its sense of rotation [N m]; with a flexible driver, external_modal_force (N
+  /// values, gear-fixed nodal loads' Phi^T F, e.g. the particles'; null: none).
   void rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
            const Eigen::Vector2d& external_force_n = Eigen::Vector2d::Zero(),
-           double external_torque_n_m = 0) const;
+           double external_torque_n_m = 0, const Eigen::VectorXd* external_modal_force = nullptr) const;
 
   double dynamic_transmission_error_m(double t, const Eigen::VectorXd& z) const;
   double mesh_force_n(double t, const Eigen::VectorXd& z) const;
   /// Times in (t0, t1) where k(t) jumps (contact changes), ascending.
   std::vector<double> stiffness_jumps(double t0, double t1) const;
-  /// Static state under the load torque with the mean stiffness (good initial condition).
+  /// Static state under the load torque with the mean stiffness (good initial condition);
+  /// with a flexible driver eta = p / omega^2 under the static mesh force at t = 0, eta' = 0.
   Eigen::VectorXd static_state() const;
 
  private:
+  void flexible_rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz, double mesh_force_n,
+                    const Eigen::Vector3d& driver_force, const Eigen::VectorXd* external_modal_force) const;
+  double total_angle_rad(double t, const Eigen::VectorXd& z) const;
+
   GearPairParams p_;
   double rb1_, rb2_;
+  std::shared_ptr<const FlexibleDriverModes> flex_;
 };
 
 }  // namespace pdrig::sim::gear

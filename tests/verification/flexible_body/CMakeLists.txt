@@ -2,6 +2,10 @@
 pdrig_test(verify_flexible_body LABEL verification
   SOURCES flexible_body.cpp
   LIBS pdrig::sim_coupling pdrig::sim_fem pdrig::config)
+# The two-way flexible driver (modes inside the gear ODE).
+pdrig_test(verify_flexible_two_way LABEL verification
+  SOURCES two_way.cpp
+  LIBS pdrig::sim_coupling pdrig::sim_fem pdrig::config)
 # Not a test: prints the clamped frequencies and build time of a gear body JSON.
 add_executable(flexible_body_report flexible_body_report.cpp)
 target_link_libraries(flexible_body_report PRIVATE pdrig::sim_coupling)

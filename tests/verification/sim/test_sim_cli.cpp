@@ -115,7 +115,8 @@ TEST(SimCli, flexible_body_one_way_leaves_the_gear_response_and_records_the_body
                         {"material", {{"youngs_modulus_pa", 2.1e11}, {"poisson_ratio", 0.3}, {"density_kg_per_m3", 7850}}},
                         {"modes", 6},
                         {"damping_ratio", 0.02},
-                        {"sensor_point_m", {0, 0.15, 0.065}}};
+                        {"sensor_point_m", {0, 0.15, 0.065}},
+                        {"coupling", "one_way"}};  // two-way changes the response
   std::ofstream(flex_cfg) << c.dump();
   const std::string rigid = (dir / "r.h5").string(), flex = (dir / "f.h5").string();
   run_command(pdrig_exe + " sim --quiet --config " + rigid_cfg.string() + " --fill 0.5 --out " + rigid);
