@@ -26,28 +26,18 @@ int run_sim(int argc, char** argv) {
       "  pdrig sim --config config/sim/gear-baseline.json --out sim.h5\n"
       "  pdrig sim --config config/sim/quick.json --fill 0,0.88 --speed-rpm 300 --out sim.h5";
   po::options_description opts;
+  add_case_options(opts);
   opts.add_options()
-    ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
-    ("set", po::value<std::vector<std::string>>()->composing(),
-     "override a case value, KEY.PATH=JSON (repeatable), e.g. --set damper.stiffness_scale=0.01")
-    ("speed-rpm", po::value<std::string>(), "driver speeds [rpm], overriding the case's runs.speeds_rpm")
-    ("fill", po::value<std::string>(), "filling rates (fraction or %), overriding runs.filling_rates")
     ("out,o", po::value<std::string>(), "output session (.h5)")
     ("quiet,q", po::bool_switch(), "no progress output");
   auto vm = parse(argc, argv, usage, opts, {});
   if (!vm) return 0;
-  if (!vm->count("config")) throw config::ConfigError("--config CASE.json is required");
   if (!vm->count("out")) throw config::ConfigError("--out SIM.h5 is required");
 
-  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>(),
-      vm->count("set") ? (*vm)["set"].as<std::vector<std::string>>() : std::vector<std::string>{});
-  std::vector<double> speeds = c.speeds_rpm, fills = c.filling_rates;
-  if (vm->count("speed-rpm")) speeds = number_list((*vm)["speed-rpm"].as<std::string>(), "--speed-rpm");
-  if (vm->count("fill")) {
-    fills.clear();
-    for (const auto& f : split_list((*vm)["fill"].as<std::string>(), "--fill")) fills.push_back(parse_fill(f, "--fill"));
-  }
-  sim::check_points(c, speeds, fills, "--speed-rpm/--fill");
+  const CasePoints cp = case_points_from(*vm);
+  const sim::SimCase& c = cp.c;
+  const std::vector<double>& speeds = cp.speeds_rpm;
+  const std::vector<double>& fills = cp.filling_rates;
 
   Progress progress(!(*vm)["quiet"].as<bool>());
   const auto wall0 = std::chrono::steady_clock::now();

@@ -58,12 +58,8 @@ int run_sweep(int argc, char** argv) {
       "  pdrig sweep --config config/sim/quick.json --fill 0.6,0.7,0.8,0.85,0.9,0.95 \\\n"
       "              --speed-rpm 300,600,1000 --out sweep.h5 && pdrig analyze sweep.h5";
   po::options_description opts;
+  add_case_options(opts);
   opts.add_options()
-    ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
-    ("set", po::value<std::vector<std::string>>()->composing(),
-     "override a case value, KEY.PATH=JSON (repeatable), e.g. --set damper.stiffness_scale=0.01")
-    ("fill", po::value<std::string>(), "filling rates (fraction or %); default: the case's runs.filling_rates")
-    ("speed-rpm", po::value<std::string>(), "driver speeds [rpm]; default: the case's runs.speeds_rpm")
     ("out,o", po::value<std::string>(), "merged output session (.h5)")
     ("jobs,j", po::value<int>(), "points at once (default: cores / threads-per-point)")
     ("threads-per-point", po::value<int>()->default_value(1), "DEM OpenMP threads of each point")
@@ -71,19 +67,13 @@ int run_sweep(int argc, char** argv) {
     ("quiet,q", po::bool_switch(), "no progress output");
   auto vm = parse(argc, argv, usage, opts, {});
   if (!vm) return 0;
-  if (!vm->count("config")) throw config::ConfigError("--config CASE.json is required");
   if (!vm->count("out")) throw config::ConfigError("--out SWEEP.h5 is required");
   const std::filesystem::path out = (*vm)["out"].as<std::string>();
 
-  const sim::SimCase c = sim::load_sim_case((*vm)["config"].as<std::string>(),
-      vm->count("set") ? (*vm)["set"].as<std::vector<std::string>>() : std::vector<std::string>{});
-  std::vector<double> speeds = c.speeds_rpm, fills = c.filling_rates;
-  if (vm->count("speed-rpm")) speeds = number_list((*vm)["speed-rpm"].as<std::string>(), "--speed-rpm");
-  if (vm->count("fill")) {
-    fills.clear();
-    for (const auto& f : split_list((*vm)["fill"].as<std::string>(), "--fill")) fills.push_back(parse_fill(f, "--fill"));
-  }
-  sim::check_points(c, speeds, fills, "--speed-rpm/--fill");
+  const CasePoints cp = case_points_from(*vm);
+  const sim::SimCase& c = cp.c;
+  const std::vector<double>& speeds = cp.speeds_rpm;
+  const std::vector<double>& fills = cp.filling_rates;
 
   SweepRunOptions ro;
   ro.threads_per_point = (*vm)["threads-per-point"].as<int>();

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "app/cli.hpp"
 #include "config/params.hpp"
 #include "config/version.hpp"
 #include "daq/hdf5_handle.hpp"
@@ -108,6 +109,31 @@ void fsync_file(const std::filesystem::path& p) {
 }
 
 }  // namespace
+
+void add_case_options(po::options_description& opts) {
+  opts.add_options()
+    ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
+    ("set", po::value<std::vector<std::string>>()->composing(),
+     "override a case value, KEY.PATH=JSON (repeatable), e.g. --set damper.stiffness_scale=0.01")
+    ("speed-rpm", po::value<std::string>(), "driver speeds [rpm]; default: the case's runs.speeds_rpm")
+    ("fill", po::value<std::string>(), "filling rates (fraction or %); default: the case's runs.filling_rates");
+}
+
+CasePoints case_points_from(const po::variables_map& vm) {
+  if (!vm.count("config")) throw config::ConfigError("--config CASE.json is required");
+  CasePoints p{sim::load_sim_case(vm["config"].as<std::string>(),
+                                  vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{}),
+               {}, {}};
+  p.speeds_rpm = p.c.speeds_rpm;
+  p.filling_rates = p.c.filling_rates;
+  if (vm.count("speed-rpm")) p.speeds_rpm = number_list(vm["speed-rpm"].as<std::string>(), "--speed-rpm");
+  if (vm.count("fill")) {
+    p.filling_rates.clear();
+    for (const auto& f : split_list(vm["fill"].as<std::string>(), "--fill")) p.filling_rates.push_back(parse_fill(f, "--fill"));
+  }
+  sim::check_points(p.c, p.speeds_rpm, p.filling_rates, "--speed-rpm/--fill");
+  return p;
+}
 
 /// One line per finished point: what was simulated and where the time went.
 void print_point_summary(const sim::PointResult& r) {

@@ -9,9 +9,23 @@
 #include <string>
 #include <vector>
 
+#include <boost/program_options.hpp>
+
 #include "sim/case/sim_case.hpp"
 
 namespace pdrig::app {
+
+/// The case options of pdrig sim and sweep: --config, --set, --speed-rpm, --fill.
+void add_case_options(boost::program_options::options_description& opts);
+
+/// A case loaded from those options (with its --set overrides), and the points the
+/// command line asks for (the case's runs unless --speed-rpm / --fill replace them),
+/// validated. Throws ConfigError.
+struct CasePoints {
+  sim::SimCase c;
+  std::vector<double> speeds_rpm, filling_rates;
+};
+CasePoints case_points_from(const boost::program_options::variables_map& vm);
 
 /// `producer` names the command in the session description ("pdrig sim", "pdrig sweep").
 void write_sim_session(const std::filesystem::path& target, const sim::SimCase& c,
