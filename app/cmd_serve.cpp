@@ -91,12 +91,25 @@ int run_serve(int argc, char** argv) {
   log.log(server::Level::info, "serve", "listening: " + ports.dump());
   if (vm->count("port-file")) write_port_file((*vm)["port-file"].as<std::string>(), ports);
 
+  // Reorder windows are bounded in time too: held UDP blocks are recorded behind their
+  // gap once they waited udp_reorder_hold_s, also when the stream went quiet.
+  boost::asio::steady_timer reorder_poll(stream_io);
+  std::function<void()> poll = [&] {
+    acq.poll_streams();
+    reorder_poll.expires_after(std::chrono::milliseconds(50));
+    reorder_poll.async_wait([&](boost::system::error_code ec) {
+      if (!ec) poll();
+    });
+  };
+  poll();
+
   boost::asio::signal_set signals(stream_io, SIGINT, SIGTERM);
   boost::asio::steady_timer drain(stream_io);
   auto deadline = std::make_shared<std::chrono::steady_clock::time_point>();
   std::function<void()> wait_drained = [&] {
     if (listener.open_connections() == 0 || std::chrono::steady_clock::now() > *deadline) {
       listener.close_all();
+      reorder_poll.cancel();
       stream_io.stop();
       return;
     }

@@ -23,7 +23,7 @@ struct Acquisition::Sensor {
   // stream io thread only
   std::unique_ptr<daq::stream::IntegrityTracker> tracker;
   std::uint64_t last_connection = 0;
-  std::uint64_t overrun_frames = 0;  // dropped UDP frames not yet marked
+  double held_since_s = 0;  // steady time the tracker started holding blocks (0: none held)
   // guarded by Acquisition::mutex_
   std::deque<Item> queue;
   std::size_t queue_bytes = 0;
@@ -123,6 +123,7 @@ void Acquisition::start() {
 }
 
 void Acquisition::stop() {
+  end_streams();
   {
     std::lock_guard lock(mutex_);
     if (stopping_ && !recorder_.joinable()) return;
@@ -219,41 +220,85 @@ Admit Acquisition::offer(Frame& f, std::uint64_t connection, const std::string& 
   std::vector<daq::stream::TrackedItem> items;
   std::vector<std::string> lines;
   s->tracker->push(std::move(b), items, lines);
-  for (const auto& l : lines) log_.limited(Level::warn, "integrity:" + s->info.id, "integrity", s->info.id + ": " + l);
+  deliver(*s, items, lines, full, peer);
+  return full ? Admit::rejected : Admit::accepted;
+}
+
+void Acquisition::deliver(Sensor& s, std::vector<daq::stream::TrackedItem>& items, const std::vector<std::string>& lines,
+                          bool full, const std::string& peer) {
+  for (const auto& l : lines) log_.limited(Level::warn, "integrity:" + s.info.id, "integrity", s.info.id + ": " + l);
+  const double t = steady_s();
+  if (s.tracker->held_blocks() == 0)
+    s.held_since_s = 0;
+  else if (s.held_since_s == 0)
+    s.held_since_s = t;
   {
-    std::lock_guard st(s->stats_mutex);
-    s->counters = s->tracker->counters();
-    const double t = steady_s();
-    if (s->rate_points.empty() || t - s->rate_points.back().first > 0.1) s->rate_points.emplace_back(t, s->frames_in.load());
-    while (s->rate_points.size() > 2 && t - s->rate_points.front().first > 3.0) s->rate_points.pop_front();
+    std::lock_guard st(s.stats_mutex);
+    s.counters = s.tracker->counters();
+    if (s.rate_points.empty() || t - s.rate_points.back().first > 0.1) s.rate_points.emplace_back(t, s.frames_in.load());
+    while (s.rate_points.size() > 2 && t - s.rate_points.front().first > 3.0) s.rate_points.pop_front();
   }
   // UDP into a full queue: the blocks are dropped (the tracker has seen their index
-  // range, so they count as udp_overrun, not as a sequence gap); markers are kept, and
-  // the next recorded block is preceded by the udp_overrun gap.
+  // range, so they count as udp_overrun, not as a sequence gap) and marked at once as
+  // one udp_overrun gap, merged into the queue's last marker while that is one too, so
+  // a long overrun is one gap and no drop waits for a later block to be marked.
+  std::uint64_t dropped = 0;
   std::vector<daq::stream::TrackedItem> keep;
   for (auto& it : items) {
     if (!it.is_gap && full) {
-      const std::uint64_t k = it.block.samples.size() / s->info.axes.size();
-      s->overrun_frames += k;
-      s->overrun_samples += k;
-      log_.limited(Level::warn, "overrun:" + s->info.id, "stream",
-                   peer + ": queue of sensor " + s->info.id + " full; UDP message of " + std::to_string(k) +
-                       " frames dropped and marked as udp_overrun");
+      dropped += it.block.samples.size() / s.info.axes.size();
       continue;
     }
-    if (!it.is_gap && s->overrun_frames > 0) {
-      daq::stream::TrackedItem g;
-      g.is_gap = true;
-      g.lost_samples = static_cast<std::int64_t>(s->overrun_frames);
-      g.reason = "udp_overrun";
-      keep.push_back(std::move(g));
-      s->overrun_frames = 0;
-    }
-    if (!it.is_gap) s->live->push(it.block.samples);
+    if (!it.is_gap) s.live->push(it.block.samples);
     keep.push_back(std::move(it));
   }
-  push_items(*s, keep);
-  return full ? Admit::rejected : Admit::accepted;
+  push_items(s, keep);
+  if (dropped == 0) return;
+  {
+    std::lock_guard lock(mutex_);
+    if (!s.queue.empty() && s.queue.back().kind == Item::Kind::gap && s.queue.back().reason == "udp_overrun") {
+      s.queue.back().lost_samples += static_cast<std::int64_t>(dropped);
+    } else {
+      Item g;
+      g.kind = Item::Kind::gap;
+      g.lost_samples = static_cast<std::int64_t>(dropped);
+      g.reason = "udp_overrun";
+      push(s, std::move(g));
+    }
+    s.overrun_samples += dropped;  // with the marker: a reader of the count finds it queued
+  }
+  cv_.notify_one();
+  log_.limited(Level::warn, "overrun:" + s.info.id, "stream",
+               peer + ": queue of sensor " + s.info.id + " full; UDP message of " + std::to_string(dropped) +
+                   " frames dropped and marked as udp_overrun");
+}
+
+void Acquisition::poll_streams() {
+  const double t = steady_s();
+  for (auto& s : sensors_) {
+    if (!s->tracker || s->held_since_s == 0 || t - s->held_since_s < config_.udp_reorder_hold_s) continue;
+    // Blocks held for a missing predecessor that has not come in time: declare the gap
+    // and record them, so a lost datagram never stalls the record of a quiet stream.
+    std::vector<daq::stream::TrackedItem> items;
+    std::vector<std::string> lines;
+    s->tracker->release(items, lines);
+    bool full;
+    {
+      std::lock_guard lock(mutex_);
+      full = s->queue_bytes > config_.queue_bytes_per_sensor;
+    }
+    deliver(*s, items, lines, full, "reorder hold of " + s->info.id);
+  }
+}
+
+void Acquisition::end_streams() {
+  for (auto& s : sensors_) {
+    if (!s->tracker || s->tracker->held_blocks() == 0) continue;
+    std::vector<daq::stream::TrackedItem> items;
+    std::vector<std::string> lines;
+    s->tracker->release(items, lines);
+    deliver(*s, items, lines, false, "end of streams");  // the recorder drains them before closing
+  }
 }
 
 void Acquisition::on_malformed(const std::string& peer, const std::string& error) {

@@ -41,8 +41,12 @@ class Acquisition final : public daq::stream::StreamSink {
   /// Creates the session file and starts the recorder thread. A failure is logged
   /// and counted; acquisition runs on without recording.
   void start();
-  /// Drains the queues into the file and closes it cleanly (complete = 1).
+  /// Records the blocks the reorder windows still hold, drains the queues into the
+  /// file and closes it cleanly (complete = 1). Call after the stream io thread ended.
   void stop();
+  /// Stream io thread, periodically: records UDP blocks held longer than
+  /// udp_reorder_hold_s for a predecessor that did not come, behind a sequence_gap.
+  void poll_streams();
 
   daq::stream::Admit offer(daq::stream::Frame& frame, std::uint64_t connection, const std::string& peer,
                            bool datagram) override;
@@ -85,6 +89,11 @@ class Acquisition final : public daq::stream::StreamSink {
   };
 
   void push_items(Sensor& s, std::vector<daq::stream::TrackedItem>& items);
+  // What the tracker gave for one message (or a release): queued, or dropped and
+  // marked udp_overrun when `full`; logs the tracker's lines, updates the statistics.
+  void deliver(Sensor& s, std::vector<daq::stream::TrackedItem>& items, const std::vector<std::string>& lines,
+               bool full, const std::string& peer);
+  void end_streams();  // stop(): releases every reorder window
   void push(Sensor& s, Item&& item);  // caller holds mutex_
   void recorder_main();
   // Recorder thread: run start/stop at frame `at` of the sensor (a start ends an open run).

@@ -52,6 +52,7 @@ DaemonConfig load_daemon_config(const std::filesystem::path& file) {
       c.queue_bytes_per_sensor = static_cast<std::size_t>(lim->integer_in("queue_bytes_per_sensor", 1 << 16, 1ll << 32));
     if (lim->has("udp_reorder_window_blocks"))
       c.udp_reorder_window = static_cast<std::size_t>(lim->integer_in("udp_reorder_window_blocks", 0, 1024));
+    if (lim->has("udp_reorder_hold_s")) c.udp_reorder_hold_s = lim->number_in("udp_reorder_hold_s", 0.001, 60);
     if (lim->has("shutdown_grace_s")) c.shutdown_grace_s = lim->number_in("shutdown_grace_s", 0, 600);
     lim->finish();
   }

@@ -173,14 +173,10 @@ TEST(DaemonResources, disk_full_is_logged_and_counted_and_the_daemon_keeps_runni
   EXPECT_GE(std::stol(b.substr(3)), 2000) << b;
 }
 
-// DISABLED: KNOWN BUG, found in session 2 (closing note). Intermittently (2 of 3 clean CI
-// runs under parallel test load; always when the test waits for the burst to drain
-// before its final message) the udp_overrun frames counted in /api/status exceed the
-// frames marked as udp_overrun gaps in the file (e.g. 1,847,296 vs 1,412,096), and the
-// frames accounted for fall short of the frames sent. An overrun drop is counted but not
-// always marked. Re-enable when the daemon's accounting is fixed; the assertions below
-// are the contract.
-TEST(DaemonResources, DISABLED_udp_burst_into_a_tiny_queue_counts_and_marks_udp_overrun_gaps) {
+// Every frame of a UDP burst is recorded, marked as udp_overrun (dropped at a full
+// queue) or marked as a sequence gap (dropped by the kernel before the daemon read it),
+// and the file's udp_overrun gaps hold exactly the frames the status counts as overrun.
+TEST(DaemonResources, udp_burst_into_a_tiny_queue_counts_and_marks_udp_overrun_gaps) {
   TempDir dir;
   std::ofstream(dir / "rig.json") << two_sensor_config(dir / "rec", "65536");  // the smallest queue: 5 messages
   Daemon d(dir.path(), dir / "rig.json");
@@ -192,9 +188,16 @@ TEST(DaemonResources, DISABLED_udp_burst_into_a_tiny_queue_counts_and_marks_udp_
   // them: far more than the recorder drains while it compresses and flushes.
   constexpr std::uint64_t n = 1024, messages = 3000;
   for (std::uint64_t m = 0; m < messages; ++m) u.send_to(asio::buffer(frame("bearing-cap", m * n, n)), to);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  // One more message after the burst: the overrun (and any kernel drop) before it is
-  // marked when the next block is recorded.
+  // Let the burst drain completely (this is what the daemon once got wrong: drops at
+  // the end of a burst waited for a later block to be marked), then one more message,
+  // so a kernel drop at the burst's tail shows as a sequence gap before it.
+  std::uint64_t received = 0;
+  for (int i = 0; i < 200; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::uint64_t now = d.status()["sensors"][0]["frames_received"].get<std::uint64_t>();
+    if (now == received && now > 0) break;
+    received = now;
+  }
   u.send_to(asio::buffer(frame("bearing-cap", messages * n, n)), to);
   const std::uint64_t sent = (messages + 1) * n;
   nlohmann::json st;
@@ -228,4 +231,61 @@ TEST(DaemonResources, DISABLED_udp_burst_into_a_tiny_queue_counts_and_marks_udp_
   std::printf("udp burst: %s (frames recorded, lost by gap reason)\n", out.substr(3, out.size() - 4).c_str());
   EXPECT_NE(out.find("udp_overrun=" + std::to_string(overrun)), std::string::npos) << out << " vs " << overrun;
   EXPECT_EQ(std::stoull(out.substr(3)), s["frames_recorded"].get<std::uint64_t>()) << out;
+}
+
+namespace {
+
+/// Sends UDP messages 0, 1, 3, 4 of 256 frames (message 2 "lost"), nothing after.
+void send_with_a_hole(const Daemon& d) {
+  asio::io_context io;
+  asio::ip::udp::socket u(io, asio::ip::udp::v4());
+  const asio::ip::udp::endpoint to(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(d.port("udp_port")));
+  for (std::uint64_t m : {0, 1, 3, 4}) u.send_to(asio::buffer(frame("bearing-cap", m * 256, 256)), to);
+}
+
+}  // namespace
+
+// A lost datagram followed by silence: the blocks held in the reorder window for it are
+// recorded behind a sequence_gap once they waited limits.udp_reorder_hold_s, without any
+// further message or a stop (a quiet sensor's last data reaches the file and the live view).
+TEST(DaemonResources, udp_blocks_held_for_a_lost_datagram_are_recorded_after_the_hold_time) {
+  TempDir dir;
+  std::ofstream(dir / "rig.json") << pdrig::test::daemon_config(dir / "rec", R"J(, "udp_reorder_hold_s": 0.1)J");
+  Daemon d(dir.path(), dir / "rig.json");
+  ASSERT_TRUE(d.running()) << d.log();
+  send_with_a_hole(d);
+  nlohmann::json s;
+  for (int i = 0; i < 100; ++i) {
+    s = d.status()["sensors"][0];
+    if (s["frames_recorded"].get<std::uint64_t>() >= 4 * 256) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(s["frames_recorded"].get<std::uint64_t>(), 4u * 256) << s.dump();
+  EXPECT_EQ(s["lost_samples"].get<std::uint64_t>(), 256u) << s.dump();
+  EXPECT_EQ(s["gaps"]["sequence_gap"].get<int>(), 1) << s.dump();
+  EXPECT_EQ(d.stop(), 0);
+  const std::string out = check_rows(d.session_file(), "bearing-cap");
+  EXPECT_EQ(out, "ok 1024 sequence_gap=256\n") << out;
+}
+
+// Stopping the daemon records what the reorder window still holds (here the hold time is
+// longer than the test), so a stop never loses received frames.
+TEST(DaemonResources, stop_records_the_blocks_still_held_in_the_reorder_window) {
+  TempDir dir;
+  std::ofstream(dir / "rig.json") << pdrig::test::daemon_config(dir / "rec", R"J(, "udp_reorder_hold_s": 60)J");
+  Daemon d(dir.path(), dir / "rig.json");
+  ASSERT_TRUE(d.running()) << d.log();
+  send_with_a_hole(d);
+  nlohmann::json s;
+  for (int i = 0; i < 100; ++i) {
+    s = d.status()["sensors"][0];
+    if (s["frames_received"].get<std::uint64_t>() >= 4 * 256) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(s["frames_received"].get<std::uint64_t>(), 4u * 256) << s.dump();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(d.status()["sensors"][0]["frames_recorded"].get<std::uint64_t>(), 2u * 256);  // 3 and 4 wait for 2
+  EXPECT_EQ(d.stop(), 0);
+  const std::string out = check_rows(d.session_file(), "bearing-cap");
+  EXPECT_EQ(out, "ok 1024 sequence_gap=256\n") << out;
 }
