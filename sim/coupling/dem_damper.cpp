@@ -28,28 +28,21 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   f.origin_acceleration_m_per_s2 = dem::Vec3(a.x(), a.y(), 0.0);
   engine_->update_frame(f);
 
-  dem::Vec3 force = dem::Vec3::Zero();
-  double torque = 0;
+  // One step(n) call: the engine sums each step's wall loads itself (in step order, the
+  // same sums as n single steps), which keeps its fused kick-drift across the interval.
+  engine_->keep_wall_load_sums(true, keep_triangles_);
+  engine_->step(n);
+  const dem::WallLoads& sums = engine_->wall_load_sums();
+  dem::Vec3 force = sums.total_force_n;
+  double torque = sums.total_moment_nm.z();
   if (keep_triangles_) {
-    tri_force_.assign(engine_->walls().size(), dem::Vec3::Zero());
-    tri_moment_.assign(engine_->walls().size(), dem::Vec3::Zero());
-  }
-  for (long long k = 0; k < n; ++k) {
-    engine_->step(1);
-    const auto& l = engine_->wall_loads();
-    force += l.total_force_n;
-    torque += l.total_moment_nm.z();
-    if (keep_triangles_ && !l.force_n.empty())
-      for (std::size_t t = 0; t < tri_force_.size(); ++t) {
-        tri_force_[t] += l.force_n[t];
-        tri_moment_[t] += l.moment_nm[t];
-      }
-  }
-  if (keep_triangles_)
+    tri_force_.resize(sums.force_n.size());
+    tri_moment_.resize(sums.moment_nm.size());
     for (std::size_t t = 0; t < tri_force_.size(); ++t) {
-      tri_force_[t] /= static_cast<double>(n);
-      tri_moment_[t] /= static_cast<double>(n);
+      tri_force_[t] = sums.force_n[t] / static_cast<double>(n);
+      tri_moment_[t] = sums.moment_nm[t] / static_cast<double>(n);
     }
+  }
   mean_force_ = force / static_cast<double>(n);
   force *= scale_ / static_cast<double>(n);
   torque *= scale_ / static_cast<double>(n);

@@ -103,6 +103,8 @@ void Engine::set_walls(WallMesh mesh, int material) {
   }
   loads_.force_n.assign(mesh_.size(), Vec3::Zero());
   loads_.moment_nm.assign(mesh_.size(), Vec3::Zero());
+  touched_tri_.clear();
+  tri_touched_.assign(mesh_.size(), 0);
   grid_n_ = {0, 0, 0};
   lists_valid_ = forces_valid_ = false;
 }
@@ -815,8 +817,12 @@ bool Engine::force_pass(After after) {
 
 void Engine::accumulate_wall_loads() {
   if (mesh_.triangles.empty()) return;
-  std::fill(loads_.force_n.begin(), loads_.force_n.end(), Vec3::Zero());
-  std::fill(loads_.moment_nm.begin(), loads_.moment_nm.end(), Vec3::Zero());
+  // Only the triangles touched last time hold values: clear those, not the whole mesh.
+  for (int t : touched_tri_) {
+    loads_.force_n[t] = loads_.moment_nm[t] = Vec3::Zero();
+    tri_touched_[t] = 0;
+  }
+  touched_tri_.clear();
   loads_.total_force_n.setZero();
   loads_.total_moment_nm.setZero();
   long long nw = 0;
@@ -826,6 +832,10 @@ void Engine::accumulate_wall_loads() {
       const WallSlot& ws = wall_slots_[i][s];
       const Vec3 f = -ws.force_n;
       const Vec3 centroid = from_body(tri_centroid_[ws.triangle]);
+      if (!tri_touched_[ws.triangle]) {
+        tri_touched_[ws.triangle] = 1;
+        touched_tri_.push_back(ws.triangle);
+      }
       loads_.force_n[ws.triangle] += f;
       loads_.moment_nm[ws.triangle] += (ws.point_m - centroid).cross(f) - ws.rolling_torque_nm;
       loads_.total_force_n += f;
@@ -833,6 +843,34 @@ void Engine::accumulate_wall_loads() {
       ++nw;
     }
   stats_.wall_contacts = nw;
+}
+
+void Engine::keep_wall_load_sums(bool on, bool per_triangle) {
+  keep_sums_ = on;
+  sums_per_triangle_ = on && per_triangle;
+  reset_wall_load_sums();
+}
+
+void Engine::reset_wall_load_sums() {
+  load_sums_.force_n.assign(sums_per_triangle_ ? mesh_.size() : 0, Vec3::Zero());
+  load_sums_.moment_nm.assign(sums_per_triangle_ ? mesh_.size() : 0, Vec3::Zero());
+  load_sums_.total_force_n.setZero();
+  load_sums_.total_moment_nm.setZero();
+  load_sum_steps_ = 0;
+}
+
+void Engine::add_to_wall_load_sums() {
+  accumulate_wall_loads();
+  load_sums_.total_force_n += loads_.total_force_n;
+  load_sums_.total_moment_nm += loads_.total_moment_nm;
+  if (sums_per_triangle_) {
+    if (load_sums_.force_n.size() != mesh_.size()) reset_wall_load_sums();  // walls replaced
+    for (int t : touched_tri_) {
+      load_sums_.force_n[t] += loads_.force_n[t];
+      load_sums_.moment_nm[t] += loads_.moment_nm[t];
+    }
+  }
+  ++load_sum_steps_;
 }
 
 void Engine::initialise_energy() {
@@ -896,12 +934,13 @@ void Engine::step(long long nsteps) {
     acc_.dissipated_rolling_j += sum.d_r;
     acc_.wall_work_j += sum.w_wall;
     acc_.body_work_j += sum.w_body;
+    if (keep_sums_ && walls) add_to_wall_load_sums();
     if (!last) {
       time_s_ += dt;
       update_mesh_transform();
     }
   }
-  accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
+  if (!(keep_sums_ && walls)) accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
   forces_valid_ = true;
 }
 

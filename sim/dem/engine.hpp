@@ -157,6 +157,15 @@ class Engine {
   /// Wall mesh vertices at the current time, integration frame.
   std::vector<Vec3> wall_vertices_now() const;
   const WallLoads& wall_loads() const { return loads_; }
+  /// Running sums of the per-step wall loads (the loads of every force evaluation that
+  /// ends a step) since reset_wall_load_sums(), for interval means without stepping one
+  /// step per call: `per_triangle` false sums the totals only. Off by default (costs one
+  /// pass over the particles' wall slots per step). Each step's loads are formed as in
+  /// wall_loads() and added in step order.
+  void keep_wall_load_sums(bool on, bool per_triangle);
+  void reset_wall_load_sums();
+  const WallLoads& wall_load_sums() const { return load_sums_; }
+  long long wall_load_sum_steps() const { return load_sum_steps_; }
   std::vector<PairContact> pair_contacts() const;
   std::vector<WallContact> wall_contacts() const;
   const EngineStats& stats() const { return stats_; }
@@ -201,6 +210,7 @@ class Engine {
   Vec3 from_body(const Vec3& x) const;
   Vec3 min_image(Vec3 d) const;
   void accumulate_wall_loads();
+  void add_to_wall_load_sums();
   void initialise_energy();
 
   MaterialTable materials_;
@@ -250,6 +260,11 @@ class Engine {
   Vec3 frame_body_accel_ = Vec3::Zero();  // gravity and vibration in the frame, per unit mass
 
   WallLoads loads_;
+  WallLoads load_sums_;
+  bool keep_sums_ = false, sums_per_triangle_ = false;
+  long long load_sum_steps_ = 0;
+  std::vector<int> touched_tri_;  // triangles with wall contacts at the last accumulation
+  std::vector<unsigned char> tri_touched_;
   EngineStats stats_;
   bool forces_valid_ = false;
   bool lists_valid_ = false;
