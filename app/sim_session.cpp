@@ -85,6 +85,8 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
     if (r.flexible) {
       h5::write_attr(rg, "wall_time_flexible_s", r.wall_time_flexible_s);
       h5::write_attr(rg, "cavity_displacement_peak_m", r.cavity_displacement_peak_m);
+      h5::write_attr(rg, "cavity_followed_peak_m", r.cavity_followed_peak_m);
+      h5::write_attr(rg, "cavity_unfollowed_peak_m", r.cavity_unfollowed_peak_m);
       h5::write_attr(rg, "modal_dissipated_j", r.modal_dissipated_j);
     }
     if (r.damper_force_n.empty()) continue;
@@ -148,8 +150,10 @@ void print_point_summary(const sim::PointResult& r) {
                 r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
   }
   if (r.flexible)
-    std::printf("    flexible body: %.1f s wall, peak elastic cavity-wall displacement %.3g um, modal damping %.3g J\n",
-                r.wall_time_flexible_s, r.cavity_displacement_peak_m * 1e6, r.modal_dissipated_j);
+    std::printf("    flexible body: %.1f s wall, peak elastic cavity-wall displacement %.3g um (DEM walls follow "
+                "%.3g um, not %.3g um), modal damping %.3g J\n",
+                r.wall_time_flexible_s, r.cavity_displacement_peak_m * 1e6, r.cavity_followed_peak_m * 1e6,
+                r.cavity_unfollowed_peak_m * 1e6, r.modal_dissipated_j);
 }
 
 std::string case_digest(const std::string& text) {
@@ -258,6 +262,12 @@ std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file
     if (r.flexible) {
       r.wall_time_flexible_s = h5::read_attr_double(rg, "wall_time_flexible_s", where);
       r.cavity_displacement_peak_m = h5::read_attr_double(rg, "cavity_displacement_peak_m", where);
+      // Files from before the elastic walls have neither: the walls followed nothing.
+      r.cavity_followed_peak_m = h5::has_attr(rg, "cavity_followed_peak_m")
+                                     ? h5::read_attr_double(rg, "cavity_followed_peak_m", where) : 0.0;
+      r.cavity_unfollowed_peak_m = h5::has_attr(rg, "cavity_unfollowed_peak_m")
+                                       ? h5::read_attr_double(rg, "cavity_unfollowed_peak_m", where)
+                                       : r.cavity_displacement_peak_m;
       r.modal_dissipated_j = h5::read_attr_double(rg, "modal_dissipated_j", where);
     }
     r.damper_force_n = read_dataset(rg, "damper_force_n", name);

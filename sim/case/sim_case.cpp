@@ -194,6 +194,8 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
       r.wall_time_flexible_s = flexible->flexible_seconds();
       r.wall_time_dem_s -= r.wall_time_flexible_s;  // damper_seconds covered both
       r.cavity_displacement_peak_m = flexible->cavity_displacement_peak_m();
+      r.cavity_followed_peak_m = flexible->cavity_followed_peak_m();
+      r.cavity_unfollowed_peak_m = flexible->cavity_unfollowed_peak_m();
       r.modal_dissipated_j = flexible->modal_dissipated_j();
     }
   }

@@ -74,10 +74,12 @@ struct PointResult {
   long long particles = 0, n_full = 0;
   double dem_dt_s = 0, rayleigh_time_s = 0, stiffness_scale = 1, coupling_interval_s = 0, load_scale = 1;
   double wall_time_gear_s = 0, wall_time_dem_s = 0, wall_time_total_s = 0;
-  // With a flexible body (one-way, docs/flexible-body.md): its share of the wall time,
-  // peak elastic displacement of the cavity wall, energy its modal damping dissipated.
+  // With a flexible body (docs/flexible-body.md): its share of the wall time, peak elastic
+  // displacement of the cavity wall (all of it; the part the DEM walls follow; the part
+  // they do not), energy its modal damping dissipated.
   bool flexible = false;
   double wall_time_flexible_s = 0, cavity_displacement_peak_m = 0, modal_dissipated_j = 0;
+  double cavity_followed_peak_m = 0, cavity_unfollowed_peak_m = 0;
   double duration_s() const;
   /// Mean power dissipated by the damper over the recorded stretch [W].
   double dissipated_power_w() const { return duration_s() > 0 ? dissipated_j / duration_s() : 0; }

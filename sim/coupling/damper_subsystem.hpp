@@ -28,6 +28,12 @@ struct GearMotion {
   /// modal coordinates eta, eta', eta'' [sqrt(kg) m, /s, /s^2]; empty otherwise.
   Eigen::VectorXd modal_q, modal_q_dot, modal_q_ddot;
   double modal_dissipated_j = 0;  ///< its modal damping since the start [J]
+  /// Elastic motion of the cavity walls on top of the rigid gear motion, as far as the
+  /// damper follows it (FlexibleGear): acceleration of the gear-fixed point at the gear
+  /// axis origin [m/s^2] and angular acceleration about the gear axis [rad/s^2], of the
+  /// rigid motion that fits the cavity wall's elastic displacement; gear-fixed axes.
+  Eigen::Vector3d wall_elastic_acceleration_m_per_s2 = Eigen::Vector3d::Zero();
+  double wall_elastic_angular_acceleration_rad_per_s2 = 0;
 };
 
 /// Mean load on the gear over an interval, from the damper.

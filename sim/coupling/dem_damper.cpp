@@ -21,11 +21,20 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   f.kind = dem::FrameKind::co_rotating;
   f.prescribed = true;
   f.speed_rad_per_s = 0.5 * (s.speed_rad_per_s + e.speed_rad_per_s);
-  f.angular_acceleration_rad_per_s2 = (e.speed_rad_per_s - s.speed_rad_per_s) / dtc;
+  // The elastic wall motion (gear-fixed, interval mean) adds to the rigid one: its
+  // angular part to the Euler force, its point acceleration (turned into the inertial
+  // axes at the mid angle) to the axis origin's.
+  const Eigen::Vector3d ae = 0.5 * (s.wall_elastic_acceleration_m_per_s2 + e.wall_elastic_acceleration_m_per_s2);
+  f.angular_acceleration_rad_per_s2 = (e.speed_rad_per_s - s.speed_rad_per_s) / dtc +
+                                      0.5 * (s.wall_elastic_angular_acceleration_rad_per_s2 +
+                                             e.wall_elastic_angular_acceleration_rad_per_s2);
   f.angle_rad = s.angle_rad;
   f.since_s = engine_->time_s();
-  const Eigen::Vector2d a = 0.5 * (s.centre_acceleration_m_per_s2 + e.centre_acceleration_m_per_s2);
-  f.origin_acceleration_m_per_s2 = dem::Vec3(a.x(), a.y(), 0.0);
+  const double thm = 0.5 * (s.angle_rad + e.angle_rad);
+  const Eigen::Vector2d a = 0.5 * (s.centre_acceleration_m_per_s2 + e.centre_acceleration_m_per_s2) +
+                            Eigen::Vector2d(std::cos(thm) * ae.x() - std::sin(thm) * ae.y(),
+                                            std::sin(thm) * ae.x() + std::cos(thm) * ae.y());
+  f.origin_acceleration_m_per_s2 = dem::Vec3(a.x(), a.y(), ae.z());
   engine_->update_frame(f);
 
   // One step(n) call: the engine sums each step's wall loads itself (in step order, the

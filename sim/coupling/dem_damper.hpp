@@ -5,8 +5,9 @@
 // interval's mean speed with its angular acceleration (Euler force) and its axis
 // origin accelerates with the gear centre (inertial acceleration, held at the interval
 // mean); the mean force and moment of the particles on the cavity walls, turned into
-// the inertial axes, are the damper load on the gear. The cavity walls are rigid here:
-// the elastic wall displacement from the FEM body is not fed back yet.
+// the inertial axes, are the damper load on the gear. The walls stay rigid in shape; the
+// rigid part of their elastic motion (GearMotion::wall_elastic_*, set by FlexibleGear) adds
+// to the frame's origin and angular acceleration.
 //
 // The damper is described by a DEM scenario object (docs/dem-config.md) without
 // `frame`, `vibration`, `initial_velocity`, `duration_s` and `output_interval_s`,

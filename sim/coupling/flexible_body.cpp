@@ -87,6 +87,7 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
     p.fail("feedback", "replaced by \"coupling\": \"two_way\" (modes inside the gear model) or \"one_way\" "
                        "(docs/flexible-body.md); staggered feedback was unstable");
   s.two_way = p.choice_or("coupling", {"two_way", "one_way"}, "one_way") == "two_way";
+  s.elastic_walls = p.choice_or("elastic_walls", {"rigid_part", "none"}, "rigid_part") == "rigid_part";
   p.finish();
   return s;
 }
@@ -263,7 +264,65 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     }
   }
   m.sensor_shapes = m.basis.shapes_full.middleRows(3 * m.sensor_node, 3);
+
+  // Rigid part of the cavity wall's elastic motion: area-weighted least squares over the
+  // cavity nodes (each face's area shared equally by its nodes).
+  std::vector<int> cavity_index(me.node_count(), -1);
+  for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) cavity_index[m.cavity_nodes[i]] = static_cast<int>(i);
+  m.cavity_node_weight_m2.assign(m.cavity_nodes.size(), 0.0);
+  for (std::size_t t = 0; t < m.cavity.face_nodes.size(); ++t) {
+    const auto& tri = m.cavity.wall.triangles[t];
+    const auto& wv = m.cavity.wall.vertices_m;
+    const double area = 0.5 * (wv[tri[1]] - wv[tri[0]]).cross(wv[tri[2]] - wv[tri[0]]).norm();
+    for (int k = 0; k < m.cavity.nodes_per_face; ++k) {
+      const int ci = cavity_index[m.cavity.face_nodes[t][k]];
+      if (ci >= 0) m.cavity_node_weight_m2[ci] += area / m.cavity.nodes_per_face;
+    }
+  }
+  double wsum = 0;
+  m.cavity_centroid_m.setZero();
+  for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) {
+    wsum += m.cavity_node_weight_m2[i];
+    m.cavity_centroid_m += m.cavity_node_weight_m2[i] * me.nodes_m[m.cavity_nodes[i]];
+  }
+  if (!(wsum > 0)) throw fem::MeshError("flexible body: cavity set '" + spec.cavity_set + "' has no face area");
+  m.cavity_centroid_m /= wsum;
+  Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+  for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) {
+    const auto g = m.cavity_rigid_influence(me.nodes_m[m.cavity_nodes[i]]);
+    normal += m.cavity_node_weight_m2[i] * g.transpose() * g;
+  }
+  m.cavity_fit_inverse = normal.inverse();
+  m.cavity_rigid_shapes.resize(6, n);
+  for (Eigen::Index r = 0; r < n; ++r) m.cavity_rigid_shapes.col(r) = m.fit_cavity_rigid_motion(m.cavity_shapes.col(r));
+  // What the DEM walls do not follow: the tilt (rotation about x, y) and the deformation.
+  m.cavity_unfollowed_shapes = m.cavity_shapes;
+  for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) {
+    const auto g = m.cavity_rigid_influence(me.nodes_m[m.cavity_nodes[i]]);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> followed = m.cavity_rigid_shapes;
+    followed.row(3).setZero();
+    followed.row(4).setZero();
+    m.cavity_unfollowed_shapes.middleRows(3 * i, 3) -= g * followed;
+  }
   return out;
+}
+
+Eigen::Matrix<double, 3, 6> FlexibleBodyModel::cavity_rigid_influence(const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d d = x - cavity_centroid_m;
+  Eigen::Matrix<double, 3, 6> g;
+  g.leftCols<3>().setIdentity();
+  g.rightCols<3>() << 0, d.z(), -d.y(),  // theta x d = -[d]x theta
+      -d.z(), 0, d.x(),                  //
+      d.y(), -d.x(), 0;
+  return g;
+}
+
+Eigen::Matrix<double, 6, 1> FlexibleBodyModel::fit_cavity_rigid_motion(const Eigen::VectorXd& u) const {
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  for (std::size_t i = 0; i < cavity_nodes.size(); ++i)
+    b += cavity_node_weight_m2[i] * cavity_rigid_influence(mesh.nodes_m[cavity_nodes[i]]).transpose() *
+         u.segment<3>(3 * static_cast<Eigen::Index>(i));
+  return cavity_fit_inverse * b;
 }
 
 bool FlexibleBodyModel::cavity_triangle_contains(int t, const Eigen::Vector3d& p, double tol) const {

@@ -49,13 +49,15 @@ struct FlexibleBodySpec {
   std::string rim_set = "rim";        ///< where the mesh force acts
   int axial_stations = 0;             ///< slice replication K; 0: round(load scale)
   bool two_way = false;               ///< "coupling": "one_way" (default) | "two_way" (FlexibleGearOptions)
+  bool elastic_walls = true;          ///< "elastic_walls": "rigid_part" (default) | "none" (FlexibleGearOptions)
 };
 
 /// Reads the `flexible_body` object: "gear" (file name, resolved against base_dir, or an
 /// object in the format of config/fem/paper-gear.json), "material" {youngs_modulus_pa,
 /// poisson_ratio, density_kg_per_m3}, "modes", "damping_ratio", "sensor_point_m" [x, y, z];
 /// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
-/// "one_way", default "one_way"; the former "feedback" key is rejected with a pointer to it).
+/// "one_way", default "one_way"; the former "feedback" key is rejected with a pointer to it),
+/// "elastic_walls" ("rigid_part" | "none", default "rigid_part").
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);
 
@@ -91,6 +93,22 @@ struct FlexibleBodyModel {
   Eigen::Matrix<double, 3, Eigen::Dynamic> sensor_shapes;  ///< 3 x modes
   std::vector<int> cavity_nodes;
   Eigen::MatrixXd cavity_shapes;        ///< 3 * cavity nodes x modes
+
+  /// Rigid part of the cavity wall's elastic motion (what the DEM walls follow, see
+  /// flexible_gear.hpp): the area-weighted least-squares translation t and small rotation
+  /// theta about cavity_centroid_m of the cavity nodes' displacement, u ~ t + theta x (x - c).
+  std::vector<double> cavity_node_weight_m2;  ///< per cavity node: its share of the face areas
+  Eigen::Vector3d cavity_centroid_m = Eigen::Vector3d::Zero();  ///< area centroid c
+  Eigen::Matrix<double, 6, 6> cavity_fit_inverse = Eigen::Matrix<double, 6, 6>::Zero();
+  /// Rows t_x, t_y, t_z [m], theta_x, theta_y, theta_z [rad] per unit modal coordinate.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> cavity_rigid_shapes;
+  /// 3 * cavity nodes x modes: the displacement left when t and theta_z are taken away
+  /// (the tilt theta_x, theta_y and the deformation, which the DEM walls do not follow).
+  Eigen::MatrixXd cavity_unfollowed_shapes;
+  /// [I, -[x - c]x]: displacement at x of the rigid motion (t, theta).
+  Eigen::Matrix<double, 3, 6> cavity_rigid_influence(const Eigen::Vector3d& x) const;
+  /// (t, theta) of a cavity displacement field u (3 per cavity node, cavity_nodes order).
+  Eigen::Matrix<double, 6, 1> fit_cavity_rigid_motion(const Eigen::VectorXd& u) const;
 
   double mesh_seconds = 0, assembly_seconds = 0, modal_seconds = 0;
 

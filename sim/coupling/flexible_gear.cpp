@@ -210,28 +210,65 @@ Eigen::VectorXd FlexibleGear::mesh_and_base_forces(const GearMotion& g) const {
   return p;
 }
 
+GearMotion FlexibleGear::with_elastic_walls(const GearMotion& g, const Eigen::VectorXd& q_ddot) const {
+  GearMotion out = g;
+  if (!opt_.elastic_walls || q_ddot.size() != model_->omega_rad_per_s.size()) return out;
+  const Eigen::Matrix<double, 6, 1> r = model_->cavity_rigid_shapes * q_ddot;
+  // Point acceleration at the axis origin of the motion t + theta_z z x (x - c).
+  const Eigen::Vector3d& c = model_->cavity_centroid_m;
+  out.wall_elastic_acceleration_m_per_s2 = r.head<3>() - Eigen::Vector3d(-r[5] * c.y(), r[5] * c.x(), 0);
+  out.wall_elastic_angular_acceleration_rad_per_s2 = r[5];
+  return out;
+}
+
+void FlexibleGear::record_cavity_displacement(const Eigen::VectorXd& q) {
+  const FlexibleBodyModel& m = *model_;
+  const Eigen::VectorXd u = m.cavity_shapes * q, rest = m.cavity_unfollowed_shapes * q;
+  cavity_u_ = 0;
+  double followed = 0, unfollowed = 0;
+  for (Eigen::Index i = 0; i < u.size(); i += 3) {
+    cavity_u_ = std::max(cavity_u_, u.segment<3>(i).norm());
+    followed = std::max(followed, (u.segment<3>(i) - rest.segment<3>(i)).norm());
+    unfollowed = std::max(unfollowed, rest.segment<3>(i).norm());
+  }
+  cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
+  if (!opt_.elastic_walls) {
+    unfollowed = cavity_u_;
+    followed = 0;
+  }
+  followed_peak_ = std::max(followed_peak_, followed);
+  unfollowed_peak_ = std::max(unfollowed_peak_, unfollowed);
+}
+
 DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
   const double h = e.t_s - s.t_s;
   if (std::abs(h - opt_.coupling_interval_s) > 1e-9 * opt_.coupling_interval_s)
     throw std::invalid_argument("flexible gear: interval " + std::to_string(h) + " s differs from the coupling interval " +
                                 std::to_string(opt_.coupling_interval_s) + " s it was built for");
-  const DamperLoad inner = inner_ ? inner_->advance(s, e) : DamperLoad{};
-  const auto c0 = std::chrono::steady_clock::now();
+  auto c0 = std::chrono::steady_clock::now();
   const FlexibleBodyModel& m = *model_;
   const Eigen::Index n = m.omega_rad_per_s.size();
-
-  Eigen::VectorXd p_part = Eigen::VectorXd::Zero(n);
-  if (inner_) {
+  auto lap = [&] { seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count(); };
+  auto particle_modal_force = [&] {
+    c0 = std::chrono::steady_clock::now();
     Eigen::VectorXd load = Eigen::VectorXd::Zero(m.load_shapes.rows());
     add_particle_loads(load);
-    p_part = m.load_shapes.transpose() * load;
-  }
+    Eigen::VectorXd p = m.load_shapes.transpose() * load;
+    lap();
+    return p;
+  };
+
   if (two_way()) {
     if (e.modal_q.size() != n || e.modal_q_dot.size() != n || e.modal_q_ddot.size() != n)
       throw std::invalid_argument("flexible gear: two-way coupling needs the gear model's flexible driver "
                                   "(GearPairModel::set_flexible_driver(flexible_driver_modes(...))) with " +
                                   std::to_string(n) + " modes; the gear motion carries " +
                                   std::to_string(e.modal_q.size()));
+    // The gear model has advanced the modes over the interval: the DEM follows them.
+    const DamperLoad inner = inner_ ? inner_->advance(with_elastic_walls(s, s.modal_q_ddot),
+                                                      with_elastic_walls(e, e.modal_q_ddot))
+                                    : DamperLoad{};
+    c0 = std::chrono::steady_clock::now();
     q_ = e.modal_q;
     q_dot_ = e.modal_q_dot;
     q_ddot_ = e.modal_q_ddot;
@@ -240,21 +277,22 @@ DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
     correction_.force_n = rotate(e.angle_rad, corr.head<2>());
     correction_.torque_n_m = corr[2];
     sensor_accel_ = m.sensor_shapes * q_ddot_;
-    const Eigen::VectorXd u = m.cavity_shapes * q_;
-    cavity_u_ = 0;
-    for (Eigen::Index i = 0; i < u.size(); i += 3) cavity_u_ = std::max(cavity_u_, u.segment<3>(i).norm());
-    cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    record_cavity_displacement(q_);
+    lap();
     DamperLoad out = inner;
-    if (inner_) out.modal_force = std::move(p_part);
+    if (inner_) out.modal_force = particle_modal_force();
     return out;
   }
-  const Eigen::VectorXd p0 = mesh_and_base_forces(s) + p_part;
-  const Eigen::VectorXd p1 = mesh_and_base_forces(e) + p_part;
+  // One way: the modes first (with the particle load of the previous interval), then the
+  // DEM following them, then this interval's particle load for the next one.
+  if (p_part_prev_.size() != n) p_part_prev_ = Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd p0 = mesh_and_base_forces(s) + p_part_prev_;
+  const Eigen::VectorXd p1 = mesh_and_base_forces(e) + p_part_prev_;
   if (!started_) {  // static equilibrium under the first load
     integrator_.set_state((p0.array() / m.omega_rad_per_s.array().square()).matrix(), Eigen::VectorXd::Zero(n));
     started_ = true;
     initial_energy_j_ = modal_energy_j();
+    q_ddot_start_ = Eigen::VectorXd::Zero(n);
   }
   const Eigen::VectorXd qd0 = integrator_.q_dot();
   for (Eigen::Index r = 0; r < n; ++r) {
@@ -276,12 +314,16 @@ DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
   correction_.force_n = rotate(0.5 * (s.angle_rad + e.angle_rad), corr.head<2>());
   correction_.torque_n_m = corr[2];
   sensor_accel_ = m.sensor_shapes * integrator_.q_ddot();
-  const Eigen::VectorXd u = m.cavity_shapes * integrator_.q();
-  cavity_u_ = 0;
-  for (Eigen::Index i = 0; i < u.size(); i += 3) cavity_u_ = std::max(cavity_u_, u.segment<3>(i).norm());
-  cavity_u_peak_ = std::max(cavity_u_peak_, cavity_u_);
-  seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-
+  record_cavity_displacement(integrator_.q());
+  const Eigen::VectorXd q_ddot_end = integrator_.q_ddot();
+  lap();
+  if (!inner_) {
+    q_ddot_start_ = q_ddot_end;
+    return DamperLoad{};
+  }
+  const DamperLoad inner = inner_->advance(with_elastic_walls(s, q_ddot_start_), with_elastic_walls(e, q_ddot_end));
+  q_ddot_start_ = q_ddot_end;
+  p_part_prev_ = particle_modal_force();
   return inner;
 }
 
@@ -301,6 +343,7 @@ std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& p, const 
   o.pressure_angle_rad = geometry.working_pressure_angle_rad();
   o.axial_stations = spec.axial_stations;
   o.coupling = spec.two_way ? FlexibleCoupling::two_way : FlexibleCoupling::one_way;
+  o.elastic_walls = spec.elastic_walls;
   return std::make_unique<FlexibleGear>(std::move(model), std::move(inner), o);
 }
 

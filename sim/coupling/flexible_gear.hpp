@@ -53,10 +53,21 @@
 //  zeta ~ -w h / 2 (w h ~ 0.5-1 at practical intervals, against zeta = 0.02), so the gear
 //  response diverged within a few mesh periods. The monolithic two-way form has no lag in
 //  the body-hub coupling, hence no such instability.
-//  NOT done here: the elastic wall displacement is NOT fed back into the DEM walls (rigid
-//  walls); cavity_displacement_*_m() report it so that a later step can judge whether it
-//  matters. Mesh friction (across the line of action) is not applied to the body (it acts
-//  on the hub only).
+//  (d) elastic walls (step 2 of section 7; elastic_walls, JSON "elastic_walls"): the DEM
+//      walls follow the RIGID PART of the cavity's elastic motion, the area-weighted
+//      least-squares translation t and rotation theta about the cavity centroid c of the
+//      cavity nodes' displacement (FlexibleBodyModel::cavity_rigid_shapes): the gear-fixed
+//      frame of the DEM gets the extra point acceleration t'' - theta_z'' z x c at the axis
+//      origin and the angular acceleration theta_z'' (GearMotion::wall_elastic_*), interval
+//      means of the modal accelerations. So the particles feel the cavity's elastic
+//      acceleration, which is what matters at micrometre amplitudes (a wall moving 3 um at
+//      500 Hz accelerates at 30 m/s^2, the order of the rigid vibration); the wall shape
+//      stays rigid. Not followed: the tilt theta_x, theta_y (the engine's frame turns about
+//      z only) and the deformation; cavity_unfollowed_peak_m() reports their size. To have
+//      the modes of the interval before the DEM runs, one-way integrates them first with
+//      the particle modal load of the PREVIOUS interval (two-way's lag), then the DEM.
+//  Mesh friction (across the line of action) is not applied to the body (it acts on the
+//  hub only).
 // Energies, one-way (modal part, exact per interval by Van Loan's integrals of the
 // piecewise-linear modal state): work in = int p . q' dt, dissipated = int sum 2 zeta w q'^2
 // dt, stored = 1/2 sum (q'^2 + w^2 q^2); work in = stored change + dissipated to round-off.
@@ -95,6 +106,8 @@ struct FlexibleGearOptions {
   /// JSON key "coupling" and this struct default to one_way, which needs nothing
   /// of the gear model.)
   FlexibleCoupling coupling = FlexibleCoupling::one_way;
+  /// The DEM walls follow the rigid part of the cavity's elastic motion (see the top).
+  bool elastic_walls = true;
 };
 
 class FlexibleGear final : public DamperSubsystem {
@@ -135,6 +148,10 @@ class FlexibleGear final : public DamperSubsystem {
   /// max |u| over the cavity nodes at the last interval end, and its peak since built [m].
   double cavity_displacement_max_m() const { return cavity_u_; }
   double cavity_displacement_peak_m() const { return cavity_u_peak_; }
+  /// Peak over the run of max |u| over the cavity nodes of the part the DEM walls follow
+  /// (t and theta_z, (d) above; 0 when elastic_walls is off) and of the part they do not.
+  double cavity_followed_peak_m() const { return followed_peak_; }
+  double cavity_unfollowed_peak_m() const { return unfollowed_peak_; }
   /// Wall time spent outside the inner damper (mapping, modes) [s].
   double flexible_seconds() const { return seconds_; }
 
@@ -142,6 +159,9 @@ class FlexibleGear final : public DamperSubsystem {
   bool two_way() const { return opt_.coupling == FlexibleCoupling::two_way; }
   void add_particle_loads(Eigen::VectorXd& load);
   Eigen::VectorXd mesh_and_base_forces(const GearMotion& g) const;
+  /// g with the wall's elastic acceleration of modal accelerations q_ddot (elastic_walls).
+  GearMotion with_elastic_walls(const GearMotion& g, const Eigen::VectorXd& q_ddot) const;
+  void record_cavity_displacement(const Eigen::VectorXd& q);
 
   std::shared_ptr<const FlexibleBodyModel> model_;
   std::unique_ptr<DemDamper> inner_;
@@ -161,7 +181,8 @@ class FlexibleGear final : public DamperSubsystem {
   DamperLoad correction_;
   Eigen::VectorXd q_, q_dot_, q_ddot_;  // two-way: from the gear state
   Eigen::Vector3d particle_sum_ = Eigen::Vector3d::Zero(), sensor_accel_ = Eigen::Vector3d::Zero();
-  double cavity_u_ = 0, cavity_u_peak_ = 0;
+  double cavity_u_ = 0, cavity_u_peak_ = 0, followed_peak_ = 0, unfollowed_peak_ = 0;
+  Eigen::VectorXd p_part_prev_, q_ddot_start_;  // one-way: last interval's particle load, q'' at the start
 };
 
 /// Builds the flexible gear of one run from the case's `flexible_body` object

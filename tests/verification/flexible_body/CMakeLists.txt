@@ -10,3 +10,7 @@ pdrig_test(verify_flexible_two_way LABEL verification
 add_executable(flexible_body_report flexible_body_report.cpp)
 target_link_libraries(flexible_body_report PRIVATE pdrig::sim_coupling)
 target_include_directories(flexible_body_report PRIVATE ${PROJECT_SOURCE_DIR})
+# The DEM walls following the rigid part of the cavity's elastic motion.
+pdrig_test(verify_elastic_walls LABEL verification
+  SOURCES elastic_walls.cpp
+  LIBS pdrig::sim_coupling pdrig::sim_fem pdrig::sim_dem pdrig::config)

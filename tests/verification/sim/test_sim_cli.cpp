@@ -116,7 +116,8 @@ TEST(SimCli, flexible_body_one_way_leaves_the_gear_response_and_records_the_body
                         {"modes", 6},
                         {"damping_ratio", 0.02},
                         {"sensor_point_m", {0, 0.15, 0.065}},
-                        {"coupling", "one_way"}};  // two-way changes the response
+                        {"coupling", "one_way"},  // two-way changes the response
+                        {"elastic_walls", "none"}};  // so do walls that follow the body
   std::ofstream(flex_cfg) << c.dump();
   const std::string rigid = (dir / "r.h5").string(), flex = (dir / "f.h5").string();
   run_command(pdrig_exe + " sim --quiet --config " + rigid_cfg.string() + " --fill 0.5 --out " + rigid);
@@ -139,4 +140,7 @@ TEST(SimCli, flexible_body_one_way_leaves_the_gear_response_and_records_the_body
   EXPECT_GT(a["cavity_displacement_peak_m"].get<double>(), 1e-8);
   EXPECT_LT(a["cavity_displacement_peak_m"].get<double>(), 1e-4);
   EXPECT_GT(a["wall_time_flexible_s"].get<double>(), 0.0);
+  // Walls off: nothing followed, all of the displacement unfollowed.
+  EXPECT_EQ(a["cavity_followed_peak_m"].get<double>(), 0.0);
+  EXPECT_EQ(a["cavity_unfollowed_peak_m"].get<double>(), a["cavity_displacement_peak_m"].get<double>());
 }
