@@ -88,7 +88,6 @@ FlexibleGear::FlexibleGear(std::shared_ptr<const FlexibleBodyModel> model, std::
                                   " m must be > 0 and at most the FE cavity length " + std::to_string(cav_len) + " m");
     stations_ = o.axial_stations > 0 ? o.axial_stations
                                      : std::max(1, static_cast<int>(std::lround(inner_->load_scale())));
-    cache_.assign(nt * stations_, -1);
     // The slice must lie on the FE cavity (same x, y): every DEM triangle centroid, moved to
     // the cavity's mid-length, within a quarter element size of the FE cavity surface.
     const double tol = 0.25 * m.spec.gear.mesh_size_m;
@@ -124,6 +123,17 @@ FlexibleGear::FlexibleGear(std::shared_ptr<const FlexibleBodyModel> model, std::
       direct_triangle_.push_back(static_cast<int>(ft));
     }
   }
+  // Modal force of a unit force at each DEM triangle's vertices, mapped as a contact there
+  // would be (replicated over the stations in slice mode).
+  vertex_modal_ = Eigen::MatrixXd::Zero(m.omega_rad_per_s.size(), static_cast<Eigen::Index>(9 * nt));
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int vtx = 0; vtx < 3; ++vtx)
+      for (int i = 0; i < 3; ++i) {
+        place_force(t, dem_vertices_[t][vtx], Eigen::Vector3d::Unit(i));
+        Eigen::VectorXd col = Eigen::VectorXd::Zero(m.omega_rad_per_s.size());
+        flush_to_modes(col);
+        vertex_modal_.col(static_cast<Eigen::Index>(9 * t + 3 * vtx + i)) = col;
+      }
 }
 
 double FlexibleGear::modal_energy_j() const {
@@ -139,59 +149,86 @@ double FlexibleGear::stored_energy_j() const { return inner_ ? inner_->stored_en
 
 double FlexibleGear::dissipated_j() const { return inner_ ? inner_->dissipated_j() : 0.0; }
 
-void FlexibleGear::add_particle_loads(Eigen::VectorXd& load) {
-  const FlexibleBodyModel& m = *model_;
-  const auto& f = inner_->mean_triangle_force_n();
-  const auto& mom = inner_->mean_triangle_moment_nm();
-  const double scale = inner_->load_scale();
-  const double cav_len = m.cavity_z_hi_m - m.cavity_z_lo_m;
-  particle_sum_.setZero();
-  for (std::size_t t = 0; t < f.size(); ++t) {
-    const double fn2 = f[t].squaredNorm();
-    if (fn2 == 0) continue;
-    // Centre of pressure: d in the plane with d x f = tangential part of the moment.
-    const Eigen::Vector3d& n = dem_normal_[t];
-    const double fn = f[t].dot(n);
-    Eigen::Vector3d p = dem_centroid_[t];
-    if (std::abs(fn) > 1e-12 * std::sqrt(fn2)) {
-      const Eigen::Vector3d mt = mom[t] - mom[t].dot(n) * n;
-      p += n.cross(mt) / fn;
-    }
-    p = closest_point_on_triangle(p, dem_vertices_[t][0], dem_vertices_[t][1], dem_vertices_[t][2]);
-    if (!slice_) {
-      per_fe_[direct_triangle_[t]].push_back({p, f[t] * scale});
-      touched_.push_back(direct_triangle_[t]);
-      continue;
-    }
-    double zr = std::fmod(p.z() - slice_lo_m_, slice_len_m_);
-    if (zr < 0) zr += slice_len_m_;
-    const Eigen::Vector3d fk = f[t] * (scale / stations_);
-    for (int k = 0; k < stations_; ++k) {
-      Eigen::Vector3d q(p.x(), p.y(), m.cavity_z_lo_m + (k + zr / slice_len_m_) * cav_len / stations_);
-      int& c = cache_[t * stations_ + k];
-      if (c < 0 || !m.cavity_triangle_contains(c, q)) {
-        Eigen::Vector3d closest;
-        c = m.locate_cavity_triangle(q, closest);
-        q = closest;
-      }
-      per_fe_[c].push_back({q, fk});
-      touched_.push_back(c);
-    }
+Eigen::Vector3d FlexibleGear::centre_of_pressure(std::size_t t, const Eigen::Vector3d& f, const Eigen::Vector3d& mom) const {
+  // d in the plane with d x f = tangential part of the moment about the centroid.
+  const Eigen::Vector3d& n = dem_normal_[t];
+  const double fn = f.dot(n);
+  Eigen::Vector3d p = dem_centroid_[t];
+  if (std::abs(fn) > 1e-12 * f.norm()) {
+    const Eigen::Vector3d mt = mom - mom.dot(n) * n;
+    p += n.cross(mt) / fn;
   }
+  return closest_point_on_triangle(p, dem_vertices_[t][0], dem_vertices_[t][1], dem_vertices_[t][2]);
+}
+
+void FlexibleGear::place_force(std::size_t t, const Eigen::Vector3d& p, const Eigen::Vector3d& f) {
+  const FlexibleBodyModel& m = *model_;
+  if (!slice_) {
+    per_fe_[direct_triangle_[t]].push_back({p, f});
+    touched_.push_back(direct_triangle_[t]);
+    return;
+  }
+  // p lies on the slice's triangle: its height in the slice, [0, s], maps into each station.
+  const double zr = std::clamp(p.z() - slice_lo_m_, 0.0, slice_len_m_);
+  const double cav_len = m.cavity_z_hi_m - m.cavity_z_lo_m;
+  const Eigen::Vector3d fk = f / stations_;
+  for (int k = 0; k < stations_; ++k) {
+    Eigen::Vector3d q(p.x(), p.y(), m.cavity_z_lo_m + (k + zr / slice_len_m_) * cav_len / stations_);
+    // At the nearest point of the nearest FE triangle (the FE cavity's flat faces are
+    // chords of the DEM's): a function of q alone, so the same point maps the same way
+    // whenever it is mapped (the vertex maps and the exact mapping agree).
+    Eigen::Vector3d closest;
+    const int c = m.locate_cavity_triangle(q, closest);
+    per_fe_[c].push_back({closest, fk});
+    touched_.push_back(c);
+  }
+}
+
+Eigen::Vector3d FlexibleGear::flush_to_modes(Eigen::VectorXd& p) {
+  const FlexibleBodyModel& m = *model_;
   const int npf = m.cavity.nodes_per_face;
   std::vector<Eigen::Vector3d> x(npf);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int t : touched_) {
     auto& contacts = per_fe_[t];
     if (contacts.empty()) continue;  // already mapped (listed twice)
     for (int k = 0; k < npf; ++k) x[k] = m.mesh.nodes_m[m.cavity.face_nodes[t][k]];
     const auto nodal = fem::equivalent_nodal_forces(x, contacts);
     for (int k = 0; k < npf; ++k) {
-      load.segment<3>(3 * m.load_index_of_node[m.cavity.face_nodes[t][k]]) += nodal[k];
-      particle_sum_ += nodal[k];
+      const int li = m.load_index_of_node[m.cavity.face_nodes[t][k]];
+      p.noalias() += m.load_shapes.middleRows(3 * li, 3).transpose() * nodal[k];
+      sum += nodal[k];
     }
     contacts.clear();
   }
   touched_.clear();
+  return sum;
+}
+
+Eigen::VectorXd FlexibleGear::particle_modal_force(const std::vector<dem::Vec3>& f, const std::vector<dem::Vec3>& mom,
+                                                   double scale, bool exact) {
+  const Eigen::Index n = model_->omega_rad_per_s.size();
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(n);
+  particle_sum_.setZero();
+  for (std::size_t t = 0; t < f.size(); ++t) {
+    if (f[t].squaredNorm() == 0) continue;
+    const Eigen::Vector3d c = centre_of_pressure(t, f[t], mom[t]);
+    if (exact) {
+      place_force(t, c, f[t] * scale);
+      continue;
+    }
+    // Barycentric weights of the centre of pressure on the DEM triangle.
+    const auto& v = dem_vertices_[t];
+    const Eigen::Vector3d e1 = v[1] - v[0], e2 = v[2] - v[0], d = c - v[0];
+    const double a = e1.dot(e1), b = e1.dot(e2), cc = e2.dot(e2), det = a * cc - b * b;
+    const double b1 = (cc * e1.dot(d) - b * e2.dot(d)) / det, b2 = (a * e2.dot(d) - b * e1.dot(d)) / det;
+    const Eigen::Vector3d fs = f[t] * scale;
+    p.noalias() += vertex_modal_.middleCols<3>(9 * t) * ((1 - b1 - b2) * fs) +
+                   vertex_modal_.middleCols<3>(9 * t + 3) * (b1 * fs) + vertex_modal_.middleCols<3>(9 * t + 6) * (b2 * fs);
+    particle_sum_ += fs;  // the shape functions sum to 1 at every point
+  }
+  if (exact) particle_sum_ = flush_to_modes(p);
+  return p;
 }
 
 Eigen::VectorXd FlexibleGear::mesh_and_base_forces(const GearMotion& g) const {
@@ -251,9 +288,8 @@ DamperLoad FlexibleGear::advance(const GearMotion& s, const GearMotion& e) {
   auto lap = [&] { seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count(); };
   auto particle_modal_force = [&] {
     c0 = std::chrono::steady_clock::now();
-    Eigen::VectorXd load = Eigen::VectorXd::Zero(m.load_shapes.rows());
-    add_particle_loads(load);
-    Eigen::VectorXd p = m.load_shapes.transpose() * load;
+    Eigen::VectorXd p = this->particle_modal_force(inner_->mean_triangle_force_n(), inner_->mean_triangle_moment_nm(),
+                                                   inner_->load_scale(), opt_.exact_load_mapping);
     lap();
     return p;
   };

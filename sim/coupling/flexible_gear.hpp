@@ -20,7 +20,14 @@
 //        - direct mode (DEM walls = the FE cavity surface, same element ids): on its own
 //          FE triangle, force f load_scale;
 //      mapped to nodal forces with the section-5 shape-function mapping and held constant
-//      over the interval.
+//      over the interval. The mapping is linear in the force, so it is precomputed: the
+//      modal force of a unit force at each DEM triangle vertex (with its K images), built
+//      once per run; per interval the centre of pressure's barycentric weights interpolate
+//      between them (3 small products per loaded triangle instead of K shape-function
+//      mappings). Exact for shape functions linear over the DEM triangle, otherwise
+//      second order in the DEM triangle size over the FE element size, the same order as
+//      lumping the triangle's contacts into one force; FlexibleGearOptions::
+//      exact_load_mapping maps each interval directly (the reference the tests compare with).
 //  (b) mesh force W (GearMotion::mesh_force_n) on the rim at the pitch point: inertial
 //      angle alpha (working pressure angle; the line of action is +y, tangent to the base
 //      circle at (r_b1, 0)), gear-fixed angle alpha - theta(t), force (0, -W) turned into the
@@ -108,6 +115,9 @@ struct FlexibleGearOptions {
   FlexibleCoupling coupling = FlexibleCoupling::one_way;
   /// The DEM walls follow the rigid part of the cavity's elastic motion (see the top).
   bool elastic_walls = true;
+  /// Particle loads mapped at each interval with the shape functions (exact) instead of
+  /// interpolated from the precomputed vertex maps ((a) at the top; default).
+  bool exact_load_mapping = false;
 };
 
 class FlexibleGear final : public DamperSubsystem {
@@ -143,6 +153,13 @@ class FlexibleGear final : public DamperSubsystem {
   const DamperLoad& last_correction() const { return correction_; }
   /// Sum of the last interval's particle nodal forces [N, gear-fixed] (scaled).
   const Eigen::Vector3d& last_particle_nodal_sum_n() const { return particle_sum_; }
+  /// Modal force of DEM triangle loads (per triangle: force, moment about its centroid,
+  /// gear-fixed, times `scale`), each triangle's load as one force at its centre of
+  /// pressure (see (a) at the top): exact = mapped with the section-5 shape functions at
+  /// that point (and its K station images); otherwise interpolated between the
+  /// precomputed modal forces of unit forces at the triangle's vertices (barycentric).
+  Eigen::VectorXd particle_modal_force(const std::vector<dem::Vec3>& f, const std::vector<dem::Vec3>& mom, double scale,
+                                       bool exact);
   /// Elastic acceleration of the sensor node at the last interval end [m/s^2, gear-fixed axes].
   const Eigen::Vector3d& sensor_elastic_acceleration_m_per_s2() const { return sensor_accel_; }
   /// max |u| over the cavity nodes at the last interval end, and its peak since built [m].
@@ -157,7 +174,12 @@ class FlexibleGear final : public DamperSubsystem {
 
  private:
   bool two_way() const { return opt_.coupling == FlexibleCoupling::two_way; }
-  void add_particle_loads(Eigen::VectorXd& load);
+  Eigen::Vector3d centre_of_pressure(std::size_t t, const Eigen::Vector3d& f, const Eigen::Vector3d& mom) const;
+  // Queues force f at point p of DEM triangle t for mapping (K stations in slice mode).
+  void place_force(std::size_t t, const Eigen::Vector3d& p, const Eigen::Vector3d& f);
+  // Maps the queued forces to nodal forces (section 5) and adds their modal force to p;
+  // returns the sum of the nodal forces.
+  Eigen::Vector3d flush_to_modes(Eigen::VectorXd& p);
   Eigen::VectorXd mesh_and_base_forces(const GearMotion& g) const;
   /// g with the wall's elastic acceleration of modal accelerations q_ddot (elastic_walls).
   GearMotion with_elastic_walls(const GearMotion& g, const Eigen::VectorXd& q_ddot) const;
@@ -174,9 +196,9 @@ class FlexibleGear final : public DamperSubsystem {
   std::vector<Eigen::Vector3d> dem_centroid_, dem_normal_;
   std::vector<std::array<Eigen::Vector3d, 3>> dem_vertices_;
   std::vector<int> direct_triangle_;   // direct mode: DEM triangle -> FE cavity triangle
-  std::vector<int> cache_;             // slice mode: (DEM triangle, station) -> FE triangle
   std::vector<std::vector<fem::ContactLoad>> per_fe_;  // contacts grouped per FE triangle
   std::vector<int> touched_;
+  Eigen::MatrixXd vertex_modal_;       // modes x 9 T: unit forces x, y, z at each DEM triangle vertex
   double work_in_j_ = 0, dissipated_j_ = 0, seconds_ = 0, initial_energy_j_ = 0;
   DamperLoad correction_;
   Eigen::VectorXd q_, q_dot_, q_ddot_;  // two-way: from the gear state

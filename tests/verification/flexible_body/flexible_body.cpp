@@ -190,6 +190,7 @@ TEST(FlexibleBody, mapped_nodal_forces_sum_to_the_scaled_dem_resultant) {
   coupling::FlexibleGearOptions o;
   o.coupling_interval_s = dtc;
   o.pressure_angle_rad = 20 * M_PI / 180;
+  o.exact_load_mapping = true;  // the shape-function mapping itself (the default interpolates it)
   coupling::DemDamper* dem = setup.damper.get();
   coupling::FlexibleGear body(model, std::move(setup.damper), o);
   ASSERT_TRUE(body.slice_mode());
@@ -247,4 +248,69 @@ TEST(FlexibleBody, coupled_baseline_runs_and_modal_energy_closes) {
   std::printf("modal: work in %.6g J, stored %.6g -> %.6g J, dissipated %.6g J; cavity |u| peak %.3g m; "
               "sensor elastic accel %.3g m/s^2\n",
               w, e_start, e, d, body.cavity_displacement_peak_m(), body.sensor_elastic_acceleration_m_per_s2().norm());
+}
+
+// The interpolated particle load mapping (flexible_gear.hpp (a)) against the direct
+// shape-function mapping, on the quick case's slice and the coarse Tet10 body:
+//  - at a triangle vertex the interpolation is the precomputed map itself: equal to the
+//    direct mapping of a force there to round-off (1e-12 relative);
+//  - for real interval loads (10 % fill, 150 intervals), the interpolation error is second
+//    order in the DEM triangle size h_d over the FE element size h_e (quadratic shape
+//    functions; kinks where a triangle straddles FE faces make it first order on those
+//    few), while dropping the centre of pressure (each triangle's load at its centroid) is
+//    a first-order error of the same lumping: the interpolation must be at least 5 times
+//    closer to the direct mapping than the centroid lumping is.
+TEST(FlexibleBody, interpolated_load_mapping_matches_the_direct_mapping) {
+  const auto model = coarse_model(12);
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  auto setup = coupling::make_dem_damper(j["damper"], "quick.json", PDRIG_SOURCE_DIR "/config/sim", 300, 0.1,
+                                         1.0 / 6400, 5, 0.13);
+  const double scale = setup.load_scale, dtc = setup.coupling_interval_s;
+  coupling::FlexibleGearOptions o;
+  o.coupling_interval_s = dtc;
+  o.pressure_angle_rad = 20 * M_PI / 180;
+  coupling::DemDamper* dem = setup.damper.get();
+  coupling::FlexibleGear body(model, std::move(setup.damper), o);
+  const auto& walls = dem->engine().walls();
+  const auto v = dem->engine().wall_vertices_now();
+  const std::size_t nt = walls.size();
+  // Vertices.
+  double worst_vertex = 0;
+  for (std::size_t t = 0; t < nt; t += std::max<std::size_t>(1, nt / 40)) {
+    const auto& tri = walls.triangles[t];
+    const Eigen::Vector3d c = (v[tri[0]] + v[tri[1]] + v[tri[2]]) / 3.0;
+    for (int k = 0; k < 3; ++k) {
+      std::vector<dem::Vec3> f(nt, dem::Vec3::Zero()), m(nt, dem::Vec3::Zero());
+      f[t] = dem::Vec3(0.3, -1.0, 0.2);
+      m[t] = (v[tri[k]] - c).cross(f[t]);
+      const Eigen::VectorXd pe = body.particle_modal_force(f, m, scale, true);
+      const Eigen::VectorXd pi = body.particle_modal_force(f, m, scale, false);
+      worst_vertex = std::max(worst_vertex, (pi - pe).norm() / pe.norm());
+    }
+  }
+  EXPECT_LT(worst_vertex, 1e-12);
+  // Real loads.
+  const double omega = 300 * 2 * M_PI / 60;
+  double err_interp = 0, err_centroid = 0, norm = 0;
+  int loaded = 0;
+  for (int i = 0; i < 150; ++i) {
+    coupling::GearMotion s = still_motion(i * dtc, omega * i * dtc, 0), e = still_motion((i + 1) * dtc, omega * (i + 1) * dtc, 0);
+    s.speed_rad_per_s = e.speed_rad_per_s = omega;
+    body.advance(s, e);
+    const auto& f = dem->mean_triangle_force_n();
+    const auto& m = dem->mean_triangle_moment_nm();
+    const Eigen::VectorXd pe = body.particle_modal_force(f, m, scale, true);
+    if (pe.norm() == 0) continue;
+    ++loaded;
+    const Eigen::VectorXd pi = body.particle_modal_force(f, m, scale, false);
+    const Eigen::VectorXd pc = body.particle_modal_force(f, std::vector<dem::Vec3>(f.size(), dem::Vec3::Zero()), scale, true);
+    err_interp += (pi - pe).squaredNorm();
+    err_centroid += (pc - pe).squaredNorm();
+    norm += pe.squaredNorm();
+  }
+  ASSERT_GT(loaded, 50);
+  std::printf("vertex error %.2g; rms relative error: interpolated %.3g, centroid lumping %.3g\n", worst_vertex,
+              std::sqrt(err_interp / norm), std::sqrt(err_centroid / norm));
+  EXPECT_LT(err_interp, err_centroid / 25);  // squared norms: 5x in the rms
 }
