@@ -20,14 +20,19 @@ namespace {
 
 std::string model_text(const sim::SimCase& c) {
   std::string m = "lumped gear pair (Kahraman-Singh, sim/gear)";
-  if (c.damper) m += " + DEM damper in the driver's cavity, co-rotating frame, rigid cavity walls (sim/coupling)";
+  const bool elastic_walls =
+      c.flexible_body && c.flexible_body->value("elastic_walls", std::string("rigid_part")) == "rigid_part";
+  if (c.damper)
+    m += std::string(" + DEM damper in the driver's cavity, co-rotating frame, ") +
+         (elastic_walls ? "cavity walls following the rigid part of the FE body's elastic motion" : "rigid cavity walls") +
+         " (sim/coupling)";
   if (c.flexible_body) {
     if (c.flexible_body->value("coupling", std::string("one_way")) == "two_way")
       m += " + finite-element driver body clamped at the bore, two-way (its modes in the gear model's equations; "
            "docs/flexible-body.md)";
     else
       m += " + finite-element driver body clamped at the bore, one-way (driven by the hub motion, mesh force and "
-           "particle wall loads; not fed back; docs/flexible-body.md)";
+           "particle wall loads; not fed back into the gear model; docs/flexible-body.md)";
   }
   return m;
 }
@@ -88,6 +93,8 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
       h5::write_attr(rg, "cavity_followed_peak_m", r.cavity_followed_peak_m);
       h5::write_attr(rg, "cavity_unfollowed_peak_m", r.cavity_unfollowed_peak_m);
       h5::write_attr(rg, "modal_dissipated_j", r.modal_dissipated_j);
+      h5::write_attr(rg, "body_mass_kg", r.body_mass_kg);
+      h5::write_attr(rg, "body_inertia_kg_m2", r.body_inertia_kg_m2);
     }
     if (r.damper_force_n.empty()) continue;
     write_dataset(rg, "damper_force_n", r.damper_force_n, 2, file);
@@ -154,6 +161,12 @@ void print_point_summary(const sim::PointResult& r) {
                 "%.3g um, not %.3g um), modal damping %.3g J\n",
                 r.wall_time_flexible_s, r.cavity_displacement_peak_m * 1e6, r.cavity_followed_peak_m * 1e6,
                 r.cavity_unfollowed_peak_m * 1e6, r.modal_dissipated_j);
+  auto differs = [](double a, double b) { return std::abs(a - b) > 0.05 * std::max(std::abs(a), std::abs(b)); };
+  if (r.flexible && r.driver_mass_kg > 0 &&
+      (differs(r.body_mass_kg, r.driver_mass_kg) || differs(r.body_inertia_kg_m2, r.driver_inertia_kg_m2)))
+    std::printf("    warning: the lumped driver (gear_pair.driver: %.4g kg, %.4g kg m^2) differs by more than 5 %% from "
+                "the FE body (%.4g kg, %.4g kg m^2); they describe the same gear\n",
+                r.driver_mass_kg, r.driver_inertia_kg_m2, r.body_mass_kg, r.body_inertia_kg_m2);
 }
 
 std::string case_digest(const std::string& text) {

@@ -197,6 +197,10 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
       r.cavity_followed_peak_m = flexible->cavity_followed_peak_m();
       r.cavity_unfollowed_peak_m = flexible->cavity_unfollowed_peak_m();
       r.modal_dissipated_j = flexible->modal_dissipated_j();
+      r.body_mass_kg = flexible->model().body_mass_kg;
+      r.body_inertia_kg_m2 = flexible->model().body_inertia_kg_m2;
+      r.driver_mass_kg = gp.driver.mass_kg;
+      r.driver_inertia_kg_m2 = gp.driver.inertia_kg_m2;
     }
   }
   r.wall_time_total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -80,6 +80,9 @@ struct PointResult {
   bool flexible = false;
   double wall_time_flexible_s = 0, cavity_displacement_peak_m = 0, modal_dissipated_j = 0;
   double cavity_followed_peak_m = 0, cavity_unfollowed_peak_m = 0;
+  /// The FE body's rigid mass and inertia about the gear axis next to the lumped driver's:
+  /// they should agree (the lumped driver is the hub of the same body).
+  double body_mass_kg = 0, body_inertia_kg_m2 = 0, driver_mass_kg = 0, driver_inertia_kg_m2 = 0;
   double duration_s() const;
   /// Mean power dissipated by the damper over the recorded stretch [W].
   double dissipated_power_w() const { return duration_s() > 0 ? dissipated_j / duration_s() : 0; }
