@@ -145,7 +145,7 @@ class FlexibleGear final : public DamperSubsystem {
   const Eigen::VectorXd& q() const { return two_way() ? q_ : integrator_.q(); }
   const Eigen::VectorXd& q_dot() const { return two_way() ? q_dot_ : integrator_.q_dot(); }
   /// The last interval end's modal accelerations.
-  const Eigen::VectorXd& q_ddot() const { return two_way() ? q_ddot_ : integrator_.q_ddot(); }
+  Eigen::VectorXd q_ddot() const { return two_way() ? q_ddot_ : integrator_.q_ddot(); }
 
   /// One-way: the last interval's transmitted-force correction (inertial axes, reported
   /// only). Two-way: -sum L_r q_r'' at the interval end, inertial axes (what the modes put
