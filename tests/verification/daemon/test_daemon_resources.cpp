@@ -243,6 +243,17 @@ void send_with_a_hole(const Daemon& d) {
   for (std::uint64_t m : {0, 1, 3, 4}) u.send_to(asio::buffer(frame("bearing-cap", m * 256, 256)), to);
 }
 
+/// The first sensor's status once its counter `key` reaches `at_least` (or after 5 s).
+nlohmann::json sensor_status_when(Daemon& d, const std::string& key, std::uint64_t at_least) {
+  nlohmann::json s;
+  for (int i = 0; i < 100; ++i) {
+    s = d.status()["sensors"][0];
+    if (s[key].get<std::uint64_t>() >= at_least) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return s;
+}
+
 }  // namespace
 
 // A lost datagram followed by silence: the blocks held in the reorder window for it are
@@ -254,12 +265,7 @@ TEST(DaemonResources, udp_blocks_held_for_a_lost_datagram_are_recorded_after_the
   Daemon d(dir.path(), dir / "rig.json");
   ASSERT_TRUE(d.running()) << d.log();
   send_with_a_hole(d);
-  nlohmann::json s;
-  for (int i = 0; i < 100; ++i) {
-    s = d.status()["sensors"][0];
-    if (s["frames_recorded"].get<std::uint64_t>() >= 4 * 256) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  const nlohmann::json s = sensor_status_when(d, "frames_recorded", 4 * 256);
   EXPECT_EQ(s["frames_recorded"].get<std::uint64_t>(), 4u * 256) << s.dump();
   EXPECT_EQ(s["lost_samples"].get<std::uint64_t>(), 256u) << s.dump();
   EXPECT_EQ(s["gaps"]["sequence_gap"].get<int>(), 1) << s.dump();
@@ -276,12 +282,7 @@ TEST(DaemonResources, stop_records_the_blocks_still_held_in_the_reorder_window) 
   Daemon d(dir.path(), dir / "rig.json");
   ASSERT_TRUE(d.running()) << d.log();
   send_with_a_hole(d);
-  nlohmann::json s;
-  for (int i = 0; i < 100; ++i) {
-    s = d.status()["sensors"][0];
-    if (s["frames_received"].get<std::uint64_t>() >= 4 * 256) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  const nlohmann::json s = sensor_status_when(d, "frames_received", 4 * 256);
   ASSERT_EQ(s["frames_received"].get<std::uint64_t>(), 4u * 256) << s.dump();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(d.status()["sensors"][0]["frames_recorded"].get<std::uint64_t>(), 2u * 256);  // 3 and 4 wait for 2

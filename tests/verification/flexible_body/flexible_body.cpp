@@ -129,6 +129,30 @@ coupling::GearMotion still_motion(double t, double angle, double mesh_force) {
   return g;
 }
 
+/// The quick case's 5.8 mm periodic DEM slice at 10 % fill and 300 rpm inside the coarse
+/// body (slice mode): the flexible gear, its DEM damper, load scale and interval.
+struct QuickSliceBody {
+  std::unique_ptr<coupling::FlexibleGear> body;
+  coupling::DemDamper* dem = nullptr;
+  double scale = 0, dtc = 0;
+};
+QuickSliceBody quick_slice_body(bool exact_load_mapping) {
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  auto setup = coupling::make_dem_damper(j["damper"], "quick.json", PDRIG_SOURCE_DIR "/config/sim", 300, 0.1,
+                                         1.0 / 6400, 5, 0.13);
+  QuickSliceBody q;
+  q.scale = setup.load_scale;
+  q.dtc = setup.coupling_interval_s;
+  coupling::FlexibleGearOptions o;
+  o.coupling_interval_s = q.dtc;
+  o.pressure_angle_rad = 20 * M_PI / 180;
+  o.exact_load_mapping = exact_load_mapping;
+  q.dem = setup.damper.get();
+  q.body = std::make_unique<coupling::FlexibleGear>(coarse_model(12), std::move(setup.damper), o);
+  return q;
+}
+
 }  // namespace
 
 // Quasi-static: a mesh force rising as W0 (1 - cos(2 pi f t)) / 2 with f = f1 / 100 on the
@@ -180,19 +204,10 @@ TEST(FlexibleBody, slowly_varying_load_transmits_the_applied_force) {
 // sum of the mapped nodal forces equals load_scale x the DEM's mean wall force resultant of
 // the interval, to round-off (1e-10 relative: ~1e4 contact terms of double sums).
 TEST(FlexibleBody, mapped_nodal_forces_sum_to_the_scaled_dem_resultant) {
-  const auto model = coarse_model(12);
-  const auto cas = pdrig::config::Params::load_file(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
-  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
-  const nlohmann::json j = nlohmann::json::parse(in);
-  auto setup = coupling::make_dem_damper(j["damper"], "quick.json", PDRIG_SOURCE_DIR "/config/sim", 300, 0.1,
-                                         1.0 / 6400, 5, 0.13);
-  const double scale = setup.load_scale, dtc = setup.coupling_interval_s;
-  coupling::FlexibleGearOptions o;
-  o.coupling_interval_s = dtc;
-  o.pressure_angle_rad = 20 * M_PI / 180;
-  o.exact_load_mapping = true;  // the shape-function mapping itself (the default interpolates it)
-  coupling::DemDamper* dem = setup.damper.get();
-  coupling::FlexibleGear body(model, std::move(setup.damper), o);
+  QuickSliceBody q = quick_slice_body(true);  // the shape-function mapping itself (the default interpolates it)
+  coupling::FlexibleGear& body = *q.body;
+  coupling::DemDamper* dem = q.dem;
+  const double scale = q.scale, dtc = q.dtc;
   ASSERT_TRUE(body.slice_mode());
   EXPECT_EQ(body.axial_stations(), 22);  // round(130 / 5.8)
   const double omega = 300 * 2 * M_PI / 60;
@@ -261,17 +276,10 @@ TEST(FlexibleBody, coupled_baseline_runs_and_modal_energy_closes) {
 //    a first-order error of the same lumping: the interpolation must be at least 5 times
 //    closer to the direct mapping than the centroid lumping is.
 TEST(FlexibleBody, interpolated_load_mapping_matches_the_direct_mapping) {
-  const auto model = coarse_model(12);
-  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
-  const nlohmann::json j = nlohmann::json::parse(in);
-  auto setup = coupling::make_dem_damper(j["damper"], "quick.json", PDRIG_SOURCE_DIR "/config/sim", 300, 0.1,
-                                         1.0 / 6400, 5, 0.13);
-  const double scale = setup.load_scale, dtc = setup.coupling_interval_s;
-  coupling::FlexibleGearOptions o;
-  o.coupling_interval_s = dtc;
-  o.pressure_angle_rad = 20 * M_PI / 180;
-  coupling::DemDamper* dem = setup.damper.get();
-  coupling::FlexibleGear body(model, std::move(setup.damper), o);
+  QuickSliceBody q = quick_slice_body(false);
+  coupling::FlexibleGear& body = *q.body;
+  coupling::DemDamper* dem = q.dem;
+  const double scale = q.scale, dtc = q.dtc;
   const auto& walls = dem->engine().walls();
   const auto v = dem->engine().wall_vertices_now();
   const std::size_t nt = walls.size();
