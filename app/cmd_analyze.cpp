@@ -49,8 +49,11 @@ void print_run(std::FILE* out, const daq::RunResult& r) {
   std::fprintf(out, "  strongest peaks: frequency [Hz] amplitude [%s] (line)\n", r.unit.c_str());
   for (std::size_t a = 0; a < r.axes.size(); ++a) {
     const auto& ar = r.axes[a];
-    std::fprintf(out, "  %-6s %10.4g %10.4g %6.2f", ar.axis.c_str(), ar.stats.rms, ar.stats.peak,
-                 ar.stats.crest_factor);
+    std::fprintf(out, "  %-6s %10.4g %10.4g", ar.axis.c_str(), ar.stats.rms, ar.stats.peak);
+    if (std::isfinite(ar.stats.crest_factor))
+      std::fprintf(out, " %6.2f", ar.stats.crest_factor);
+    else
+      std::fprintf(out, " %6s", "-");  // a zero signal has none
     for (const auto& b : r.bands) {
       std::fprintf(out, " %16.4g", b.rms[a]);
       if (!b.velocity_rms.empty()) std::fprintf(out, " %12.4g", b.velocity_rms[a] * 1e3);

@@ -180,7 +180,7 @@ double ChannelStats::peak(std::size_t axis) const {
 double ChannelStats::crest_factor(std::size_t axis) const {
   const double p = peak(axis);
   const double r = rms(axis);
-  return r > 0 ? p / r : std::numeric_limits<double>::infinity();
+  return r > 0 ? p / r : std::numeric_limits<double>::quiet_NaN();  // a zero signal has no crest factor
 }
 
 double ChannelStats::slope_per_s(std::size_t axis) const {

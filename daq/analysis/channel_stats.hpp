@@ -23,7 +23,7 @@ struct AxisStats {
   double slope_per_s = 0;   ///< of the removed line (linear detrend), per second; else 0
   double rms = 0;           ///< after detrend
   double peak = 0;          ///< max |x - trend|
-  double crest_factor = 0;  ///< peak / rms (inf when rms = 0)
+  double crest_factor = 0;  ///< peak / rms (NaN when rms = 0: undefined)
 };
 
 /// sqrt(sum of rms^2) over axes: the RMS of the vector magnitude.

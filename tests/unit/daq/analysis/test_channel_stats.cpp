@@ -186,3 +186,13 @@ TEST(ChannelStats, second_pass_longer_than_first_is_rejected) {
   std::vector<float> y(101, 1.0f);
   EXPECT_THROW(st.push_second_pass(y), std::invalid_argument);
 }
+
+// A zero signal (an axis the sensor does not have, all zeros) has no crest factor: peak /
+// rms is 0 / 0, reported as NaN (null in JSON, "-" in the text table), not infinity.
+TEST(ChannelStats, zero_signal_has_no_crest_factor) {
+  ChannelStats st(1, Detrend::none, 1000.0);
+  std::vector<float> zeros(256, 0.0f);
+  st.push(zeros);
+  EXPECT_EQ(st.rms(0), 0.0);
+  EXPECT_TRUE(std::isnan(st.crest_factor(0)));
+}
