@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -41,6 +42,8 @@ struct Args {
   bool liggghts = true;
   std::vector<int> threads{1, 2};
   int repeats = 1;
+  bool checksum = false;
+  double skin_m = 4e-4;  // pdrig's Verlet skin; LIGGGHTS's is fixed by its input (0.4 mm)
 };
 
 struct Rate {
@@ -48,6 +51,7 @@ struct Rate {
   double psteps_per_cpu_s = 0;  // per second of this process's CPU time (pdrig only)
   long long builds = 0;
   double pairs_per_particle = 0, wall_contacts_per_particle = 0;  // pdrig: listed pairs (half list)
+  unsigned long long checksum = 0;  // pdrig: FNV-1a of the final state's bits (--checksum)
 };
 
 // User + system CPU time of this process [s]: less sensitive than wall time to other jobs
@@ -70,7 +74,7 @@ Rate run_pdrig(const Args& a, int threads, const fs::path& liggghts_dir) {
   mats.set_stiffness_scale(a.stiffness);
   EngineOptions opt;
   opt.dt_s = dt_for(a.stiffness);
-  opt.skin_m = 4e-4;
+  opt.skin_m = a.skin_m;
   opt.gravity_m_per_s2 = Vec3(0, -9.81, 0);
   if (a.geom == "slice") { opt.periodic_z = true; opt.z_lo_m = 0; opt.z_hi_m = 0.01; }
   Engine eng(std::move(mats), make_contact_law("hertz_mindlin", pdrig::config::Params::from_json(nlohmann::json::object(), "bench")), opt);
@@ -102,6 +106,24 @@ Rate run_pdrig(const Args& a, int threads, const fs::path& liggghts_dir) {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   r.rss_mb = u.ru_maxrss / 1024.0;
+  if (a.checksum) {
+    // Bits of positions, velocities and spins in id order, and the energies: equal sums
+    // mean bitwise equal runs (thread counts, code paths, before/after a change).
+    unsigned long long h = 1469598103934665603ull;
+    auto mix = [&](double v) {
+      unsigned long long b;
+      std::memcpy(&b, &v, sizeof b);
+      for (int k = 0; k < 8; ++k) { h ^= (b >> (8 * k)) & 0xff; h *= 1099511628211ull; }
+    };
+    std::vector<std::size_t> at(eng.size());
+    for (std::size_t i = 0; i < eng.size(); ++i) at[eng.id(i)] = i;
+    for (std::size_t i : at)
+      for (int k = 0; k < 3; ++k) { mix(eng.position(i)[k]); mix(eng.velocity(i)[k]); mix(eng.omega(i)[k]); }
+    const Energies e = eng.energies();
+    mix(e.dissipated_total_j());
+    mix(e.elastic_j);
+    r.checksum = h;
+  }
   return r;
 }
 
@@ -190,6 +212,11 @@ int main(int argc, char** argv) {
     else if (k == "--nwarm") a.nwarm = std::stoi(next());
     else if (k == "--nprod") a.nprod = std::stoi(next());
     else if (k == "--no-liggghts") a.liggghts = false;
+    else if (k == "--checksum") a.checksum = true;
+    else if (k == "--skin") {
+      a.skin_m = std::stod(next());
+      if (!(a.skin_m > 0)) { std::fprintf(stderr, "--skin must be > 0 [m]\n"); return 2; }
+    }
     else if (k == "--threads") {
       a.threads.clear();
       std::stringstream ss(next());
@@ -202,9 +229,11 @@ int main(int argc, char** argv) {
     }
     else if (k == "--help" || k == "-h") {
       std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n"
-                "                 [--threads 1,2] [--repeats 1]\n"
+                "                 [--threads 1,2] [--repeats 1] [--checksum] [--skin 4e-4]\n"
                 "Runs pdrig then LIGGGHTS at each core count, --repeats times in turn; prints every run,\n"
-                "then per core count the median ratio pdrig/LIGGGHTS and its range over the repeats.\n");
+                "then per core count the median ratio pdrig/LIGGGHTS and its range over the repeats.\n"
+                "--skin sets pdrig's Verlet skin [m] (LIGGGHTS keeps the 0.4 mm of its input).\n"
+                "--checksum prints a hash of pdrig's final state (bitwise equality across thread counts and builds).\n");
       return 0;
     } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
@@ -226,6 +255,7 @@ int main(int argc, char** argv) {
                   "pdrig", t, p.psteps_per_s, p.contacts_per_particle,
                   p.psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600, p.rss_mb, p.builds, p.psteps_per_cpu_s,
                   p.pairs_per_particle, p.wall_contacts_per_particle);
+      if (a.checksum) std::printf("pdrig state checksum at %d thread(s): %016llx\n", t, p.checksum);
       std::fflush(stdout);
       prate[k].push_back(p.psteps_per_s);
       if (!a.liggghts) continue;

@@ -2,6 +2,7 @@
 #include "sim/dem/engine.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -20,6 +21,51 @@ namespace pdrig::sim::dem {
 namespace {
 inline Vec3 rot_z(double c, double s, const Vec3& v) {
   return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+}
+// Minimum image along a periodic axis of length l: dz - l nearbyint(dz / l), written
+// without the division and the library call for |dz| < 1.5 l (positions are wrapped
+// into the box, so differences are shorter than l): the same bits except for dz within
+// an ulp of l/2, far beyond any contact.
+inline double wrap_z(double dz, double l) {
+  const double half = 0.5 * l;
+  if (!(std::abs(dz) < 3.0 * half)) return dz - l * std::nearbyint(dz / l);
+  return dz - l * static_cast<double>(static_cast<int>(dz > half) - static_cast<int>(dz < -half));
+}
+// Barrier of the step loop's threads: spins briefly (a barrier on a quiet machine ends
+// within microseconds), then sleeps on the futex, so that on a loaded machine a waiting
+// thread gives its core to the one it waits for instead of spinning for milliseconds
+// (libgomp's own barriers spin about 300k rounds before sleeping).
+class TeamBarrier {
+ public:
+  void wait(int team) {
+    if (team <= 1) return;
+    const unsigned gen = gen_.load(std::memory_order_acquire);
+    if (count_.fetch_add(1, std::memory_order_acq_rel) + 1 == team) {
+      count_.store(0, std::memory_order_relaxed);
+      gen_.store(gen + 1, std::memory_order_release);
+      gen_.notify_all();
+      return;
+    }
+    for (int k = 0; k < kSpin; ++k) {
+      if (gen_.load(std::memory_order_acquire) != gen) return;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+    while (gen_.load(std::memory_order_acquire) == gen) gen_.wait(gen, std::memory_order_acquire);
+  }
+
+ private:
+  static constexpr int kSpin = 2000;  // tens of microseconds
+  alignas(64) std::atomic<int> count_{0};
+  alignas(64) std::atomic<unsigned> gen_{0};
+};
+// floor(v) as an int without the library call (baseline x86-64 has no rounding
+// instruction): exact for |v| < 1e9, the library beyond.
+inline int floor_int(double v) {
+  if (!(std::abs(v) < 1e9)) return static_cast<int>(std::floor(v));
+  const int t = static_cast<int>(v);
+  return t - static_cast<int>(v < static_cast<double>(t));
 }
 int thread_count() {
 #ifdef _OPENMP
@@ -177,10 +223,7 @@ std::vector<Vec3> Engine::wall_vertices_now() const {
 }
 
 Vec3 Engine::min_image(Vec3 d) const {
-  if (opt_.periodic_z) {
-    const double l = opt_.z_hi_m - opt_.z_lo_m;
-    d.z() -= l * std::nearbyint(d.z() / l);
-  }
+  if (opt_.periodic_z) d.z() = wrap_z(d.z(), opt_.z_hi_m - opt_.z_lo_m);
   return d;
 }
 
@@ -198,7 +241,7 @@ struct CellGrid {
   std::array<int, 3> coords(const Vec3& x) const {
     std::array<int, 3> c;
     for (int k = 0; k < 3; ++k) {
-      int v = static_cast<int>(std::floor((x[k] - lo[k]) / cell));
+      int v = floor_int((x[k] - lo[k]) / cell);
       if (k == 2 && periodic_z) v = ((v % n[2]) + n[2]) % n[2];
       c[k] = std::clamp(v, 0, n[k] - 1);
     }
@@ -285,7 +328,7 @@ void Engine::build_lists() {
     std::array<int, 3> c;
     for (int k = 0; k < 3; ++k) {
       const double cs = k == 2 ? zcell : g.cell;
-      int v = static_cast<int>(std::floor((x[k] - g.lo[k]) / cs));
+      int v = floor_int((x[k] - g.lo[k]) / cs);
       if (k == 2 && opt_.periodic_z) v = ((v % g.n[2]) + g.n[2]) % g.n[2];
       c[k] = std::clamp(v, 0, g.n[k] - 1);
     }
@@ -413,7 +456,7 @@ void Engine::build_lists() {
         std::array<int, 3> c;
         bool inside = true;
         for (int d = 0; d < 3; ++d) {
-          c[d] = static_cast<int>(std::floor((pb[d] - grid_lo_[d]) / grid_cell_));
+          c[d] = floor_int((pb[d] - grid_lo_[d]) / grid_cell_);
           if (c[d] < 0 || c[d] >= grid_n_[d]) inside = false;
         }
         if (inside) {
@@ -585,12 +628,13 @@ Engine::MeshPose Engine::mesh_pose_at(double t) const {
 }
 
 void Engine::compute_forces() {
-  force_pass(After::none);
+  bool rebuild = false;
+  force_pass(After::none, 1, rebuild);
   accumulate_wall_loads();
   forces_valid_ = true;
 }
 
-bool Engine::force_pass(After after) {
+long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_needed) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
   const std::ptrdiff_t nchunk = (n + kChunk - 1) / kChunk;
   chunk_.assign(nchunk, ChunkSums{});
@@ -607,10 +651,10 @@ bool Engine::force_pass(After after) {
     for (int b = 0; b < nmat; ++b)
       if (materials_.has_pair(a, b)) pair_table[a * nmat + b] = &materials_.pair(a, b);
   hm_inline_ = law_->inline_kernel() == InlineKernel::hertz_mindlin;
-  // Kicks of the fused update: the closing half of this step plus the opening half of the
-  // next (kick_drift), or the closing half only (half_kick).
-  const double kick = after == After::kick_drift ? dt : 0.5 * dt;
-  const MeshPose next = mesh_pose_at(time_s_ + dt);  // pose at the drifted positions' time
+  // All particles of one material: every pair contact has the same constants.
+  const PairConstants* uniform = nullptr;
+  if (n > 0 && std::all_of(material_.begin(), material_.end(), [&](int m) { return m == material_[0]; }))
+    uniform = pair_table[material_[0] * nmat + material_[0]];
   const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
   const double z_lo = opt_.z_lo_m, z_len = opt_.z_hi_m - opt_.z_lo_m;
 
@@ -629,84 +673,163 @@ bool Engine::force_pass(After after) {
   const int* const slot = pair_slot_.data();
   unsigned char* const active = pair_active_.data();
   ChunkSums* const chunk = chunk_.data();
-  long long contacts = 0;
-  int flag = 0;
+  std::atomic<long long> step_contacts{0};
+  std::atomic<int> rebuild{0};
+  TeamBarrier barrier;
+  long long done = 0;
+  bool stop = false;
 
-// One parallel region per force evaluation: fork, one barrier between the passes, join.
+// One parallel region for the steps up to the next list build: per step the pair pass,
+// a barrier, the update pass, a barrier, the step's bookkeeping on thread 0, a barrier.
 #pragma omp parallel if (n >= kParallelMin)
   {
+#ifdef _OPENMP
+  const int team = omp_get_num_threads(), tid = omp_get_thread_num();
+#else
+  const int team = 1, tid = 0;
+#endif
+  HmBatch batch;  // per thread
+  if (uniform)  // one material pair for every contact: its constants fill the batch once
+    for (int k = 0; k < HmBatch::kCap; ++k) {
+      batch.e_star[k] = uniform->e_star_pa;
+      batch.g_star[k] = uniform->g_star_pa;
+      batch.beta[k] = uniform->beta;
+      batch.sq[k] = uniform->sqrt_st_over_sn;
+      batch.mu[k] = uniform->sliding_friction;
+      batch.mu_r[k] = uniform->rolling_friction;
+    }
 // Blocks are handed out dynamically: on a shared machine a preempted thread then holds
 // up the others only for the block it is in. Sums stay per block, so the bits do not
 // depend on which thread ran which block.
-#pragma omp for schedule(dynamic, 1) reduction(+ : contacts)
+  for (long long step = 0;; ++step) {
+  const After after = step + 1 == nsteps ? last_after : After::kick_drift;
+  // Kicks of the fused update: the closing half of this step plus the opening half of the
+  // next (kick_drift), or the closing half only (half_kick).
+  const double kick = after == After::kick_drift ? dt : 0.5 * dt;
+  const MeshPose next = mesh_pose_at(time_s_ + dt);  // pose at the drifted positions' time
+  long long contacts = 0;
+  int flag = 0;
+#pragma omp for schedule(dynamic, 1) nowait
   for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
     ChunkSums cs;
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
     if (hm_inline_) {
-      // Hertz-Mindlin inline, in scalars (hertz_mindlin.hpp).
-      for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
-        P3 f{0, 0, 0}, tq{0, 0, 0};
-        const P3 xi = p3(pos[i]), vi = p3(vel[i]), wi = p3(omega[i]);
-        const double ri = radius[i], inv_mi = inv_mass[i];
-        const PairConstants* const* pc_row = pair_table.data() + material[i] * nmat;
+      // Hertz-Mindlin in batches (HmBatch, hertz_mindlin.hpp): (1) the distance test of
+      // every listed pair, touching pairs appended to the batch without a branch (about a
+      // third of the listed pairs touch, in no predictable pattern); (2) per full batch,
+      // gather of the bodies' state, the vectorised kernel, then the results added to the
+      // owners in pair order (the order and arithmetic of a per-pair loop).
+      const std::ptrdiff_t i_begin = c * kChunk;
+      for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
+        force[i] = Vec3::Zero();
+        torque[i] = Vec3::Zero();
+      }
+      auto flush = [&](int nb) {
+        if (nb == 0) return;
+        batch.n = nb;
+        bool any_rolling = false;
+        constexpr int kAhead = 6;  // partners' state is scattered: fetch a few contacts ahead
+        for (int k = 0; k < std::min(nb, kAhead); ++k) {
+          __builtin_prefetch(&vel[batch.partner[k]]);
+          __builtin_prefetch(&omega[batch.partner[k]]);
+          __builtin_prefetch(&hist[batch.pair[k]]);
+        }
+        for (int k = 0; k < nb; ++k) {
+          if (k + kAhead < nb) {
+            __builtin_prefetch(&vel[batch.partner[k + kAhead]]);
+            __builtin_prefetch(&omega[batch.partner[k + kAhead]]);
+            __builtin_prefetch(&hist[batch.pair[k + kAhead]]);
+          }
+          const int i = batch.owner[k], j = batch.partner[k], p = batch.pair[k];
+          batch.ri[k] = radius[i];
+          batch.rj[k] = radius[j];
+          batch.inv_mi[k] = inv_mass[i];
+          batch.inv_mj[k] = inv_mass[j];
+          batch.vix[k] = vel[i].x(); batch.viy[k] = vel[i].y(); batch.viz[k] = vel[i].z();
+          batch.vjx[k] = vel[j].x(); batch.vjy[k] = vel[j].y(); batch.vjz[k] = vel[j].z();
+          batch.wix[k] = omega[i].x(); batch.wiy[k] = omega[i].y(); batch.wiz[k] = omega[i].z();
+          batch.wjx[k] = omega[j].x(); batch.wjy[k] = omega[j].y(); batch.wjz[k] = omega[j].z();
+          const ContactHistory& h = hist[p];
+          batch.hx[k] = h.tangential_m.x(); batch.hy[k] = h.tangential_m.y(); batch.hz[k] = h.tangential_m.z();
+          batch.he[k] = h.tangential_energy_j;
+          if (uniform) continue;  // constants filled once, at the start of the region
+          const PairConstants& pc = *pair_table[material[i] * nmat + material[j]];  // checked in initialise_energy
+          batch.e_star[k] = pc.e_star_pa;
+          batch.g_star[k] = pc.g_star_pa;
+          batch.beta[k] = pc.beta;
+          batch.sq[k] = pc.sqrt_st_over_sn;
+          batch.mu[k] = pc.sliding_friction;
+          batch.mu_r[k] = pc.rolling_friction;
+          any_rolling |= pc.rolling_friction > 0;
+        }
+        batch.any_rolling = uniform ? uniform->rolling_friction > 0 : any_rolling;
+        hertz_mindlin_batch(batch, dt);
+        // The owner's sums stay in registers while its contacts follow one another.
+        int cur = batch.owner[0];
+        double fx = force[cur].x(), fy = force[cur].y(), fz = force[cur].z();
+        double tx = torque[cur].x(), ty = torque[cur].y(), tz = torque[cur].z();
+        for (int k = 0; k < nb; ++k) {
+          const int i = batch.owner[k], p = batch.pair[k];
+          if (i != cur) {
+            force[cur] = Vec3(fx, fy, fz);
+            torque[cur] = Vec3(tx, ty, tz);
+            cur = i;
+            fx = force[i].x(); fy = force[i].y(); fz = force[i].z();
+            tx = torque[i].x(); ty = torque[i].y(); tz = torque[i].z();
+          }
+          ContactHistory& h = hist[p];
+          h.tangential_m = Vec3(batch.hx[k], batch.hy[k], batch.hz[k]);
+          h.tangential_energy_j = batch.he[k];
+          fx += batch.fx[k]; fy += batch.fy[k]; fz += batch.fz[k];
+          tx += batch.tix[k]; ty += batch.tiy[k]; tz += batch.tiz[k];
+          PairShare& sh = share[slot[p]];
+          sh.force_n = Vec3(-batch.fx[k], -batch.fy[k], -batch.fz[k]);
+          sh.torque_nm = Vec3(batch.tjx[k], batch.tjy[k], batch.tjz[k]);
+          cs.e_el += batch.e_el[k];
+          cs.d_n += batch.d_n[k];
+          cs.d_f += batch.d_f[k];
+          cs.d_r += batch.d_r[k];
+        }
+        force[cur] = Vec3(fx, fy, fz);
+        torque[cur] = Vec3(tx, ty, tz);
+        contacts += nb;
+      };
+      int nb = 0;
+      for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
+        const double xx = pos[i].x(), xy = pos[i].y(), xz = pos[i].z();
+        const double ri = radius[i];
         const int p_end = nbr_offset[i + 1];
         for (int p = nbr_offset[i]; p < p_end; ++p) {
           const int j = nbr_j[p];
-          P3 d = xi - p3(pos[j]);
-          if (periodic) d.z -= z_len * std::nearbyint(d.z / z_len);
-          const double rj = radius[j];
-          const double rs = ri + rj;
-          const double dist2 = dot(d, d);
-          if (dist2 >= rs * rs) {
-            // Only pairs that were touching need clearing: most listed pairs are not in
-            // contact, and not writing them saves most of the loop's memory traffic.
-            if (active[p]) {
-              hist[p] = ContactHistory{};
-              active[p] = 0;
-              share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
-            }
-            continue;
+          const double dx = xx - pos[j].x(), dy = xy - pos[j].y();
+          double dz = xz - pos[j].z();
+          if (periodic) dz = wrap_z(dz, z_len);
+          const double rs = ri + radius[j];
+          const double dist2 = dx * dx + dy * dy + dz * dz;
+          const bool touch = dist2 < rs * rs;
+          batch.pair[nb] = p;
+          batch.owner[nb] = static_cast<int>(i);
+          batch.partner[nb] = j;
+          batch.dx[nb] = dx;
+          batch.dy[nb] = dy;
+          batch.dz[nb] = dz;
+          batch.dist2[nb] = dist2;
+          nb += touch;
+          // Only pairs that were touching need clearing: most listed pairs are not in
+          // contact, and not writing them saves most of the loop's memory traffic.
+          const unsigned char was = active[p];
+          active[p] = touch;
+          if (was & !touch) {
+            hist[p] = ContactHistory{};
+            share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
           }
-          ++contacts;
-          active[p] = 1;
-          const double dist = std::sqrt(dist2);
-          const P3 nrm = (1.0 / dist) * d;
-          const double overlap = rs - dist;
-          const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-          const P3 wj = p3(omega[j]);
-          HmInput in;
-          in.normal = nrm;
-          in.overlap_m = overlap;
-          in.v_rel = (vi - ai * cross(wi, nrm)) - (p3(vel[j]) + aj * cross(wj, nrm));
-          in.omega_rel = wi - wj;
-          in.r_star_m = ri * rj / rs;
-          in.m_star_kg = 1.0 / (inv_mi + inv_mass[j]);
-          ContactHistory& hp = hist[p];
-          HmHistory hh{p3(hp.tangential_m), hp.tangential_energy_j};
-          const HmOutput o = hertz_mindlin_kernel(in, *pc_row[material[j]], hh, dt);  // pair checked in initialise_energy
-          hp.tangential_m.x() = hh.tangential_m.x;
-          hp.tangential_m.y() = hh.tangential_m.y;
-          hp.tangential_m.z() = hh.tangential_m.z;
-          hp.tangential_energy_j = hh.tangential_energy_j;
-          const P3 nxf = cross(nrm, o.force_n);
-          f = f + o.force_n;
-          tq = tq + ((-ai) * nxf + o.rolling_torque_nm);
-          const P3 tj = (-aj) * nxf - o.rolling_torque_nm;
-          PairShare& sh = share[slot[p]];
-          sh.force_n.x() = -o.force_n.x;
-          sh.force_n.y() = -o.force_n.y;
-          sh.force_n.z() = -o.force_n.z;
-          sh.torque_nm.x() = tj.x;
-          sh.torque_nm.y() = tj.y;
-          sh.torque_nm.z() = tj.z;
-          cs.e_el += o.elastic_energy_j;
-          cs.d_n += o.dissipated_normal_j;
-          cs.d_f += o.dissipated_friction_j;
-          cs.d_r += o.dissipated_rolling_j;
+          if (nb == HmBatch::kCap) {
+            flush(nb);
+            nb = 0;
+          }
         }
-        force[i] = vec3(f);
-        torque[i] = vec3(tq);
       }
+      flush(nb);
       chunk[c] = cs;
       continue;
     }
@@ -762,8 +885,10 @@ bool Engine::force_pass(After after) {
     }
     chunk[c] = cs;
   }
+  step_contacts.fetch_add(contacts, std::memory_order_relaxed);
+  barrier.wait(team);
 
-#pragma omp for schedule(dynamic, 1) reduction(| : flag)
+#pragma omp for schedule(dynamic, 1) nowait
   for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
     ChunkSums& cs = chunk[c];
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
@@ -775,8 +900,12 @@ bool Engine::force_pass(After after) {
       }
       force[i] = f;
       torque[i] = tq;
-      if (walls && (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0))
-        wall_forces(i, cs);
+      if (walls) {
+        // A particle's wall slots are far apart in memory: fetch those a few particles on.
+        constexpr std::ptrdiff_t kWallAhead = 4;
+        if (i + kWallAhead < i_end && wall_count_[i + kWallAhead] != 0) __builtin_prefetch(&wall_slots_[i + kWallAhead]);
+        if (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0) wall_forces(i, cs);
+      }
       // Body forces: gravity (turned into the frame) and fictitious forces.
       Vec3 a_body = frame_body_accel_;
       if (rot) {
@@ -807,12 +936,42 @@ bool Engine::force_pass(After after) {
       }
     }
   }
+  if (flag) rebuild.store(1, std::memory_order_relaxed);
+  barrier.wait(team);
+  if (tid == 0) {
+    end_of_step(after);
+    stats_.pair_contacts = step_contacts.exchange(0, std::memory_order_relaxed);
+    done = step + 1;
+    stop = done == nsteps || rebuild.load(std::memory_order_relaxed) != 0;
+  }
+  barrier.wait(team);
+  if (stop) break;
+  }  // steps
   }  // omp parallel
-  stats_.pair_contacts = contacts;
+  rebuild_needed = rebuild.load() != 0;
+  return done;
+}
+
+void Engine::end_of_step(After after) {
+  // Chunk sums in chunk order: the same bits for any thread count.
   double e_el = 0;
-  for (const ChunkSums& cs : chunk_) e_el += cs.e_el;
+  ChunkSums sum;
+  for (const ChunkSums& cs : chunk_) {
+    e_el += cs.e_el;
+    sum.d_n += cs.d_n; sum.d_f += cs.d_f; sum.d_r += cs.d_r; sum.w_wall += cs.w_wall; sum.w_body += cs.w_body;
+  }
   elastic_now_j_ = e_el;
-  return flag != 0;
+  if (after == After::none) return;
+  acc_.dissipated_normal_j += sum.d_n;
+  acc_.dissipated_friction_j += sum.d_f;
+  acc_.dissipated_rolling_j += sum.d_r;
+  acc_.wall_work_j += sum.w_wall;
+  acc_.body_work_j += sum.w_body;
+  if (keep_sums_ && !mesh_.triangles.empty()) add_to_wall_load_sums();
+  if (after == After::kick_drift) {  // positions drifted to the next step's time
+    time_s_ += opt_.dt_s;
+    update_mesh_transform();
+  }
 }
 
 void Engine::accumulate_wall_loads() {
@@ -921,24 +1080,13 @@ void Engine::step(long long nsteps) {
     if (min_image(pos_[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
     if (walls && min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
   }
-  for (long long s = 0; s < nsteps; ++s) {
+  // Steps run in force_pass until a list build is due (the last step ends with the
+  // closing half kick only).
+  for (long long s = 0; s < nsteps;) {
     if (flag) build_lists();
-    const bool last = s + 1 == nsteps;
-    flag = force_pass(last ? After::half_kick : After::kick_drift) ? 1 : 0;
-    ChunkSums sum;
-    for (const ChunkSums& cs : chunk_) {
-      sum.d_n += cs.d_n; sum.d_f += cs.d_f; sum.d_r += cs.d_r; sum.w_wall += cs.w_wall; sum.w_body += cs.w_body;
-    }
-    acc_.dissipated_normal_j += sum.d_n;
-    acc_.dissipated_friction_j += sum.d_f;
-    acc_.dissipated_rolling_j += sum.d_r;
-    acc_.wall_work_j += sum.w_wall;
-    acc_.body_work_j += sum.w_body;
-    if (keep_sums_ && walls) add_to_wall_load_sums();
-    if (!last) {
-      time_s_ += dt;
-      update_mesh_transform();
-    }
+    bool rebuild = false;
+    s += force_pass(After::half_kick, nsteps - s, rebuild);
+    flag = rebuild ? 1 : 0;
   }
   if (!(keep_sums_ && walls)) accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
   forces_valid_ = true;

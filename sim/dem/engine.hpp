@@ -14,10 +14,19 @@
 // independent of the thread count: pair forces are computed once per pair (half list,
 // owner = lower index) and the partner's share is gathered in a fixed order; energy sums
 // run over fixed blocks of particles (kChunk) whose partial sums are added in order.
-// Step structure: one parallel region per step with two passes: (1) pair forces; (2)
-// gather of partner shares, wall and body forces, then at once the closing kick of this
-// step, the opening kick and the drift of the next one and the list-displacement test
-// (velocity Verlet, kick-drift-kick, with the two half kicks fused).
+// Step structure: one parallel region for all steps up to the next list build; per step
+// two passes: (1) pair forces; (2) gather of partner shares, wall and body forces, then at
+// once the closing kick of this step, the opening kick and the drift of the next one and
+// the list-displacement test (velocity Verlet, kick-drift-kick, with the two half kicks
+// fused); then the step's sums on one thread. The barriers between them spin briefly and
+// then sleep, so a loaded machine (a thread preempted by another job) costs the waiting
+// thread its time slice, not a spinning core.
+// Pair kernel: Hertz-Mindlin contacts are evaluated in batches (HmBatch,
+// contact/hertz_mindlin.hpp): distance tests first, then the touching pairs through a
+// vectorised kernel with the bits of the scalar law (tested). The kernel has a baseline
+// x86-64 and an x86-64-v3 (AVX2) build picked at load time; the library builds with
+// -ffp-contract=off, so both give the same bits: the kernel adds no dependence on the
+// CPU (the C library's own per-CPU variants, e.g. of sin/cos for the mesh pose, may).
 // Units: SI. Angular velocities are relative to the integration frame.
 #include <array>
 #include <memory>
@@ -196,9 +205,13 @@ class Engine {
   struct MeshPose { double cos = 1, sin = 0; Vec3 u = Vec3::Zero(); };
 
   void compute_forces();
-  /// Forces at the current time; then `after` per particle. Returns the rebuild flag of
-  /// the drifted positions (kick_drift), tested against the mesh pose at time + dt.
-  bool force_pass(After after);
+  /// Up to `nsteps` force evaluations in one parallel region, each followed per particle
+  /// by kick and drift (the last one by `last_after`), with the step's bookkeeping
+  /// (end_of_step). Stops early after a step whose drifted positions need a list build
+  /// (tested against the mesh pose at the new time; `rebuild` set). Returns the steps run.
+  long long force_pass(After last_after, long long nsteps, bool& rebuild);
+  /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
+  void end_of_step(After after);
   MeshPose mesh_pose_at(double t) const;
   [[gnu::always_inline]] inline ContactForce evaluate_law(const ContactGeometry& g, ContactHistory& h) const;
   void build_lists();

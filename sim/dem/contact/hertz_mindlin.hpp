@@ -107,6 +107,38 @@ struct HmHistory {
   return out;
 }
 
+/// A batch of particle-particle contacts in structure-of-arrays form, for the engine's
+/// force loop: the same arithmetic as hertz_mindlin_kernel() on the geometry the loop
+/// derives per pair (the engine's pair loop in engine.cpp), written without branches so
+/// the compiler vectorises it across contacts. Every operation is element-wise and in the
+/// order of the scalar kernel, so each contact's result has the same bits as the scalar
+/// path (vector lanes round like scalars; no contraction into FMA: the library builds
+/// with -ffp-contract=off). Inputs: separation d = x_i - x_j (minimum image) and |d|^2,
+/// radii, inverse masses, velocities and spins of both bodies, the stored tangential
+/// spring and its energy (updated in place), the pair constants. Outputs: force on i,
+/// torque on i and on j (contact lever plus rolling), stored elastic energy and the
+/// energies dissipated this step. Capacity kCap (L1-resident: about 40 arrays of kCap).
+struct HmBatch {
+  static constexpr int kCap = 64;
+  int n = 0;
+  bool any_rolling = false;  // some contact has rolling friction (the rolling part runs)
+  int pair[kCap], owner[kCap], partner[kCap];  // engine's bookkeeping (list slot, i, j)
+  alignas(64) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap];
+  alignas(64) double ri[kCap], rj[kCap], inv_mi[kCap], inv_mj[kCap];
+  alignas(64) double vix[kCap], viy[kCap], viz[kCap], vjx[kCap], vjy[kCap], vjz[kCap];
+  alignas(64) double wix[kCap], wiy[kCap], wiz[kCap], wjx[kCap], wjy[kCap], wjz[kCap];
+  alignas(64) double hx[kCap], hy[kCap], hz[kCap], he[kCap];  // tangential spring [m], its energy [J]
+  alignas(64) double e_star[kCap], g_star[kCap], beta[kCap], sq[kCap], mu[kCap], mu_r[kCap];
+  alignas(64) double fx[kCap], fy[kCap], fz[kCap];
+  alignas(64) double tix[kCap], tiy[kCap], tiz[kCap], tjx[kCap], tjy[kCap], tjz[kCap];
+  alignas(64) double e_el[kCap], d_n[kCap], d_f[kCap], d_r[kCap];
+};
+
+/// Evaluates b.n contacts of the batch (see HmBatch). Dispatched at load time between a
+/// baseline x86-64 build and an x86-64-v3 (AVX2) build of the same source; both give
+/// the same bits.
+void hertz_mindlin_batch(HmBatch& b, double dt_s);
+
 /// The kernel on the law interface's types.
 inline ContactForce hertz_mindlin_force(const ContactGeometry& g, ContactHistory& h, double dt_s) {
   const HmInput in{p3(g.normal), p3(g.v_rel_m_per_s), p3(g.omega_rel_rad_per_s), g.overlap_m, g.r_star_m, g.m_star_kg};

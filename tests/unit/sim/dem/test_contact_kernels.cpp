@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
+#include "sim/dem/contact/hertz_mindlin.hpp"
 #include "sim/dem/contact/kernels.hpp"
 #include "tests/verification/dem/dem_setup.hpp"
 
@@ -64,6 +66,85 @@ TEST(DemContactLaws, hertz_mindlin_caps_the_tangential_force_at_coulomb) {
   EXPECT_NEAR(std::hypot(f.force_n.x(), f.force_n.y()), 0.3 * std::abs(fn), 1e-12 * std::abs(fn));
   EXPECT_LT(f.force_n.x(), 0.0);  // opposes the sliding
   EXPECT_GT(f.dissipated_friction_j, 0.0);
+}
+
+// The engine's batched kernel (vectorised, dispatched per CPU) against the registered
+// law's scalar evaluate() on the same geometry: the same bits for every contact (new and
+// old springs, springs out of the tangent plane, stick and Coulomb slip, with and
+// without rolling resistance), so the speed path is the law. Both are built without FMA
+// contraction (-ffp-contract=off, here and in the library).
+TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
+  MaterialTable rolling = rig_materials(0.5, 0.3, 0.02), plain = rig_materials(0.7, 0.2, 0.0);
+  const PairConstants* pcs[2] = {&rolling.pair(0, 0), &plain.pair(0, 1)};
+  auto hm = law("hertz_mindlin");
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const double dt = 2.66e-7;
+  HmBatch b;
+  b.n = HmBatch::kCap;
+  b.any_rolling = true;
+  std::vector<ContactGeometry> geo(b.n);
+  std::vector<ContactHistory> hist(b.n);
+  std::vector<double> a_i(b.n), a_j(b.n);
+  int slips = 0, fresh = 0;
+  for (int k = 0; k < b.n; ++k) {
+    const double ri = 1e-3 * (0.5 + pos(rng)), rj = 1e-3 * (0.5 + pos(rng));
+    const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized() * ((ri + rj) * (1.0 - 1e-3 * pos(rng)));
+    const double mi = 19350.0 * 4.0 / 3.0 * std::numbers::pi * ri * ri * ri, mj = 2810.0 * 4.0 / 3.0 * std::numbers::pi * rj * rj * rj;
+    const double vscale = k % 3 == 0 ? 5.0 : 0.01;  // fast sliding or slow rolling
+    const Vec3 vi = vscale * Vec3(u(rng), u(rng), u(rng)), vj = vscale * Vec3(u(rng), u(rng), u(rng));
+    const Vec3 wi = 100.0 * Vec3(u(rng), u(rng), u(rng)), wj = 100.0 * Vec3(u(rng), u(rng), u(rng));
+    ContactHistory h;
+    if (k % 4 != 0) {  // an old spring, partly out of the new tangent plane
+      h.tangential_m = 1e-7 * Vec3(u(rng), u(rng), u(rng));
+      h.tangential_energy_j = 1e-9 * pos(rng);
+    } else {
+      ++fresh;
+    }
+    const PairConstants& pc = *pcs[k % 2];
+    b.dx[k] = d.x(); b.dy[k] = d.y(); b.dz[k] = d.z(); b.dist2[k] = d.x() * d.x() + d.y() * d.y() + d.z() * d.z();
+    b.ri[k] = ri; b.rj[k] = rj; b.inv_mi[k] = 1.0 / mi; b.inv_mj[k] = 1.0 / mj;
+    b.vix[k] = vi.x(); b.viy[k] = vi.y(); b.viz[k] = vi.z(); b.vjx[k] = vj.x(); b.vjy[k] = vj.y(); b.vjz[k] = vj.z();
+    b.wix[k] = wi.x(); b.wiy[k] = wi.y(); b.wiz[k] = wi.z(); b.wjx[k] = wj.x(); b.wjy[k] = wj.y(); b.wjz[k] = wj.z();
+    b.hx[k] = h.tangential_m.x(); b.hy[k] = h.tangential_m.y(); b.hz[k] = h.tangential_m.z(); b.he[k] = h.tangential_energy_j;
+    b.e_star[k] = pc.e_star_pa; b.g_star[k] = pc.g_star_pa; b.beta[k] = pc.beta; b.sq[k] = pc.sqrt_st_over_sn;
+    b.mu[k] = pc.sliding_friction; b.mu_r[k] = pc.rolling_friction;
+    // The geometry as the engine derives it for the scalar law.
+    const double dist = std::sqrt(b.dist2[k]);
+    ContactGeometry& g = geo[k];
+    const double inv = 1.0 / dist;
+    g.normal = Vec3(inv * d.x(), inv * d.y(), inv * d.z());
+    g.overlap_m = (ri + rj) - dist;
+    a_i[k] = ri - 0.5 * g.overlap_m;
+    a_j[k] = rj - 0.5 * g.overlap_m;
+    g.v_rel_m_per_s = (vi - a_i[k] * wi.cross(g.normal)) - (vj + a_j[k] * wj.cross(g.normal));
+    g.omega_rel_rad_per_s = wi - wj;
+    g.r_star_m = ri * rj / (ri + rj);
+    g.m_star_kg = 1.0 / (1.0 / mi + 1.0 / mj);
+    g.pair = &pc;
+    hist[k] = h;
+  }
+  hertz_mindlin_batch(b, dt);
+  for (int k = 0; k < b.n; ++k) {
+    const ContactForce f = hm->evaluate(geo[k], hist[k], dt);
+    const double fn = f.force_n.dot(geo[k].normal);
+    slips += (f.force_n - fn * geo[k].normal).norm() >= (1.0 - 1e-12) * pcs[k % 2]->sliding_friction * std::abs(f.normal_force_n);
+    const Vec3 nxf = geo[k].normal.cross(f.force_n);
+    const Vec3 ti = -a_i[k] * nxf + f.rolling_torque_nm, tj = -a_j[k] * nxf - f.rolling_torque_nm;
+    SCOPED_TRACE(k);
+    EXPECT_EQ(b.fx[k], f.force_n.x()); EXPECT_EQ(b.fy[k], f.force_n.y()); EXPECT_EQ(b.fz[k], f.force_n.z());
+    EXPECT_EQ(b.tix[k], ti.x()); EXPECT_EQ(b.tiy[k], ti.y()); EXPECT_EQ(b.tiz[k], ti.z());
+    EXPECT_EQ(b.tjx[k], tj.x()); EXPECT_EQ(b.tjy[k], tj.y()); EXPECT_EQ(b.tjz[k], tj.z());
+    EXPECT_EQ(b.hx[k], hist[k].tangential_m.x()); EXPECT_EQ(b.hy[k], hist[k].tangential_m.y());
+    EXPECT_EQ(b.hz[k], hist[k].tangential_m.z()); EXPECT_EQ(b.he[k], hist[k].tangential_energy_j);
+    EXPECT_EQ(b.e_el[k], f.elastic_energy_j);
+    EXPECT_EQ(b.d_n[k], f.dissipated_normal_j);
+    EXPECT_EQ(b.d_f[k], f.dissipated_friction_j);
+    EXPECT_EQ(b.d_r[k], f.dissipated_rolling_j);
+  }
+  EXPECT_GT(slips, 5);             // both branches of the Coulomb test are exercised
+  EXPECT_LT(slips, b.n - 5);
+  EXPECT_GT(fresh, 5);
 }
 
 TEST(DemContactLaws, rolling_resistance_is_a_constant_torque_against_relative_spin) {
