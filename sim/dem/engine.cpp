@@ -890,7 +890,9 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
 
 #pragma omp for schedule(dynamic, 1) nowait
   for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
-    ChunkSums& cs = chunk[c];
+    // A local copy, written back once: neighbouring blocks run on other threads, and
+    // per-particle updates of a shared cache line would bounce it between cores.
+    ChunkSums cs = chunk[c];
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
     for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
       Vec3 f = force[i], tq = torque[i];
@@ -935,6 +937,7 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
         if (min_image(pb - body_build_[i]).squaredNorm() > lim2) flag = 1;
       }
     }
+    chunk[c] = cs;
   }
   if (flag) rebuild.store(1, std::memory_order_relaxed);
   barrier.wait(team);

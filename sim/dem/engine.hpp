@@ -196,7 +196,7 @@ class Engine {
   };
   static constexpr int kWallSlots = 6;
 
-  struct ChunkSums {  // per block of kChunk particles, this force evaluation [J]
+  struct alignas(64) ChunkSums {  // per block of kChunk particles, this force evaluation [J]; one cache line
     double e_el = 0, d_n = 0, d_f = 0, d_r = 0, w_wall = 0, w_body = 0;
   };
   static constexpr std::ptrdiff_t kChunk = 256;
