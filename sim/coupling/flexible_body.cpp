@@ -325,17 +325,6 @@ Eigen::Matrix<double, 6, 1> FlexibleBodyModel::fit_cavity_rigid_motion(const Eig
   return cavity_fit_inverse * b;
 }
 
-bool FlexibleBodyModel::cavity_triangle_contains(int t, const Eigen::Vector3d& p, double tol) const {
-  const auto& w = cavity.wall;
-  const auto& tri = w.triangles[t];
-  const Eigen::Vector3d a = w.vertices_m[tri[0]], e1 = w.vertices_m[tri[1]] - a, e2 = w.vertices_m[tri[2]] - a;
-  const Eigen::Vector3d d = p - a;
-  const double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2), r1 = d.dot(e1), r2 = d.dot(e2);
-  const double det = d11 * d22 - d12 * d12;
-  const double l1 = (d22 * r1 - d12 * r2) / det, l2 = (d11 * r2 - d12 * r1) / det;
-  return l1 >= -tol && l2 >= -tol && 1 - l1 - l2 >= -tol;
-}
-
 int FlexibleBodyModel::locate_cavity_triangle(const Eigen::Vector3d& p, Eigen::Vector3d& closest) const {
   const auto& w = cavity.wall;
   double best = std::numeric_limits<double>::infinity();

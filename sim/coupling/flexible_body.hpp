@@ -115,8 +115,6 @@ struct FlexibleBodyModel {
   /// Index of the cavity triangle nearest to `point_m` (the one containing its projection
   /// when there is one); `closest_m` gets the nearest point on it (corner triangle).
   int locate_cavity_triangle(const Eigen::Vector3d& point_m, Eigen::Vector3d& closest_m) const;
-  /// Area coordinates of the projection of p onto cavity triangle t are all >= -tol.
-  bool cavity_triangle_contains(int t, const Eigen::Vector3d& point_m, double tol = 1e-9) const;
 
   /// Adds a force [N, gear-fixed] acting on the rim at gear-fixed angle `angle_rad`,
   /// spread uniformly over the face width (equal share per band) and, in each band, over
