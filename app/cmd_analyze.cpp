@@ -172,14 +172,18 @@ int run_analyze(int argc, char** argv) {
   for (const auto& in : inputs) total += in.info.runs.size();
   Progress progress(!(*vm)["quiet"].as<bool>());
   std::vector<daq::RunResult> results;
+  std::vector<daq::SkippedRun> skipped;
+  std::size_t done = 0;
   for (const auto& in : inputs)
-    for (std::size_t i = 0; i < in.info.runs.size(); ++i) {
-      progress.update("analysing run " + std::to_string(results.size() + 1) + "/" +
-                      std::to_string(total) + ": " + in.info.runs[i].label);
-      results.push_back(daq::analyze_run(in, i, cfg));
-    }
+    daq::analyze_runs(in, cfg, results, skipped, [&](std::size_t i) {
+      progress.update("analysing run " + std::to_string(++done) + "/" + std::to_string(total) + ": " +
+                      in.info.runs[i].label);
+    });
   progress.done();
-  if (results.empty()) throw daq::FormatError("the inputs hold no runs");
+  for (const auto& k : skipped) std::fprintf(stderr, "pdrig analyze: warning: skipped %s\n", k.reason.c_str());
+  if (results.empty())
+    throw daq::FormatError(skipped.empty() ? "the inputs hold no runs"
+                                           : "no run is long enough to analyse (" + skipped[0].reason + ")");
 
   std::vector<daq::StudyPoint> points;
   for (const auto& r : results)
@@ -191,7 +195,7 @@ int run_analyze(int argc, char** argv) {
     std::filesystem::path dir = (*vm)["out"].as<std::string>();
     std::filesystem::create_directories(dir);
     write_text_file(dir / "analysis.txt", results, table);
-    std::ofstream(dir / "analysis.json") << daq::analysis_document(results, table, cfg).dump(1) << "\n";
+    std::ofstream(dir / "analysis.json") << daq::analysis_document(results, table, cfg, skipped).dump(1) << "\n";
     std::ofstream csv(dir / "analysis.csv");
     daq::write_csv(csv, results);
     daq::write_spectra(dir / "spectra.h5", results);
@@ -199,7 +203,7 @@ int run_analyze(int argc, char** argv) {
   if (vm->count("psd")) daq::write_spectra((*vm)["psd"].as<std::string>(), results);
 
   if ((*vm)["json"].as<bool>()) {
-    std::cout << daq::analysis_document(results, table, cfg).dump(1) << "\n";
+    std::cout << daq::analysis_document(results, table, cfg, skipped).dump(1) << "\n";
   } else if ((*vm)["csv"].as<bool>()) {
     daq::write_csv(std::cout, results);
   } else {
@@ -211,6 +215,7 @@ int run_analyze(int argc, char** argv) {
                 std::string(daq::window_name(p0.window)).c_str(), p0.nperseg, p0.bin_width_hz(),
                 p0.noverlap, std::string(daq::average_name(p0.average)).c_str());
     for (const auto& r : results) print_run(stdout, r);
+    for (const auto& k : skipped) std::printf("\nskipped: %s\n", k.reason.c_str());
     print_table(stdout, table);
     if (vm->count("out"))
       std::printf("\nwrote analysis.txt, analysis.json, analysis.csv, spectra.h5 to %s\n",

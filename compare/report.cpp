@@ -222,6 +222,7 @@ void metadata_table(Html& h, const SessionAnalysis& s, const std::string& role) 
                                  return a;
                                }());
   row("runs", std::to_string(s.runs.size()));
+  for (const auto& k : s.skipped) row("skipped run " + k.label, k.reason);
   h << "</table>\n";
   if (!s.metadata.empty()) {
     h << "<table class=\"provenance\"><caption>" << esc(role)
@@ -334,8 +335,9 @@ json figure_json(const Figure& f) {
 
 json session_block(const SessionAnalysis& s) {
   json j = session_json(s);
-  const json doc = daq::analysis_document(s.runs, s.table, s.analysis);
+  const json doc = daq::analysis_document(s.runs, s.table, s.analysis, s.skipped);
   j["analysis_runs"] = doc["runs"];
+  j["skipped_runs"] = doc["skipped_runs"];
   j["table"] = doc["table"];
   return j;
 }

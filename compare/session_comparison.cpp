@@ -148,10 +148,11 @@ SessionAnalysis analyze_session(const std::filesystem::path& file, const config:
   s.info = input.info;
   const std::size_t n = input.info.runs.size();
   if (n == 0) throw daq::FormatError(file.string() + ": the session holds no runs");
-  for (std::size_t i = 0; i < n; ++i) {
+  daq::analyze_runs(input, cfg, s.runs, s.skipped, [&](std::size_t i) {
     if (progress) progress(i + 1, n, input.info.runs[i].label);
-    s.runs.push_back(daq::analyze_run(input, i, cfg));
-  }
+  });
+  if (s.runs.empty())
+    throw daq::FormatError(file.string() + ": no run is long enough to analyse (" + s.skipped[0].reason + ")");
   std::vector<daq::StudyPoint> points;
   for (const auto& r : s.runs) points.push_back({r.run.speed_rpm, r.run.filling_rate, r.metric(cfg.table_metric)});
   s.table = daq::make_study_table(points, cfg.table_metric, daq::metric_unit(cfg.table_metric, s.runs[0].unit));

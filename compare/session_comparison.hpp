@@ -49,6 +49,7 @@ struct SessionAnalysis {
   std::filesystem::path path;
   daq::SessionInfo info;
   std::vector<daq::RunResult> runs;
+  std::vector<daq::SkippedRun> skipped;  ///< runs too short for one Welch segment
   daq::StudyTable table;
   config::AnalysisConfig analysis;
   /// Every root attribute of the HDF5 file (and of a /simulation group, if any) as text,

@@ -139,14 +139,17 @@ json to_json(const StudyTable& t) {
 }
 
 json analysis_document(const std::vector<RunResult>& runs, const StudyTable& table,
-                       const config::AnalysisConfig& cfg) {
+                       const config::AnalysisConfig& cfg, const std::vector<SkippedRun>& skipped) {
   json jr = json::array();
   for (const auto& r : runs) jr.push_back(to_json(r));
+  json js = json::array();
+  for (const auto& k : skipped) js.push_back({{"file", k.origin}, {"label", k.label}, {"reason", k.reason}});
   return {{"pdrig_analysis_version", analysis_json_version},
           {"software_version", config::software_version},
           {"created_utc", format_utc(utc_now_ns())},
           {"analysis", to_json(cfg)},
           {"runs", jr},
+          {"skipped_runs", js},
           {"table", to_json(table)}};
 }
 

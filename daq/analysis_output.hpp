@@ -22,9 +22,11 @@ nlohmann::json to_json(const RunResult& r);
 nlohmann::json to_json(const StudyTable& t);
 nlohmann::json to_json(const config::AnalysisConfig& c);
 
-/// The whole document: version, software, analysis parameters, runs, table.
+/// The whole document: version, software, analysis parameters, runs, table, and the
+/// runs left out ("skipped_runs": file, label, reason; empty when none was).
 nlohmann::json analysis_document(const std::vector<RunResult>& runs, const StudyTable& table,
-                                 const config::AnalysisConfig& cfg);
+                                 const config::AnalysisConfig& cfg,
+                                 const std::vector<SkippedRun>& skipped = {});
 
 void write_csv(std::ostream& os, const std::vector<RunResult>& runs);
 

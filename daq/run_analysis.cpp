@@ -50,13 +50,26 @@ WelchOptions welch_options(const config::WelchConfig& w, std::int64_t frames,
     }
   }
   if (frames < static_cast<std::int64_t>(n))
-    throw config::ConfigError(what + ": " + std::to_string(frames) +
+    throw ShortRunError(what + ": " + std::to_string(frames) +
                               " frames are fewer than one Welch segment (nperseg = " +
                               std::to_string(n) + ")");
   o.nperseg = n;
   o.noverlap = overlap_of(n);
   if (o.noverlap >= o.nperseg) o.noverlap = o.nperseg - 1;
   return o;
+}
+
+void analyze_runs(const SessionInput& input, const config::AnalysisConfig& cfg,
+                  std::vector<RunResult>& results, std::vector<SkippedRun>& skipped,
+                  const std::function<void(std::size_t)>& before) {
+  for (std::size_t i = 0; i < input.info.runs.size(); ++i) {
+    if (before) before(i);
+    try {
+      results.push_back(analyze_run(input, i, cfg));
+    } catch (const ShortRunError& e) {
+      skipped.push_back({input.origin.string(), input.info.runs[i].label, e.what()});
+    }
+  }
 }
 
 std::string metric_unit(std::string_view, const std::string& unit) { return unit; }

@@ -11,6 +11,7 @@
 // centre (window_gain), so a sine reads its amplitude between bins too (flat-top:
 // within 0.1 %).
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -70,13 +71,34 @@ struct RunResult {
   double metric(std::string_view name) const;
 };
 
+/// A run too short for one Welch segment (e.g. the run being recorded when a daemon
+/// was killed, or a run stopped at once): analyse_runs skips it and says so.
+class ShortRunError : public config::ConfigError {
+ public:
+  using config::ConfigError::ConfigError;
+};
+
+/// A run left out of an analysis, and why.
+struct SkippedRun {
+  std::string origin;  ///< input file
+  std::string label;
+  std::string reason;
+};
+
 /// Welch options from the configuration for a run of `frames` frames; nperseg 0
 /// becomes the automatic choice (config/analysis_config.hpp). Throws
-/// config::ConfigError when the run is too short for one segment.
+/// ShortRunError when the run is too short for one segment.
 WelchOptions welch_options(const config::WelchConfig& w, std::int64_t frames,
                            const std::string& what);
 
 RunResult analyze_run(const SessionInput& input, std::size_t run, const config::AnalysisConfig& cfg);
+
+/// Analyses every run of `input` into `results`; a run too short for one Welch segment
+/// goes to `skipped` instead (every other error propagates). `before(i)` is called
+/// before run i (progress).
+void analyze_runs(const SessionInput& input, const config::AnalysisConfig& cfg,
+                  std::vector<RunResult>& results, std::vector<SkippedRun>& skipped,
+                  const std::function<void(std::size_t)>& before = {});
 
 /// Unit of a table metric for samples in `unit`.
 std::string metric_unit(std::string_view metric, const std::string& unit);

@@ -216,3 +216,45 @@ TEST(AnalyzeCli, convert_then_analyze_round_trip_keeps_run_metadata) {
     EXPECT_DOUBLE_EQ(via["runs"][i]["vector_rms"].get<double>(), direct["runs"][i]["vector_rms"].get<double>());
   }
 }
+
+// A run shorter than one Welch segment (the run being recorded when a daemon was killed,
+// a run stopped at once) is skipped with a warning naming it; the other runs are analysed.
+// Only when no run is long enough does analyze fail.
+TEST(AnalyzeCli, run_shorter_than_one_segment_is_skipped_and_named) {
+  pdrig::test::TempDir dir;
+  auto write_csv = [&](const std::string& name, int rows) {
+    std::ofstream f(dir / name);
+    f << "t,x,y,z\n";
+    for (int i = 0; i < rows; ++i) f << i / 1000.0 << ',' << std::sin(0.3 * i) << ",0.5," << (i % 7) << '\n';
+  };
+  write_csv("long.csv", 4096);
+  write_csv("short.csv", 10);
+  {
+    std::ofstream m(dir / "session.json");
+    m << R"({"session_id": "short-run", "sensor": {"id": "s", "unit": "m/s^2"}, "runs": [
+          {"file": "long.csv", "label": "long-run", "speed_rpm": 300, "filling_rate": 0.5},
+          {"file": "short.csv", "label": "cut-run", "speed_rpm": 600, "filling_rate": 0.5}]})";
+  }
+  const std::string manifest = (dir / "session.json").string();
+  int code = 0;
+  const std::string err = run_command(pdrig_exe + " analyze --json --quiet " + manifest + " 2>&1 >/dev/null", &code);
+  EXPECT_EQ(code, 0) << err;
+  EXPECT_NE(err.find("warning: skipped"), std::string::npos) << err;
+  EXPECT_NE(err.find("cut-run"), std::string::npos) << err;
+  EXPECT_NE(err.find("10 frames"), std::string::npos) << err;
+  const json doc = analyze_json(manifest + " 2>/dev/null");
+  ASSERT_EQ(doc["runs"].size(), 1u);
+  EXPECT_EQ(doc["runs"][0]["label"], "long-run");
+  // RMS of the long run: x = sin(0.3 i) after its mean, independently of the skip.
+  double mean = 0, ss = 0;
+  for (int i = 0; i < 4096; ++i) mean += std::sin(0.3 * i) / 4096;
+  for (int i = 0; i < 4096; ++i) ss += std::pow(std::sin(0.3 * i) - mean, 2);
+  EXPECT_LT(rel(doc["runs"][0]["axes"][0]["rms"], std::sqrt(ss / 4096)), 1e-5);
+  ASSERT_EQ(doc["skipped_runs"].size(), 1u);
+  EXPECT_EQ(doc["skipped_runs"][0]["label"], "cut-run");
+
+  const std::string only_short = run_command(pdrig_exe + " analyze --quiet " + (dir / "short.csv").string() + " 2>&1", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(only_short.find("no run is long enough"), std::string::npos) << only_short;
+  EXPECT_NE(only_short.find("short.csv"), std::string::npos) << only_short;
+}
