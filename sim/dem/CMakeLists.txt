@@ -4,6 +4,7 @@ add_library(pdrig_sim_dem
   material.cpp
   wall_mesh.cpp
   sphere_triangle.cpp
+  block_partition.cpp
   engine.cpp
   scenario.cpp
   vtk_writer.cpp

@@ -279,8 +279,16 @@ void Engine::resort() {
   const std::size_t n = pos_.size();
   const double cell = 2.0 * max_radius_ + opt_.skin_m;
   CellGrid g = make_grid(pos_, cell, false, 0, 0);
+  // Cells in order along the axis with the most cells first (slowest), ties z, y, x: the
+  // threads' contiguous ranges of particles (block_partition.hpp) then meet across the
+  // smallest section (a thin periodic slice is cut across its width, not its length).
+  std::array<int, 3> ax{2, 1, 0};
+  std::stable_sort(ax.begin(), ax.end(), [&](int a, int b) { return g.n[a] > g.n[b]; });
   std::vector<int> key(n);
-  for (std::size_t i = 0; i < n; ++i) key[i] = g.flat(g.coords(pos_[i]));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = g.coords(pos_[i]);
+    key[i] = (c[ax[0]] * g.n[ax[1]] + c[ax[1]]) * g.n[ax[2]] + c[ax[2]];
+  }
   std::vector<int> perm(n);  // new -> old
   for (std::size_t i = 0; i < n; ++i) perm[i] = static_cast<int>(i);
   std::stable_sort(perm.begin(), perm.end(), [&](int a, int b) { return key[a] < key[b]; });
@@ -698,9 +706,11 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
       batch.mu[k] = uniform->sliding_friction;
       batch.mu_r[k] = uniform->rolling_friction;
     }
-// Blocks are handed out dynamically: on a shared machine a preempted thread then holds
-// up the others only for the block it is in. Sums stay per block, so the bits do not
-// depend on which thread ran which block.
+// Each thread runs its own range of blocks (block_partition.hpp), rebalanced here from the
+// times of the last region. Sums stay per block, so the bits do not depend on which
+// thread ran which block.
+  if (tid == 0) blocks_.rebalance(nchunk, team);
+  barrier.wait(team);
   for (long long step = 0;; ++step) {
   const After after = step + 1 == nsteps ? last_after : After::kick_drift;
   // Kicks of the fused update: the closing half of this step plus the opening half of the
@@ -709,8 +719,8 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   const MeshPose next = mesh_pose_at(time_s_ + dt);  // pose at the drifted positions' time
   long long contacts = 0;
   int flag = 0;
-#pragma omp for schedule(dynamic, 1) nowait
-  for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
+  for (std::ptrdiff_t c = blocks_.begin(tid); c < blocks_.end(tid); ++c) {
+    const BlockTimer timer(blocks_, c);
     ChunkSums cs;
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
     if (hm_inline_) {
@@ -888,8 +898,8 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   step_contacts.fetch_add(contacts, std::memory_order_relaxed);
   barrier.wait(team);
 
-#pragma omp for schedule(dynamic, 1) nowait
-  for (std::ptrdiff_t c = 0; c < nchunk; ++c) {
+  for (std::ptrdiff_t c = blocks_.begin(tid); c < blocks_.end(tid); ++c) {
+    const BlockTimer timer(blocks_, c);
     // A local copy, written back once: neighbouring blocks run on other threads, and
     // per-particle updates of a shared cache line would bounce it between cores.
     ChunkSums cs = chunk[c];

@@ -18,7 +18,9 @@
 // two passes: (1) pair forces; (2) gather of partner shares, wall and body forces, then at
 // once the closing kick of this step, the opening kick and the drift of the next one and
 // the list-displacement test (velocity Verlet, kick-drift-kick, with the two half kicks
-// fused); then the step's sums on one thread. The barriers between them spin briefly and
+// fused); then the step's sums on one thread. Each thread keeps its blocks of particles
+// in both passes and from step to step, split to equal measured time (block_partition.hpp).
+// The barriers between them spin briefly and
 // then sleep, so a loaded machine (a thread preempted by another job) costs the waiting
 // thread its time slice, not a spinning core.
 // Pair kernel: Hertz-Mindlin contacts are evaluated in batches (HmBatch,
@@ -33,6 +35,7 @@
 #include <optional>
 #include <vector>
 
+#include "sim/dem/block_partition.hpp"
 #include "sim/dem/contact/contact_law.hpp"
 #include "sim/dem/material.hpp"
 #include "sim/dem/vec3.hpp"
@@ -239,6 +242,7 @@ class Engine {
   std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;
   std::vector<unsigned char> wall_count_;
   std::vector<ChunkSums> chunk_;
+  BlockPartition blocks_;  // force_pass's blocks per thread (both passes)
   double elastic_now_j_ = 0;  // stored elastic energy at the last force evaluation
   bool hm_inline_ = false;    // law is Hertz-Mindlin: call its kernel inline
   double max_radius_ = 0;

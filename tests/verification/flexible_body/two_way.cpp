@@ -196,7 +196,9 @@ TEST(FlexibleTwoWay, linearised_hub_and_modes_match_the_fe_body_on_bearing_sprin
       err.push_back(f / f_fe - 1);
       std::printf("  N %2d %s mode %2d: reduced %8.1f Hz, FE mode %2d %8.1f Hz (MAC %.4f), error %+.3f %%\n", modes,
                   coupled ? "coupled" : "L = 0  ", i, f, static_cast<int>(best_j), f_fe, mac, 100 * err.back());
-      if (coupled && modes == 40) EXPECT_GT(mac, 0.99) << "mode " << i;
+      if (coupled && modes == 40) {
+        EXPECT_GT(mac, 0.99) << "mode " << i;
+      }
     }
     EXPECT_EQ(err.size(), 6u);
     return err;
