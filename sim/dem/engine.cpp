@@ -108,7 +108,6 @@ int Engine::add_particle(const ParticleState& p) {
   omega_.push_back(p.omega_rad_per_s);
   force_.push_back(Vec3::Zero());
   torque_.push_back(Vec3::Zero());
-  pos_build_.push_back(p.position_m);
   body_build_.push_back(p.position_m);
   radius_.push_back(p.radius_m);
   mass_.push_back(mass);
@@ -318,7 +317,7 @@ void Engine::resort() {
     for (std::size_t i = 0; i < n; ++i) v[i] = old[perm[i]];
   };
   apply(pos_); apply(vel_); apply(omega_); apply(force_); apply(torque_);
-  apply(pos_build_); apply(body_build_); apply(radius_); apply(inv_mass_); apply(inv_inertia_);
+  apply(body_build_); apply(radius_); apply(inv_mass_); apply(inv_inertia_);
   apply(mass_); apply(material_); apply(id_); apply(wall_slots_); apply(wall_count_);
   // Remap the pair history into the new numbering (kept in nbr_* with old indices).
   std::vector<int> inv(n);
@@ -345,6 +344,13 @@ void Engine::resort() {
   ++stats_.resorts;
 }
 
+// The lists stay valid while no particle has moved more than half the skin relative to the
+// cavity (body frame) since the build. For the pair list that suffices as well: the body
+// frame differs from the integration frame by one rigid motion (the orbit and vibration of
+// an inertial-frame cavity; nothing in a co-rotating frame), which changes no distance, so
+// a pair's distance changes by at most the sum of its particles' body-frame displacements.
+// The orbit alone (3 m/s at 0.1 m and 300 rpm) otherwise forced a build every 24 steps at
+// E/100 (dt 2.66e-6 s) whatever the particles did.
 void Engine::build_lists() {
   const std::size_t n = pos_.size();
   if (opt_.resort_interval > 0 && (builds_since_resort_ % opt_.resort_interval) == 0) resort();
@@ -510,7 +516,8 @@ void Engine::build_lists() {
       cand_tri_.insert(cand_tri_.end(), lt[t].begin(), lt[t].end());
     }
   }
-  for (std::size_t k = 0; k < n; ++k) pos_build_[k] = pos_[k];
+  if (mesh_.triangles.empty())  // (with walls, set with the wall candidates)
+    for (std::size_t k = 0; k < n; ++k) body_build_[k] = to_body(pos_[k]);
   lists_valid_ = true;
   ++stats_.list_builds;
 }
@@ -983,11 +990,9 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
         if (z < z_lo || z >= opt_.z_hi_m) z -= z_len * std::floor((z - z_lo) / z_len);
         pos[i].z() = z;
       }
-      if (min_image(pos[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
-      if (walls) {
-        const Vec3 pb = o + rot_z(next.cos, -next.sin, pos[i] - o - next.u);
-        if (min_image(pb - body_build_[i]).squaredNorm() > lim2) flag = 1;
-      }
+      // Displacement relative to the cavity since the build, for both lists (see build_lists).
+      const Vec3 pb = o + rot_z(next.cos, -next.sin, pos[i] - o - next.u);
+      if (min_image(pb - body_build_[i]).squaredNorm() > lim2) flag = 1;
     }
     chunk[c] = cs;
   }
@@ -1132,8 +1137,7 @@ void Engine::step(long long nsteps) {
       if (z < opt_.z_lo_m || z >= opt_.z_hi_m) z -= l * std::floor((z - opt_.z_lo_m) / l);
       pos_[i].z() = z;
     }
-    if (min_image(pos_[i] - pos_build_[i]).squaredNorm() > lim2) flag = 1;
-    if (walls && min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
+    if (min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
   }
   // Steps run in force_pass until a list build is due (the last step ends with the
   // closing half kick only).

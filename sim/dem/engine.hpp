@@ -239,7 +239,8 @@ class Engine {
   double time_s_ = 0;
 
   // Particles (structure of arrays).
-  std::vector<Vec3> pos_, vel_, omega_, force_, torque_, pos_build_, body_build_;
+  std::vector<Vec3> pos_, vel_, omega_, force_, torque_;
+  std::vector<Vec3> body_build_;  // body-frame positions at the last list build
   std::vector<double> radius_, inv_mass_, inv_inertia_, mass_;
   std::vector<int> material_, id_;
   std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;

@@ -81,6 +81,67 @@ TEST(DemEngine, re_sorting_changes_storage_order_but_not_the_physics) {
   EXPECT_LT(worst, 1e-9);
 }
 
+// The lists follow the cavity: an inertial-frame cavity orbiting the gear axis carries the
+// bed many skins between builds, and a rigid motion changes no distance, so builds are due
+// only when particles move relative to the cavity. (1) A loose lattice launched with the
+// orbit's velocity (no gravity, no vibration, no contact) needs no build while it travels
+// 10 skins (free particles leave the circle by w^2 r t^2 / 2 = 0.1 of the skin by then;
+// a test on inertial displacements would build 20 times). (2) A bed shaken by gravity and vibration in the orbiting cavity: at every
+// check, the contacts the lists found equal a brute-force count over all pairs (a build
+// that came too late would miss contacts).
+TEST(DemEngine, lists_follow_the_orbiting_cavity_and_miss_no_contact) {
+  auto engine = [](bool shaken) {
+    MaterialTable mats = rig_materials(0.5, 0.3, 0.01, 0.01);
+    EngineOptions opt;
+    opt.skin_m = 0.2 * kR;
+    opt.gravity_m_per_s2 = shaken ? Vec3(0, -9.81, 0) : Vec3::Zero();
+    opt.dt_s = 0.2 * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
+    auto e = std::make_unique<Engine>(std::move(mats), law("hertz_mindlin"), opt);
+    e->set_walls(make_capped_cylinder(0.016, 0.03, Vec3(0, 0, 0), 32, 8), 1);
+    FrameMotion fm;
+    fm.kind = FrameKind::inertial;
+    fm.speed_rad_per_s = 100;
+    fm.axis_origin_m = Vec3(-0.1, 0, 0);
+    fm.vibration_amplitude_m = shaken ? 2e-5 : 0.0;
+    fm.vibration_frequency_hz = 300;
+    e->set_frame(fm);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.05e-3, 0.05e-3);
+    const double spacing = shaken ? 0.0 : 0.5e-3;  // a gap between lattice neighbours
+    for (const Vec3& p : fill_cylinder(0.016 - spacing, 0.03 - spacing, Vec3(0, 0, 0), kR + spacing, shaken ? 1200 : 800, 5)) {
+      const Vec3 x = shaken ? p + Vec3(jitter(rng), jitter(rng), jitter(rng)) : p;
+      const Vec3 v_orbit = Vec3(0, 0, fm.speed_rad_per_s).cross(x - fm.axis_origin_m);
+      const Vec3 v_random = shaken ? Vec3(Vec3(jitter(rng), jitter(rng), 0) * 1e3) : Vec3(Vec3::Zero());
+      e->add_particle({x, v_orbit + v_random, Vec3::Zero(), kR, 0});
+    }
+    return e;
+  };
+  {
+    auto e = engine(false);
+    const Vec3 x0 = e->position(e->index_of(0));
+    e->step(1);
+    const long long builds = e->stats().list_builds;
+    const long long steps = static_cast<long long>(10 * 0.2 * kR / (100 * 0.1 * e->dt_s()));
+    e->step(steps);
+    EXPECT_GT((e->position(e->index_of(0)) - x0).norm(), 9 * 0.2 * kR);
+    EXPECT_EQ(e->stats().list_builds, builds) << "over " << steps << " steps";
+    EXPECT_EQ(e->stats().pair_contacts, 0);
+  }
+  auto e = engine(true);
+  long long checked = 0;
+  for (int k = 0; k < 40; ++k) {
+    e->step(25);
+    long long brute = 0;
+    for (std::size_t i = 0; i < e->size(); ++i)
+      for (std::size_t j = i + 1; j < e->size(); ++j)
+        brute += (e->position(i) - e->position(j)).squaredNorm() < 4 * kR * kR;
+    EXPECT_EQ(e->stats().pair_contacts, brute) << "after " << 25 * (k + 1) << " steps";
+    checked += brute;
+  }
+  EXPECT_GT(checked, 40 * 30);         // a bed in contact, not a gas
+  EXPECT_GT(e->stats().list_builds, 3);  // and one that moves in its cavity
+}
+
 // A sphere sliding-then-sticking on another held by friction: the tangential spring must
 // keep its value across forced list rebuilds (a lost history would drop the static
 // friction force to zero and let the top sphere slide).
