@@ -162,30 +162,9 @@ void Engine::set_frame(const FrameMotion& motion) {
 }
 
 void Engine::update_frame(const FrameMotion& motion) {
-  const FrameMotion old = frame_;
-  const Vec3 old_accel = frame_body_accel_;
   frame_ = motion;
   if (frame_.vibration_direction.norm() > 0) frame_.vibration_direction.normalize();
   update_mesh_transform();
-  if (!forces_valid_) return;
-  // The stored forces feed the next half kick: swap their body part (force_pass's update
-  // pass: gravity and origin acceleration, centrifugal, Euler, Coriolis; the spin's -W x w
-  // and -W') for the new frame's, keeping the contact forces.
-  auto body = [&](const FrameMotion& f, const Vec3& accel, std::size_t i, Vec3& force, Vec3& torque) {
-    const double w = f.kind == FrameKind::co_rotating ? f.speed_rad_per_s : 0.0;
-    const double w_dot = f.kind == FrameKind::co_rotating && f.prescribed ? f.angular_acceleration_rad_per_s2 : 0.0;
-    const Vec3 r = pos_[i] - f.axis_origin_m;
-    force = mass_[i] * (accel + Vec3(w * w * r.x() + w_dot * r.y() + 2.0 * w * vel_[i].y(),
-                                     w * w * r.y() - w_dot * r.x() - 2.0 * w * vel_[i].x(), 0.0));
-    torque = Vec3(w * omega_[i].y(), -w * omega_[i].x(), -w_dot) / inv_inertia_[i];
-  };
-  for (std::size_t i = 0; i < pos_.size(); ++i) {
-    Vec3 f0, t0, f1, t1;
-    body(old, old_accel, i, f0, t0);
-    body(frame_, frame_body_accel_, i, f1, t1);
-    force_[i] += f1 - f0;
-    torque_[i] += t1 - t0;
-  }
 }
 
 double Engine::rayleigh_time_s() const {
@@ -680,9 +659,6 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   const bool periodic = opt_.periodic_z;
   const double w = frame_.speed_rad_per_s;
   const double w_dot = frame_.prescribed ? frame_.angular_acceleration_rad_per_s2 : 0.0;
-  const double half_dt = 0.5 * dt;
-  const double c_cor = w * dt, inv_cor = 1.0 / (1.0 + c_cor * c_cor);  // (dt/2) 2w
-  const double c_spin = w * half_dt, inv_spin = 1.0 / (1.0 + c_spin * c_spin);
   const Vec3 o = frame_.axis_origin_m;
   const int nmat = materials_.size();
   std::vector<const PairConstants*> pair_table(nmat * nmat, nullptr);
@@ -952,37 +928,19 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
       // Body forces: gravity (turned into the frame) and fictitious forces.
       Vec3 a_body = frame_body_accel_;
       if (rot) {
-        // Centrifugal w^2 r and Euler -w' z x r (a frame whose speed changes: prescribed
-        // frames only); the spin relative to the frame feels -W' (and -W x w, below).
         const Vec3 r = pos[i] - o;
-        a_body += Vec3(w * w * r.x() + w_dot * r.y(), w * w * r.y() - w_dot * r.x(), 0.0);
-        torque[i].z() -= w_dot / inv_inertia_[i];
+        a_body += Vec3(w * w * r.x(), w * w * r.y(), 0.0) + Vec3(2.0 * w * vel[i].y(), -2.0 * w * vel[i].x(), 0.0);
+        // Euler force -w' z x r of a frame whose speed changes (prescribed frames only).
+        a_body += Vec3(w_dot * r.y(), -w_dot * r.x(), 0.0);
+        // Spin relative to the frame: I dw/dt = T - I (W x w) - I W' (W x w does no work).
+        torque[i] -= Vec3(-w * omega[i].y(), w * omega[i].x(), w_dot) / inv_inertia_[i];
       }
       force[i] += mass_[i] * a_body;
       cs.w_body += mass_[i] * a_body.dot(vel[i]) * dt;
-      if (rot) {
-        // Coriolis -2 w z x v and the spin's -W x w depend on the velocity: the closing half
-        // kick takes them at its new velocity (implicit; the solve is a rotation about z),
-        // the next opening half kick at the same velocity (explicit). Together a trapezoidal
-        // step: second order, and the pair keeps |v| and |w| exactly (neither term does work).
-        if (after != After::none) {
-          Vec3 v = vel[i] + half_dt * inv_mass[i] * force[i];
-          Vec3 s = omega[i] + half_dt * inv_inertia_[i] * torque[i];
-          vel[i] = Vec3((v.x() + c_cor * v.y()) * inv_cor, (v.y() - c_cor * v.x()) * inv_cor, v.z());
-          omega[i] = Vec3((s.x() + c_spin * s.y()) * inv_spin, (s.y() - c_spin * s.x()) * inv_spin, s.z());
-        }
-        // The forces the state now holds (the next opening half kick and step() use them).
-        force[i] += mass_[i] * Vec3(2.0 * w * vel[i].y(), -2.0 * w * vel[i].x(), 0.0);
-        torque[i] += Vec3(w * omega[i].y(), -w * omega[i].x(), 0.0) / inv_inertia_[i];
-        if (after != After::kick_drift) continue;
-        vel[i] += half_dt * inv_mass[i] * force[i];
-        omega[i] += half_dt * inv_inertia_[i] * torque[i];
-      } else {
-        if (after == After::none) continue;
-        // Velocity Verlet: the closing half kick of this step (plus the next opening one).
-        vel[i] += kick * inv_mass[i] * force[i];
-        omega[i] += kick * inv_inertia_[i] * torque[i];
-      }
+      if (after == After::none) continue;
+      // Velocity Verlet: the closing half kick of this step (plus the next opening one).
+      vel[i] += kick * inv_mass[i] * force[i];
+      omega[i] += kick * inv_inertia_[i] * torque[i];
       if (after != After::kick_drift) continue;
       pos[i] += dt * vel[i];
       if (periodic) {

@@ -7,10 +7,7 @@
 // turns about the gear axis (z through axis_origin) at speed_rad_per_s and translates
 // with the prescribed vibration, or in the gear's co-rotating frame, where the mesh is
 // still and the particles feel -w x (w x r) - 2 w x v - w' x r per unit mass plus the
-// frame's vibration acceleration -R^T u''(t); gravity is turned into the frame. The
-// velocity-dependent Coriolis force (and the spin's -W x w) is taken at the new velocity in
-// the closing half kick (solved exactly) and at the same velocity in the next opening one:
-// a trapezoidal pair, second order like the rest of the step, keeping |v| exactly.
+// frame's vibration acceleration -R^T u''(t); gravity is turned into the frame.
 //
 // Data layout: structure of arrays (one contiguous array per particle quantity).
 // Threading: step() runs the force loop on OpenMP threads; results are bitwise
@@ -142,8 +139,8 @@ class Engine {
   void set_walls(WallMesh mesh, int material);
   void set_frame(const FrameMotion& motion);
   /// Replaces the frame motion between steps without invalidating neighbour lists or
-  /// contact forces (the coupling's per-interval update): the stored forces' body part
-  /// becomes the new frame's, so it applies from the next half kick.
+  /// forces (the coupling's per-interval update: the new body forces apply from the
+  /// next force evaluation, a lag of one step).
   void update_frame(const FrameMotion& motion);
 
   /// Advances n steps of dt.
