@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
       s.damper->engine().step(steps);
       const double t = seconds_since(t0);
       best_alone = std::min(best_alone, t);
-      std::printf("  DEM alone: %lld particles, %lld steps, %.2f s wall = %.0f s per simulated s\n", s.particles, steps, t,
-                  t / seconds);
+      std::printf("  DEM alone: %lld particles, %lld steps, %.2f s wall = %.0f s per simulated s (%lld list builds)\n",
+                  s.particles, steps, t, t / seconds, s.damper->engine().stats().list_builds);
     }
     {  // coupled
       auto s = make();

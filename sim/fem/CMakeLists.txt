@@ -24,5 +24,7 @@ add_library(pdrig::sim_fem ALIAS pdrig_sim_fem)
 target_include_directories(pdrig_sim_fem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_include_directories(pdrig_sim_fem SYSTEM PRIVATE
   ${PDRIG_CHOLMOD_INCLUDE_DIR} ${PDRIG_SPECTRA_INCLUDE_DIR} ${PDRIG_GMSH_INCLUDE_DIR})
-target_link_libraries(pdrig_sim_fem PUBLIC Eigen3::Eigen pdrig::config
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# OpenMP: only to keep the caller's thread count across Gmsh sessions (gmsh_session.hpp).
+target_link_libraries(pdrig_sim_fem PUBLIC Eigen3::Eigen pdrig::config OpenMP::OpenMP_CXX
   PRIVATE ${PDRIG_CHOLMOD_LIBRARY} ${PDRIG_GMSH_LIBRARY})

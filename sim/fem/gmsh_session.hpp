@@ -1,11 +1,15 @@
 #pragma once
 // Scoped use of the Gmsh library (global state, not thread-safe): one session at a time,
-// quiet, finalised on exit. Internal to sim/fem.
+// quiet, finalised on exit. Internal to sim/fem. Gmsh sets the process's OpenMP thread count
+// to its General.NumThreads (1) when it starts: the session restores the caller's count on
+// exit, or every later OpenMP region of the process (the DEM's force loop) ran on one
+// thread after an FE body was meshed.
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include <gmsh.h>
+#include <omp.h>
 
 #include "sim/fem/mesh.hpp"
 
@@ -13,12 +17,15 @@ namespace pdrig::sim::fem::detail {
 
 class GmshSession {
  public:
-  GmshSession() : lock_(mutex()) {
+  GmshSession() : lock_(mutex()), threads_(omp_get_max_threads()) {
     gmsh::initialize(0, nullptr, false);
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 1);
   }
-  ~GmshSession() { gmsh::finalize(); }
+  ~GmshSession() {
+    gmsh::finalize();
+    omp_set_num_threads(threads_);
+  }
   GmshSession(const GmshSession&) = delete;
   GmshSession& operator=(const GmshSession&) = delete;
 
@@ -35,6 +42,7 @@ class GmshSession {
     return m;
   }
   std::lock_guard<std::mutex> lock_;
+  int threads_;  // the caller's OpenMP thread count
 };
 
 /// Physical group of the entities `tags` of dimension dim, named (Gmsh 4.8 API).

@@ -11,6 +11,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "sim/fem/assembly.hpp"
 #include "sim/fem/gear_body.hpp"
@@ -160,6 +161,16 @@ TEST(AnnularPlateMesh, has_layers_sets_and_the_annulus_volume) {
   for (int c : m.connectivity) used[c] = 1;
   EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
   EXPECT_THROW(make_annular_plate_mesh({0.1, 0.02, 0.002, 0.02, 0, 2, ElementType::tet4}), std::invalid_argument);
+}
+
+// Gmsh sets OpenMP's thread count to its own (1) when it starts; meshing must leave the
+// caller's count alone (the DEM's force loop of a coupled run uses it afterwards).
+TEST(AnnularPlateMesh, meshing_keeps_the_callers_openmp_thread_count) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(3);
+  (void)make_annular_plate_mesh({0.02, 0.1, 0.002, 0.02, 0.01, 1, ElementType::tet4});
+  EXPECT_EQ(omp_get_max_threads(), 3);
+  omp_set_num_threads(saved);
 }
 
 }  // namespace
