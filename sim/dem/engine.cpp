@@ -649,7 +649,7 @@ void Engine::compute_forces() {
   forces_valid_ = true;
 }
 
-long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_needed) {
+long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_needed, bool open_first) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
   const std::ptrdiff_t nchunk = (n + kChunk - 1) / kChunk;
   chunk_.assign(nchunk, ChunkSums{});
@@ -659,6 +659,7 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   const bool periodic = opt_.periodic_z;
   const double w = frame_.speed_rad_per_s;
   const double w_dot = frame_.prescribed ? frame_.angular_acceleration_rad_per_s2 : 0.0;
+  const double half_dt = 0.5 * dt;
   const Vec3 o = frame_.axis_origin_m;
   const int nmat = materials_.size();
   std::vector<const PairConstants*> pair_table(nmat * nmat, nullptr);
@@ -718,6 +719,30 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
 // thread ran which block.
   if (tid == 0) blocks_.rebalance(nchunk, team);
   barrier.wait(team);
+  bool build_first = false;
+  if (open_first) {
+    // The first step's opening half kick and drift (the mesh pose is already the new
+    // time's); a list build it makes due ends the region before any force evaluation.
+    int flag = 0;
+    for (std::ptrdiff_t c = blocks_.begin(tid); c < blocks_.end(tid); ++c) {
+      const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
+      for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
+        vel[i] += half_dt * inv_mass[i] * force[i];
+        omega[i] += half_dt * inv_inertia_[i] * torque[i];
+        pos[i] += dt * vel[i];
+        if (periodic) {
+          double z = pos[i].z();
+          if (z < z_lo || z >= opt_.z_hi_m) z -= z_len * std::floor((z - z_lo) / z_len);
+          pos[i].z() = z;
+        }
+        if (min_image(to_body(pos[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
+      }
+    }
+    if (flag || !lists_valid_) rebuild.store(1, std::memory_order_relaxed);
+    barrier.wait(team);
+    build_first = rebuild.load(std::memory_order_relaxed) != 0;  // the same on every thread
+  }
+  if (!build_first)
   for (long long step = 0;; ++step) {
   const After after = step + 1 == nsteps ? last_after : After::kick_drift;
   // Kicks of the fused update: the closing half of this step plus the opening half of the
@@ -1072,38 +1097,21 @@ void Engine::initialise_energy() {
 
 void Engine::step(long long nsteps) {
   const double dt = opt_.dt_s;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(pos_.size());
   initialise_energy();
   energies_valid_ = false;
   if (nsteps <= 0) return;
-  const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
   const bool walls = !mesh_.triangles.empty();
-  // Opening half kick and drift of the first step (later ones are fused into force_pass);
-  // the rebuild test uses the mesh pose at the new time.
+  // The steps run in force_pass until a list build is due (the first one opens with its
+  // half kick and drift, in the same parallel region; the rebuild test uses the mesh pose
+  // at the new time; the last step ends with the closing half kick only).
   time_s_ += dt;
   update_mesh_transform();
-  int flag = lists_valid_ ? 0 : 1;
-  const double kick = 0.5 * dt;
-#pragma omp parallel for schedule(static) reduction(| : flag) if (n >= kParallelMin)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    vel_[i] += kick * inv_mass_[i] * force_[i];
-    omega_[i] += kick * inv_inertia_[i] * torque_[i];
-    pos_[i] += dt * vel_[i];
-    if (opt_.periodic_z) {
-      const double l = opt_.z_hi_m - opt_.z_lo_m;
-      double z = pos_[i].z();
-      if (z < opt_.z_lo_m || z >= opt_.z_hi_m) z -= l * std::floor((z - opt_.z_lo_m) / l);
-      pos_[i].z() = z;
-    }
-    if (min_image(to_body(pos_[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
-  }
-  // Steps run in force_pass until a list build is due (the last step ends with the
-  // closing half kick only).
+  bool open = true;
   for (long long s = 0; s < nsteps;) {
-    if (flag) build_lists();
     bool rebuild = false;
-    s += force_pass(After::half_kick, nsteps - s, rebuild);
-    flag = rebuild ? 1 : 0;
+    s += force_pass(After::half_kick, nsteps - s, rebuild, open);
+    open = false;
+    if (rebuild) build_lists();
   }
   if (!(keep_sums_ && walls)) accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
   forces_valid_ = true;

@@ -212,7 +212,9 @@ class Engine {
   /// by kick and drift (the last one by `last_after`), with the step's bookkeeping
   /// (end_of_step). Stops early after a step whose drifted positions need a list build
   /// (tested against the mesh pose at the new time; `rebuild` set). Returns the steps run.
-  long long force_pass(After last_after, long long nsteps, bool& rebuild);
+  /// With open_first, the first step's opening half kick and drift run first; if they make
+  /// a list build due (or the lists are invalid), it returns 0 with `rebuild` set.
+  long long force_pass(After last_after, long long nsteps, bool& rebuild, bool open_first = false);
   /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
   void end_of_step(After after);
   MeshPose mesh_pose_at(double t) const;
