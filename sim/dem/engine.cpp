@@ -717,7 +717,10 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
 // Each thread runs its own range of blocks (block_partition.hpp), rebalanced here from the
 // times of the last region. Sums stay per block, so the bits do not depend on which
 // thread ran which block.
-  if (tid == 0) blocks_.rebalance(nchunk, team);
+  if (tid == 0) {
+    blocks_.rebalance(nchunk, team);
+    if (walls && keep_sums_) block_wall_.resize(nchunk);
+  }
   barrier.wait(team);
   bool build_first = false;
   if (open_first) {
@@ -745,6 +748,8 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   if (!build_first)
   for (long long step = 0;; ++step) {
   const After after = step + 1 == nsteps ? last_after : After::kick_drift;
+  // Wall contacts listed per block for the step's wall-load sums (end_of_step).
+  const bool collect_walls = walls && keep_sums_ && after != After::none;
   // Kicks of the fused update: the closing half of this step plus the opening half of the
   // next (kick_drift), or the closing half only (half_kick).
   const double kick = after == After::kick_drift ? dt : 0.5 * dt;
@@ -935,6 +940,7 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
     // A local copy, written back once: neighbouring blocks run on other threads, and
     // per-particle updates of a shared cache line would bounce it between cores.
     ChunkSums cs = chunk[c];
+    if (collect_walls) block_wall_[c].clear();
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
     for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
       Vec3 f = force[i], tq = torque[i];
@@ -949,6 +955,8 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
         constexpr std::ptrdiff_t kWallAhead = 4;
         if (i + kWallAhead < i_end && wall_count_[i + kWallAhead] != 0) __builtin_prefetch(&wall_slots_[i + kWallAhead]);
         if (cand_offset_[i] != cand_offset_[i + 1] || wall_count_[i] != 0) wall_forces(i, cs);
+        if (collect_walls)
+          for (int a = 0; a < wall_count_[i]; ++a) block_wall_[c].push_back(wall_load_entry(wall_slots_[i][a]));
       }
       // Body forces: gravity (turned into the frame) and fictitious forces.
       Vec3 a_body = frame_body_accel_;
@@ -1017,8 +1025,14 @@ void Engine::end_of_step(After after) {
   }
 }
 
-void Engine::accumulate_wall_loads() {
-  if (mesh_.triangles.empty()) return;
+Engine::WallLoadEntry Engine::wall_load_entry(const WallSlot& ws) const {
+  const Vec3 f = -ws.force_n;
+  const Vec3 centroid = from_body(tri_centroid_[ws.triangle]);
+  return {ws.triangle, f, (ws.point_m - centroid).cross(f) - ws.rolling_torque_nm,
+          (ws.point_m - frame_.axis_origin_m).cross(f) - ws.rolling_torque_nm};
+}
+
+void Engine::clear_wall_loads() {
   // Only the triangles touched last time hold values: clear those, not the whole mesh.
   for (int t : touched_tri_) {
     loads_.force_n[t] = loads_.moment_nm[t] = Vec3::Zero();
@@ -1027,24 +1041,26 @@ void Engine::accumulate_wall_loads() {
   touched_tri_.clear();
   loads_.total_force_n.setZero();
   loads_.total_moment_nm.setZero();
-  long long nw = 0;
-  const Vec3& o = frame_.axis_origin_m;
+  stats_.wall_contacts = 0;
+}
+
+void Engine::add_wall_load(const WallLoadEntry& e) {
+  if (!tri_touched_[e.triangle]) {
+    tri_touched_[e.triangle] = 1;
+    touched_tri_.push_back(e.triangle);
+  }
+  loads_.force_n[e.triangle] += e.force_n;
+  loads_.moment_nm[e.triangle] += e.moment_centroid_nm;
+  loads_.total_force_n += e.force_n;
+  loads_.total_moment_nm += e.moment_origin_nm;
+  ++stats_.wall_contacts;
+}
+
+void Engine::accumulate_wall_loads() {
+  if (mesh_.triangles.empty()) return;
+  clear_wall_loads();
   for (std::size_t i = 0; i < pos_.size(); ++i)
-    for (int s = 0; s < wall_count_[i]; ++s) {
-      const WallSlot& ws = wall_slots_[i][s];
-      const Vec3 f = -ws.force_n;
-      const Vec3 centroid = from_body(tri_centroid_[ws.triangle]);
-      if (!tri_touched_[ws.triangle]) {
-        tri_touched_[ws.triangle] = 1;
-        touched_tri_.push_back(ws.triangle);
-      }
-      loads_.force_n[ws.triangle] += f;
-      loads_.moment_nm[ws.triangle] += (ws.point_m - centroid).cross(f) - ws.rolling_torque_nm;
-      loads_.total_force_n += f;
-      loads_.total_moment_nm += (ws.point_m - o).cross(f) - ws.rolling_torque_nm;
-      ++nw;
-    }
-  stats_.wall_contacts = nw;
+    for (int s = 0; s < wall_count_[i]; ++s) add_wall_load(wall_load_entry(wall_slots_[i][s]));
 }
 
 void Engine::keep_wall_load_sums(bool on, bool per_triangle) {
@@ -1062,7 +1078,12 @@ void Engine::reset_wall_load_sums() {
 }
 
 void Engine::add_to_wall_load_sums() {
-  accumulate_wall_loads();
+  // The blocks' wall contacts of this step (listed by the threads in force_pass), in block
+  // order: the particle order of accumulate_wall_loads, so the same sums and bits, without
+  // thread 0 reading every particle's wall slots (the other core's, on two threads).
+  clear_wall_loads();
+  for (const auto& list : block_wall_)
+    for (const WallLoadEntry& e : list) add_wall_load(e);
   load_sums_.total_force_n += loads_.total_force_n;
   load_sums_.total_moment_nm += loads_.total_moment_nm;
   if (sums_per_triangle_) {
@@ -1113,7 +1134,9 @@ void Engine::step(long long nsteps) {
     open = false;
     if (rebuild) build_lists();
   }
-  if (!(keep_sums_ && walls)) accumulate_wall_loads();  // loads of the last step (the forces the state now holds)
+  // Loads of the last step (the forces the state now holds); with the sums kept, end_of_step
+  // has just accumulated them.
+  if (!(keep_sums_ && walls)) accumulate_wall_loads();
   forces_valid_ = true;
 }
 

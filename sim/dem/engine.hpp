@@ -227,6 +227,12 @@ class Engine {
   Vec3 to_body(const Vec3& x) const;
   Vec3 from_body(const Vec3& x) const;
   Vec3 min_image(Vec3 d) const;
+  // One wall contact's load on its triangle: force, moment about the triangle's centroid
+  // and about the axis origin (for the resultant).
+  struct WallLoadEntry { int triangle; Vec3 force_n, moment_centroid_nm, moment_origin_nm; };
+  WallLoadEntry wall_load_entry(const WallSlot& ws) const;
+  void clear_wall_loads();
+  void add_wall_load(const WallLoadEntry& e);
   void accumulate_wall_loads();
   void add_to_wall_load_sums();
   void initialise_energy();
@@ -285,6 +291,7 @@ class Engine {
   long long load_sum_steps_ = 0;
   std::vector<int> touched_tri_;  // triangles with wall contacts at the last accumulation
   std::vector<unsigned char> tri_touched_;
+  std::vector<std::vector<WallLoadEntry>> block_wall_;  // per block: this step's wall contacts
   EngineStats stats_;
   bool forces_valid_ = false;
   bool lists_valid_ = false;
