@@ -15,22 +15,28 @@ namespace {
 
 constexpr double kR = 1e-3;
 
-std::unique_ptr<Engine> bed(int resort_interval, int n_side = 11) {
+// An empty 32 x 30 mm capped-cylinder cavity, 2 mm tungsten spheres' time step, moving as `fm`.
+std::unique_ptr<Engine> cavity(const Vec3& gravity, int resort_interval, const FrameMotion& fm) {
   MaterialTable mats = rig_materials(0.5, 0.3, 0.01, 0.01);
   EngineOptions opt;
   opt.skin_m = 0.2 * kR;
-  opt.gravity_m_per_s2 = Vec3(0, -9.81, 0);
+  opt.gravity_m_per_s2 = gravity;
   opt.resort_interval = resort_interval;
   opt.dt_s = 0.2 * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
   auto eng = std::make_unique<Engine>(std::move(mats), law("hertz_mindlin"), opt);
   eng->set_walls(make_capped_cylinder(0.016, 0.03, Vec3(0, 0, 0), 32, 8), 1);
+  eng->set_frame(fm);
+  return eng;
+}
+
+std::unique_ptr<Engine> bed(int resort_interval, int n_side = 11) {
   FrameMotion fm;
   fm.kind = FrameKind::co_rotating;
   fm.speed_rad_per_s = 30;
   fm.axis_origin_m = Vec3(-0.1, 0, 0);
   fm.vibration_amplitude_m = 1e-5;
   fm.vibration_frequency_hz = 200;
-  eng->set_frame(fm);
+  auto eng = cavity(Vec3(0, -9.81, 0), resort_interval, fm);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> jitter(-0.05e-3, 0.05e-3);
   for (const Vec3& p : fill_cylinder(0.016, 0.03, Vec3(0, 0, 0), kR, n_side * n_side * 10, 5))
@@ -91,20 +97,13 @@ TEST(DemEngine, re_sorting_changes_storage_order_but_not_the_physics) {
 // that came too late would miss contacts).
 TEST(DemEngine, lists_follow_the_orbiting_cavity_and_miss_no_contact) {
   auto engine = [](bool shaken) {
-    MaterialTable mats = rig_materials(0.5, 0.3, 0.01, 0.01);
-    EngineOptions opt;
-    opt.skin_m = 0.2 * kR;
-    opt.gravity_m_per_s2 = shaken ? Vec3(0, -9.81, 0) : Vec3::Zero();
-    opt.dt_s = 0.2 * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
-    auto e = std::make_unique<Engine>(std::move(mats), law("hertz_mindlin"), opt);
-    e->set_walls(make_capped_cylinder(0.016, 0.03, Vec3(0, 0, 0), 32, 8), 1);
     FrameMotion fm;
     fm.kind = FrameKind::inertial;
     fm.speed_rad_per_s = 100;
     fm.axis_origin_m = Vec3(-0.1, 0, 0);
     fm.vibration_amplitude_m = shaken ? 2e-5 : 0.0;
     fm.vibration_frequency_hz = 300;
-    e->set_frame(fm);
+    auto e = cavity(shaken ? Vec3(0, -9.81, 0) : Vec3::Zero(), EngineOptions{}.resort_interval, fm);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> jitter(-0.05e-3, 0.05e-3);
     const double spacing = shaken ? 0.0 : 0.5e-3;  // a gap between lattice neighbours
