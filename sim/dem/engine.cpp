@@ -673,6 +673,11 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
     uniform = pair_table[material_[0] * nmat + material_[0]];
   const double lim2 = 0.25 * opt_.skin_m * opt_.skin_m;
   const double z_lo = opt_.z_lo_m, z_len = opt_.z_hi_m - opt_.z_lo_m;
+  // Drift by dt, wrapped into the periodic box along z.
+  auto drift = [&](Vec3& x, const Vec3& v) {
+    x += dt * v;
+    if (periodic && (x.z() < z_lo || x.z() >= opt_.z_hi_m)) x.z() -= z_len * std::floor((x.z() - z_lo) / z_len);
+  };
 
   Vec3* const pos = pos_.data();
   Vec3* const vel = vel_.data();
@@ -732,12 +737,7 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
       for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
         vel[i] += half_dt * inv_mass[i] * force[i];
         omega[i] += half_dt * inv_inertia_[i] * torque[i];
-        pos[i] += dt * vel[i];
-        if (periodic) {
-          double z = pos[i].z();
-          if (z < z_lo || z >= opt_.z_hi_m) z -= z_len * std::floor((z - z_lo) / z_len);
-          pos[i].z() = z;
-        }
+        drift(pos[i], vel[i]);
         if (min_image(to_body(pos[i]) - body_build_[i]).squaredNorm() > lim2) flag = 1;
       }
     }
@@ -975,12 +975,7 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
       vel[i] += kick * inv_mass[i] * force[i];
       omega[i] += kick * inv_inertia_[i] * torque[i];
       if (after != After::kick_drift) continue;
-      pos[i] += dt * vel[i];
-      if (periodic) {
-        double z = pos[i].z();
-        if (z < z_lo || z >= opt_.z_hi_m) z -= z_len * std::floor((z - z_lo) / z_len);
-        pos[i].z() = z;
-      }
+      drift(pos[i], vel[i]);
       // Displacement relative to the cavity since the build, for both lists (see build_lists).
       const Vec3 pb = o + rot_z(next.cos, -next.sin, pos[i] - o - next.u);
       if (min_image(pb - body_build_[i]).squaredNorm() > lim2) flag = 1;

@@ -20,9 +20,8 @@
 // the list-displacement test (velocity Verlet, kick-drift-kick, with the two half kicks
 // fused); then the step's sums on one thread. Each thread keeps its blocks of particles
 // in both passes and from step to step, split to equal measured time (block_partition.hpp).
-// The barriers between them spin briefly and
-// then sleep, so a loaded machine (a thread preempted by another job) costs the waiting
-// thread its time slice, not a spinning core.
+// The barriers between them spin briefly and then sleep, so a loaded machine (a thread
+// preempted by another job) costs the waiting thread its time slice, not a spinning core.
 // Pair kernel: Hertz-Mindlin contacts are evaluated in batches (HmBatch,
 // contact/hertz_mindlin.hpp): distance tests first, then the touching pairs through a
 // vectorised kernel with the bits of the scalar law (tested). The kernel has a baseline

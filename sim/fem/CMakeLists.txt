@@ -26,5 +26,5 @@ target_include_directories(pdrig_sim_fem SYSTEM PRIVATE
   ${PDRIG_CHOLMOD_INCLUDE_DIR} ${PDRIG_SPECTRA_INCLUDE_DIR} ${PDRIG_GMSH_INCLUDE_DIR})
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # OpenMP: only to keep the caller's thread count across Gmsh sessions (gmsh_session.hpp).
-target_link_libraries(pdrig_sim_fem PUBLIC Eigen3::Eigen pdrig::config OpenMP::OpenMP_CXX
-  PRIVATE ${PDRIG_CHOLMOD_LIBRARY} ${PDRIG_GMSH_LIBRARY})
+target_link_libraries(pdrig_sim_fem PUBLIC Eigen3::Eigen pdrig::config
+  PRIVATE ${PDRIG_CHOLMOD_LIBRARY} ${PDRIG_GMSH_LIBRARY} OpenMP::OpenMP_CXX)
