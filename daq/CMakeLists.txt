@@ -20,3 +20,5 @@ add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
   PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator pdrig::daq_stream
   PRIVATE HDF5::HDF5 Threads::Threads)
+# The live recorder builds on pdrig_daq, so it comes after it.
+add_subdirectory(recorder)

@@ -8,23 +8,14 @@
 #include <vector>
 
 #include "config/analysis_config.hpp"
+#include "daq/recorder/recorder_config.hpp"
 #include "daq/session.hpp"
-#include "daq/stream/control.hpp"
 
 namespace pdrig::app::server {
 
-/// A run of the config's schedule (docs/stream-protocol.md, "Scheduled runs").
-struct ScheduledRun {
-  double at_s = 0;          ///< start, s after the schedule's origin
-  double duration_s = 0;    ///< > 0; 0 = open until the next start, an API stop or the end
-  daq::stream::RunCommand command;  ///< action start; sensor_id absent = every sensor
-};
-
-enum class ScheduleClock {
-  none,
-  first_sample,  ///< sample clock of schedule.sensor, from its first recorded frame: exact frames
-  daemon_start,  ///< wall clock from the daemon's start: acts at each sensor's next frame
-};
+// The schedule's types are the recorder's (daq/recorder), which carries it out.
+using daq::recorder::ScheduleClock;
+using daq::recorder::ScheduledRun;
 
 struct DaemonConfig {
   std::string session_prefix = "session";

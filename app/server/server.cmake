@@ -34,4 +34,4 @@ set(_web_out ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.cpp)
 file(CONFIGURE OUTPUT ${_web_out} CONTENT "${_web_cpp}" @ONLY)
 target_sources(pdrig PRIVATE ${PDRIG_SERVER_SOURCES} ${_web_out})
 # The daemon serves session reports (app/server/session_reports.cpp): compare is required.
-target_link_libraries(pdrig PRIVATE pdrig::compare nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(pdrig PRIVATE pdrig::daq_recorder pdrig::compare nlohmann_json::nlohmann_json Threads::Threads)

@@ -5,6 +5,12 @@
 
 namespace pdrig::daq::stream {
 
+std::size_t gap_reason_index(std::string_view name) {
+  for (std::size_t i = 0; i < gap_reason_count; ++i)
+    if (name == gap_reason_names[i]) return i;
+  return gap_reason_count;
+}
+
 IntegrityTracker::IntegrityTracker(double nominal_rate_hz, std::size_t axes, std::size_t window)
     : nominal_rate_hz_(nominal_rate_hz), axes_(axes), window_(window) {
   assert(axes_ > 0);
@@ -33,7 +39,7 @@ void IntegrityTracker::check_rate(const SampleBlock& b, std::vector<TrackedItem>
     c_.rate_mismatches += 1;
     TrackedItem g;
     g.is_gap = true;
-    g.reason = "rate_mismatch";
+    g.reason = gap_reason_name(GapReason::rate_mismatch);
     out.push_back(std::move(g));
     log.push_back("rate mismatch at sample " + std::to_string(b.first_sample_index) + ": stream says " +
                   std::to_string(b.sample_rate_hz) + " Hz, configured " + std::to_string(nominal_rate_hz_) + " Hz");
@@ -84,7 +90,7 @@ void IntegrityTracker::push(SampleBlock b, std::vector<TrackedItem>& out, std::v
     c_.duplicate_samples += dup;
     TrackedItem g;
     g.is_gap = true;
-    g.reason = "duplicate";
+    g.reason = gap_reason_name(GapReason::duplicate);
     out.push_back(std::move(g));
     log.push_back("duplicate samples [" + std::to_string(first) + ", " + std::to_string(first + dup) +
                   ") dropped");
@@ -97,7 +103,7 @@ void IntegrityTracker::push(SampleBlock b, std::vector<TrackedItem>& out, std::v
       c_.reordered += 1;
       TrackedItem g;
       g.is_gap = true;
-      g.reason = "reordered";
+      g.reason = gap_reason_name(GapReason::reordered);
       out.push_back(std::move(g));
       log.push_back("reordered: block at sample " + std::to_string(b.first_sample_index) +
                     " arrived after " + std::to_string(held_.size()) + " later block(s); put back in order");
@@ -131,7 +137,7 @@ void IntegrityTracker::release(std::vector<TrackedItem>& out, std::vector<std::s
     TrackedItem g;
     g.is_gap = true;
     g.lost_samples = static_cast<std::int64_t>(lost);
-    g.reason = "sequence_gap";
+    g.reason = gap_reason_name(GapReason::sequence_gap);
     c_.sequence_gaps += 1;
     c_.lost_samples += lost;
     out.push_back(std::move(g));

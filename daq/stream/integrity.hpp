@@ -14,13 +14,26 @@
 // (udp_overrun), not here.
 // Pure logic, no I/O, not thread-safe: one tracker per sensor, used by one thread.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pdrig::daq::stream {
+
+/// Why a gap marker was recorded: the `reason` of a gaps-table row
+/// (docs/recording-format.md). The one list of names; the recorder, the status
+/// JSON and the metrics index their counters by this enum.
+enum class GapReason : std::size_t { sequence_gap, udp_overrun, duplicate, reordered, rate_mismatch, source_gap };
+inline constexpr std::size_t gap_reason_count = 6;
+inline constexpr std::array<const char*, gap_reason_count> gap_reason_names = {
+    "sequence_gap", "udp_overrun", "duplicate", "reordered", "rate_mismatch", "source_gap"};
+inline const char* gap_reason_name(GapReason r) { return gap_reason_names[static_cast<std::size_t>(r)]; }
+/// Index in gap_reason_names; gap_reason_count for a name that is not in the list.
+std::size_t gap_reason_index(std::string_view name);
 
 /// A contiguous block of frames as it arrived, in m/s^2, interleaved.
 struct SampleBlock {
