@@ -8,7 +8,7 @@ add_library(pdrig_sim_dem
   engine.cpp
   scenario.cpp
   vtk_writer.cpp
-  contact/tangential.cpp
+  contact/contact_law.cpp
   contact/hertz_mindlin.cpp
   contact/linear_spring_dashpot.cpp
   contact/registry.cpp)

@@ -8,7 +8,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "sim/dem/contact/hertz_mindlin.hpp"
 #include "sim/dem/contact/kernels.hpp"
 #include "sim/dem/sphere_triangle.hpp"
 
@@ -544,10 +543,6 @@ void Engine::build_triangle_grid() {
 // ---------------------------------------------------------------------------------
 // Forces.
 
-inline ContactForce Engine::evaluate_law(const ContactGeometry& g, ContactHistory& h) const {
-  return hm_inline_ ? hertz_mindlin_force(g, h, opt_.dt_s) : law_->evaluate(g, h, opt_.dt_s);
-}
-
 void Engine::wall_forces(std::size_t i, ChunkSums& sums) {
   struct Hit { int tri; TriangleRegion region; Vec3 q; double dist; };
   Hit hits[32];
@@ -613,7 +608,7 @@ void Engine::wall_forces(std::size_t i, ChunkSums& sums) {
     g.r_star_m = r;
     g.m_star_kg = mass_[i];
     g.pair = &pc;
-    const ContactForce f = evaluate_law(g, slot.history);
+    const ContactForce f = law_->evaluate(g, slot.history, opt_.dt_s);
     f_sum += f.force_n;
     t_sum += lever.cross(f.force_n) + f.rolling_torque_nm;
     slot.point_m = point;
@@ -666,7 +661,6 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   for (int a = 0; a < nmat; ++a)
     for (int b = 0; b < nmat; ++b)
       if (materials_.has_pair(a, b)) pair_table[a * nmat + b] = &materials_.pair(a, b);
-  hm_inline_ = law_->inline_kernel() == InlineKernel::hertz_mindlin;
   // All particles of one material: every pair contact has the same constants.
   const PairConstants* uniform = nullptr;
   if (n > 0 && std::all_of(material_.begin(), material_.end(), [&](int m) { return m == material_[0]; }))
@@ -709,16 +703,9 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
 #else
   const int team = 1, tid = 0;
 #endif
-  HmBatch batch;  // per thread
+  ContactBatch batch;  // per thread
   if (uniform)  // one material pair for every contact: its constants fill the batch once
-    for (int k = 0; k < HmBatch::kCap; ++k) {
-      batch.e_star[k] = uniform->e_star_pa;
-      batch.g_star[k] = uniform->g_star_pa;
-      batch.beta[k] = uniform->beta;
-      batch.sq[k] = uniform->sqrt_st_over_sn;
-      batch.mu[k] = uniform->sliding_friction;
-      batch.mu_r[k] = uniform->rolling_friction;
-    }
+    for (int k = 0; k < ContactBatch::kCap; ++k) batch.set_constants(k, *uniform);
 // Each thread runs its own range of blocks (block_partition.hpp), rebalanced here from the
 // times of the last region. Sums stay per block, so the bits do not depend on which
 // thread ran which block.
@@ -760,12 +747,12 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
     const BlockTimer timer(blocks_, c);
     ChunkSums cs;
     const std::ptrdiff_t i_end = std::min(n, (c + 1) * kChunk);
-    if (hm_inline_) {
-      // Hertz-Mindlin in batches (HmBatch, hertz_mindlin.hpp): (1) the distance test of
-      // every listed pair, touching pairs appended to the batch without a branch (about a
-      // third of the listed pairs touch, in no predictable pattern); (2) per full batch,
-      // gather of the bodies' state, the vectorised kernel, then the results added to the
-      // owners in pair order (the order and arithmetic of a per-pair loop).
+    {
+      // Contacts in batches (ContactBatch, ContactLaw::evaluate_batch): (1) the distance
+      // test of every listed pair, touching pairs appended to the batch without a branch
+      // (about a third of the listed pairs touch, in no predictable pattern); (2) per full
+      // batch, gather of the bodies' state, the law's batch evaluation, then the results
+      // added to the owners in pair order (the order and arithmetic of a per-pair loop).
       const std::ptrdiff_t i_begin = c * kChunk;
       for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
         force[i] = Vec3::Zero();
@@ -801,16 +788,11 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
           batch.he[k] = h.tangential_energy_j;
           if (uniform) continue;  // constants filled once, at the start of the region
           const PairConstants& pc = *pair_table[material[i] * nmat + material[j]];  // checked in initialise_energy
-          batch.e_star[k] = pc.e_star_pa;
-          batch.g_star[k] = pc.g_star_pa;
-          batch.beta[k] = pc.beta;
-          batch.sq[k] = pc.sqrt_st_over_sn;
-          batch.mu[k] = pc.sliding_friction;
-          batch.mu_r[k] = pc.rolling_friction;
+          batch.set_constants(k, pc);
           any_rolling |= pc.rolling_friction > 0;
         }
         batch.any_rolling = uniform ? uniform->rolling_friction > 0 : any_rolling;
-        hertz_mindlin_batch(batch, dt);
+        law_->evaluate_batch(batch, dt);
         // The owner's sums stay in registers while its contacts follow one another.
         int cur = batch.owner[0];
         double fx = force[cur].x(), fy = force[cur].y(), fz = force[cur].z();
@@ -870,65 +852,13 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
             hist[p] = ContactHistory{};
             share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
           }
-          if (nb == HmBatch::kCap) {
+          if (nb == ContactBatch::kCap) {
             flush(nb);
             nb = 0;
           }
         }
       }
       flush(nb);
-      chunk[c] = cs;
-      continue;
-    }
-    for (std::ptrdiff_t i = c * kChunk; i < i_end; ++i) {
-      Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-      const Vec3 xi = pos[i], vi = vel[i], wi = omega[i];
-      const double ri = radius[i], inv_mi = inv_mass[i];
-      const PairConstants* const* pc_row = pair_table.data() + material[i] * nmat;
-      const int p_end = nbr_offset[i + 1];
-      for (int p = nbr_offset[i]; p < p_end; ++p) {
-        const int j = nbr_j[p];
-        Vec3 d = xi - pos[j];
-        if (periodic) d.z() -= z_len * std::nearbyint(d.z() / z_len);
-        const double rj = radius[j];
-        const double rs = ri + rj;
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= rs * rs) {
-          if (active[p]) {
-            hist[p] = ContactHistory{};
-            active[p] = 0;
-            share[slot[p]] = PairShare{Vec3::Zero(), Vec3::Zero()};
-          }
-          continue;
-        }
-        ++contacts;
-        active[p] = 1;
-        const double dist = std::sqrt(dist2);
-        const Vec3 nrm = d * (1.0 / dist);
-        const double overlap = rs - dist;
-        const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-        ContactGeometry g;
-        g.normal = nrm;
-        g.overlap_m = overlap;
-        g.v_rel_m_per_s = (vi - ai * wi.cross(nrm)) - (vel[j] + aj * omega[j].cross(nrm));
-        g.omega_rel_rad_per_s = wi - omega[j];
-        g.r_star_m = ri * rj / rs;
-        g.m_star_kg = 1.0 / (inv_mi + inv_mass[j]);
-        g.pair = pc_row[material[j]];  // checked in initialise_energy
-        const ContactForce cf = law_->evaluate(g, hist[p], dt);
-        const Vec3 nxf = nrm.cross(cf.force_n);
-        f += cf.force_n;
-        tq += -ai * nxf + cf.rolling_torque_nm;
-        PairShare& sh = share[slot[p]];
-        sh.force_n = -cf.force_n;
-        sh.torque_nm = -aj * nxf - cf.rolling_torque_nm;
-        cs.e_el += cf.elastic_energy_j;
-        cs.d_n += cf.dissipated_normal_j;
-        cs.d_f += cf.dissipated_friction_j;
-        cs.d_r += cf.dissipated_rolling_j;
-      }
-      force[i] = f;
-      torque[i] = tq;
     }
     chunk[c] = cs;
   }

@@ -22,9 +22,10 @@
 // in both passes and from step to step, split to equal measured time (block_partition.hpp).
 // The barriers between them spin briefly and then sleep, so a loaded machine (a thread
 // preempted by another job) costs the waiting thread its time slice, not a spinning core.
-// Pair kernel: Hertz-Mindlin contacts are evaluated in batches (HmBatch,
-// contact/hertz_mindlin.hpp): distance tests first, then the touching pairs through a
-// vectorised kernel with the bits of the scalar law (tested). The kernel has a baseline
+// Pair kernel: the pair loop tests the distance of every listed pair and hands the
+// touching ones to the contact law in batches (ContactLaw::evaluate_batch,
+// contact/contact_batch.hpp); Hertz-Mindlin evaluates them in a vectorised kernel with
+// the bits of its scalar law (tested). The kernel has a baseline
 // x86-64 and an x86-64-v3 (AVX2) build picked at load time; the library builds with
 // -ffp-contract=off, so both give the same bits: the kernel adds no dependence on the
 // CPU (the C library's own per-CPU variants, e.g. of sin/cos for the mesh pose, may).
@@ -217,7 +218,6 @@ class Engine {
   /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
   void end_of_step(After after);
   MeshPose mesh_pose_at(double t) const;
-  [[gnu::always_inline]] inline ContactForce evaluate_law(const ContactGeometry& g, ContactHistory& h) const;
   void build_lists();
   void resort();
   void build_triangle_grid();
@@ -252,7 +252,6 @@ class Engine {
   std::vector<ChunkSums> chunk_;
   BlockPartition blocks_;  // force_pass's blocks per thread (both passes)
   double elastic_now_j_ = 0;  // stored elastic energy at the last force evaluation
-  bool hm_inline_ = false;    // law is Hertz-Mindlin: call its kernel inline
   double max_radius_ = 0;
 
   // Half neighbour list (CSR by owner i < j) with per-pair history and partner results.

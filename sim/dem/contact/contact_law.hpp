@@ -7,11 +7,15 @@
 // Conventions: n is the unit normal pointing from body j (or the wall) to body i;
 // v_rel is the velocity of i's material point at the contact minus j's; omega_rel is
 // omega_i - omega_j. The force returned acts on i; j receives its negative.
-// Threading: evaluate() is const and called concurrently for different contacts.
+// Threading: evaluate() and evaluate_batch() are const and called concurrently for
+// different contacts.
+// A new model is a file with its class and make_* function, and one row in registry.cpp
+// (STYLE.md "Adding a contact model"); the engine knows models only through this interface.
 #include <memory>
 #include <string>
 
 #include "config/params.hpp"
+#include "sim/dem/contact/contact_batch.hpp"
 #include "sim/dem/material.hpp"
 #include "sim/dem/vec3.hpp"
 
@@ -43,22 +47,16 @@ struct ContactForce {
   double dissipated_rolling_j = 0;     // this step, rolling resistance
 };
 
-/// Laws whose evaluate() the engine may call as an inline function of the same arithmetic
-/// (a speed path only: `none`, the default, goes through the virtual call).
-enum class InlineKernel { none, hertz_mindlin };
-
 class ContactLaw {
  public:
   virtual ~ContactLaw() = default;
   virtual ContactForce evaluate(const ContactGeometry& g, ContactHistory& h, double dt_s) const = 0;
-  virtual InlineKernel inline_kernel() const { return InlineKernel::none; }
+  /// The engine's particle pairs, many at a time (contact_batch.hpp). The default derives
+  /// each contact's geometry and calls evaluate(); a law overrides it with a kernel of the
+  /// same bits (vectorised across contacts, say) and tests that it has them.
+  virtual void evaluate_batch(ContactBatch& b, double dt_s) const;
   virtual std::string name() const = 0;
 };
-
-/// Shared tail of both laws: tangential spring-dashpot with Coulomb limit and the constant
-/// directional rolling torque. `s_t` and `c_t` are the tangential stiffness and damping.
-ContactForce finish_tangential_and_rolling(const ContactGeometry& g, ContactHistory& h, double dt_s,
-                                           double f_normal_n, double s_t, double c_t);
 
 /// Builds the law named `name` from its parameter object (registry.cpp).
 std::unique_ptr<ContactLaw> make_contact_law(const std::string& name, const config::Params& params);

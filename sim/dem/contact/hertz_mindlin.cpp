@@ -3,8 +3,9 @@
 // `model hertz tangential history`):
 //   S_n = 2 E* sqrt(R* d), S_t = 8 G* sqrt(R* d),
 //   F_n = 4/3 E* sqrt(R*) d^1.5 - c_n v_n, c = -2 sqrt(5/6) beta sqrt(S m*).
-// No tensile cut-off of the damped normal force (LIGGGHTS default). The arithmetic is in
-// hertz_mindlin.hpp, which the engine inlines into its force loop.
+// No tensile cut-off of the damped normal force (LIGGGHTS default). The scalar arithmetic
+// is hertz_mindlin.hpp (normal part) and tangential.hpp (the tangential law); the batched
+// kernel below repeats it without branches and is tested against it bit for bit.
 #include "sim/dem/contact/hertz_mindlin.hpp"
 
 namespace pdrig::sim::dem {
@@ -16,16 +17,16 @@ class HertzMindlin final : public ContactLaw {
   ContactForce evaluate(const ContactGeometry& g, ContactHistory& h, double dt_s) const override {
     return hertz_mindlin_force(g, h, dt_s);
   }
-  InlineKernel inline_kernel() const override { return InlineKernel::hertz_mindlin; }
+  void evaluate_batch(ContactBatch& b, double dt_s) const override { hertz_mindlin_batch(b, dt_s); }
   std::string name() const override { return "hertz_mindlin"; }
 };
 
 template <bool kRolling>
-[[gnu::always_inline]] inline void hm_batch_body(HmBatch& b, double dt) {
+[[gnu::always_inline]] inline void hm_batch_body(ContactBatch& b, double dt) {
   constexpr double k_damp = -1.8257418583505538;  // -2 sqrt(5/6), as hertz_mindlin_kernel
   const int n = b.n;
   for (int k = 0; k < n; ++k) {
-    // Geometry as the engine's scalar pair loop.
+    // Geometry as ContactLaw::evaluate_batch derives it.
     const double dist = std::sqrt(b.dist2[k]);
     const double inv_dist = 1.0 / dist;
     const double nx = inv_dist * b.dx[k], ny = inv_dist * b.dy[k], nz = inv_dist * b.dz[k];
@@ -54,7 +55,8 @@ template <bool kRolling>
     const double f_n = (2.0 / 3.0) * s_n * d - c_n * v_n;
     const double vtx = vx - v_n * nx, vty = vy - v_n * ny, vtz = vz - v_n * nz;
 
-    // Spring rotated into the tangent plane, length kept; then the increment.
+    // Tangential law (tangential_force): spring rotated into the tangent plane, length
+    // kept; then the increment.
     const double x0 = b.hx[k], y0 = b.hy[k], z0 = b.hz[k];
     const double len0_sq = x0 * x0 + y0 * y0 + z0 * z0;
     const double xn = x0 * nx + y0 * ny + z0 * nz;
@@ -136,7 +138,7 @@ template <bool kRolling>
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("default", "arch=x86-64-v3")))
 #endif
-void hertz_mindlin_batch(HmBatch& b, double dt_s) {
+void hertz_mindlin_batch(ContactBatch& b, double dt_s) {
   if (b.any_rolling)
     hm_batch_body<true>(b, dt_s);
   else

@@ -42,15 +42,6 @@ inline double hertz_elastic_energy_j(double e_star_pa, double r_star_m, double o
 inline double hertz_normal_stiffness_n_per_m(double e_star_pa, double r_star_m, double overlap_m) {
   return 2.0 * e_star_pa * std::sqrt(r_star_m * overlap_m);
 }
-/// Mindlin tangential stiffness S_t = 8 G* sqrt(R* d) [N/m].
-inline double mindlin_tangential_stiffness_n_per_m(double g_star_pa, double r_star_m, double overlap_m) {
-  return 8.0 * g_star_pa * std::sqrt(r_star_m * overlap_m);
-}
-/// Damping coefficient c = -2 sqrt(5/6) beta sqrt(S m*) [N s/m] (>= 0).
-inline double hertz_damping_n_s_per_m(double beta, double stiffness_n_per_m, double m_star_kg) {
-  return -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness_n_per_m * m_star_kg);
-}
-
 /// Maximum Hertz overlap of an elastic impact at normal speed v [m]:
 /// d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)  (Johnson eq. 11.23).
 inline double hertz_max_overlap_m(double e_star_pa, double r_star_m, double m_star_kg, double v_m_per_s) {

@@ -7,6 +7,7 @@
 
 #include "sim/dem/contact/hertz_mindlin.hpp"
 #include "sim/dem/contact/kernels.hpp"
+#include "sim/dem/contact/tangential.hpp"
 #include "tests/verification/dem/dem_setup.hpp"
 
 namespace pdrig::test::dem {
@@ -68,20 +69,20 @@ TEST(DemContactLaws, hertz_mindlin_caps_the_tangential_force_at_coulomb) {
   EXPECT_GT(f.dissipated_friction_j, 0.0);
 }
 
-// The engine's batched kernel (vectorised, dispatched per CPU) against the registered
-// law's scalar evaluate() on the same geometry: the same bits for every contact (new and
-// old springs, springs out of the tangent plane, stick and Coulomb slip, with and
-// without rolling resistance), so the speed path is the law. Both are built without FMA
-// contraction (-ffp-contract=off, here and in the library).
-TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
+// A law's batch evaluation (the engine's particle pairs) against its scalar evaluate() on
+// the same geometry, derived here as the engine's contact convention defines it: the same
+// bits for every contact (new and old springs, springs out of the tangent plane, stick and
+// Coulomb slip, with and without rolling resistance). For Hertz-Mindlin that is the
+// vectorised kernel (dispatched per CPU), for other laws the interface's generic loop.
+// Both are built without FMA contraction (-ffp-contract=off, here and in the library).
+void expect_batch_has_the_bits_of_evaluate(const ContactLaw& cl) {
   MaterialTable rolling = rig_materials(0.5, 0.3, 0.02), plain = rig_materials(0.7, 0.2, 0.0);
   const PairConstants* pcs[2] = {&rolling.pair(0, 0), &plain.pair(0, 1)};
-  auto hm = law("hertz_mindlin");
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
   const double dt = 2.66e-7;
-  HmBatch b;
-  b.n = HmBatch::kCap;
+  ContactBatch b;
+  b.n = ContactBatch::kCap;
   b.any_rolling = true;
   std::vector<ContactGeometry> geo(b.n);
   std::vector<ContactHistory> hist(b.n);
@@ -107,9 +108,9 @@ TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
     b.vix[k] = vi.x(); b.viy[k] = vi.y(); b.viz[k] = vi.z(); b.vjx[k] = vj.x(); b.vjy[k] = vj.y(); b.vjz[k] = vj.z();
     b.wix[k] = wi.x(); b.wiy[k] = wi.y(); b.wiz[k] = wi.z(); b.wjx[k] = wj.x(); b.wjy[k] = wj.y(); b.wjz[k] = wj.z();
     b.hx[k] = h.tangential_m.x(); b.hy[k] = h.tangential_m.y(); b.hz[k] = h.tangential_m.z(); b.he[k] = h.tangential_energy_j;
-    b.e_star[k] = pc.e_star_pa; b.g_star[k] = pc.g_star_pa; b.beta[k] = pc.beta; b.sq[k] = pc.sqrt_st_over_sn;
-    b.mu[k] = pc.sliding_friction; b.mu_r[k] = pc.rolling_friction;
-    // The geometry as the engine derives it for the scalar law.
+    b.set_constants(k, pc);
+    // The geometry by the convention of contact_law.hpp: n = d/|d|, contact point -a_i n
+    // from i and +a_j n from j, v_rel the contact-point velocity of i relative to j.
     const double dist = std::sqrt(b.dist2[k]);
     ContactGeometry& g = geo[k];
     const double inv = 1.0 / dist;
@@ -124,9 +125,9 @@ TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
     g.pair = &pc;
     hist[k] = h;
   }
-  hertz_mindlin_batch(b, dt);
+  cl.evaluate_batch(b, dt);
   for (int k = 0; k < b.n; ++k) {
-    const ContactForce f = hm->evaluate(geo[k], hist[k], dt);
+    const ContactForce f = cl.evaluate(geo[k], hist[k], dt);
     const double fn = f.force_n.dot(geo[k].normal);
     slips += (f.force_n - fn * geo[k].normal).norm() >= (1.0 - 1e-12) * pcs[k % 2]->sliding_friction * std::abs(f.normal_force_n);
     const Vec3 nxf = geo[k].normal.cross(f.force_n);
@@ -145,6 +146,46 @@ TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
   EXPECT_GT(slips, 5);             // both branches of the Coulomb test are exercised
   EXPECT_LT(slips, b.n - 5);
   EXPECT_GT(fresh, 5);
+}
+
+TEST(DemContactLaws, batched_hertz_mindlin_has_the_bits_of_the_scalar_law) {
+  expect_batch_has_the_bits_of_evaluate(*law("hertz_mindlin"));
+}
+
+TEST(DemContactLaws, generic_batch_of_the_linear_law_has_the_bits_of_its_evaluate) {
+  expect_batch_has_the_bits_of_evaluate(*law("linear_spring_dashpot", {{"reference_velocity_m_per_s", 1.0}}));
+}
+
+// The linear law shares the tangential law with Hertz-Mindlin (tangential.hpp): with the
+// same normal force, stiffness and damping both give the same tangential force and spring.
+TEST(DemContactLaws, tangential_law_is_one_definition_for_every_model) {
+  MaterialTable t = rig_materials(0.5, 0.3, 0.02);
+  ContactGeometry g;
+  g.normal = Vec3(0.6, 0.0, 0.8);
+  g.overlap_m = 1e-6;
+  g.v_rel_m_per_s = Vec3(0.3, -0.2, 0.1);
+  g.omega_rel_rad_per_s = Vec3(5, 0, -3);
+  g.r_star_m = 5e-4;
+  g.m_star_kg = 4e-5;
+  g.pair = &t.pair(0, 0);
+  const PairConstants& p = *g.pair;
+  const double dt = 1e-7;
+  ContactHistory h_hm{Vec3(1e-8, 2e-8, -1e-8), 1e-10}, h_ts = h_hm;
+  const ContactForce hm = law("hertz_mindlin")->evaluate(g, h_hm, dt);
+  // Hertz-Mindlin's normal force, stiffness and damping by PHYSICS.md section 3.
+  const double v_n = g.v_rel_m_per_s.dot(g.normal);
+  const double s_n = 2 * p.e_star_pa * std::sqrt(g.r_star_m * g.overlap_m);
+  const double s_t = 8 * p.g_star_pa * std::sqrt(g.r_star_m * g.overlap_m);
+  const double c_n = -2 * std::sqrt(5.0 / 6.0) * p.beta * std::sqrt(s_n * g.m_star_kg);
+  const double c_t = -2 * std::sqrt(5.0 / 6.0) * p.beta * std::sqrt(s_t * g.m_star_kg);
+  const ContactForce ts = tangential_and_rolling(g, h_ts, dt, hm.normal_force_n, v_n, s_t, c_t);
+  EXPECT_NEAR(hm.normal_force_n, 2.0 / 3.0 * s_n * g.overlap_m - c_n * v_n, 1e-12 * std::abs(hm.normal_force_n));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(ts.force_n[k], hm.force_n[k], 1e-12 * hm.force_n.norm());
+    EXPECT_NEAR(h_ts.tangential_m[k], h_hm.tangential_m[k], 1e-12 * h_hm.tangential_m.norm());
+    EXPECT_EQ(ts.rolling_torque_nm[k], hm.rolling_torque_nm[k]);
+  }
+  EXPECT_NEAR(ts.dissipated_friction_j, hm.dissipated_friction_j, 1e-12 * std::abs(hm.dissipated_friction_j) + 1e-30);
 }
 
 TEST(DemContactLaws, rolling_resistance_is_a_constant_torque_against_relative_spin) {
