@@ -7,8 +7,16 @@ add_executable(pdrig
   sim_session.cpp
   sweep_plan.cpp
   sweep_local.cpp
+  calibration_spec.cpp
+  calibration_problem.cpp
+  calibration_fit.cpp
+  calibration_output.cpp
   ${PDRIG_COMMAND_SOURCES})
 target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::config Boost::program_options HDF5::HDF5)
+# pdrig calibrate: NLopt's bounded global and local optimisers (Debian libnlopt-cxx-dev),
+# Eigen for the curvature.
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+target_link_libraries(pdrig PRIVATE PkgConfig::NLOPT Eigen3::Eigen)
 # Libraries added by later folders (sim, compare) link here when present.
 foreach(lib IN ITEMS pdrig::sim pdrig::compare)
   if(TARGET ${lib})

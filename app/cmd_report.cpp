@@ -11,7 +11,7 @@ namespace pdrig::app {
 
 int run_report(int argc, char** argv) {
   const std::string usage =
-      "usage: pdrig report SESSION.h5 [--sim SIM.h5] --out DIR [options]\n\n"
+      "usage: pdrig report SESSION.h5 [--sim SIM.h5 [--uncalibrated-sim SIM0.h5]] --out DIR [options]\n\n"
       "Writes DIR/report.html: one self-contained page (inline SVG, no network needed, prints\n"
       "to PDF from the browser) with spectra per speed (with and without particles; measured\n"
       "dashed, simulated solid; mesh harmonics marked), RMS against filling rate, the tables\n"
@@ -22,6 +22,9 @@ int run_report(int argc, char** argv) {
   opts.add_options()
     ("session", po::value<std::vector<std::string>>()->multitoken(), "SESSION.h5 (the measured session)")
     ("sim", po::value<std::string>(), "simulated session to compare with")
+    ("uncalibrated-sim", po::value<std::string>(),
+     "with --sim from a calibrated case (pdrig calibrate): the simulation before calibration; adds before/after "
+     "spectra per speed")
     ("out,o", po::value<std::string>(), "output folder (created if missing)")
     ("axis", po::value<std::string>()->default_value("x"), "axis whose spectra are drawn")
     ("max-hz", po::value<double>(), "upper frequency of the spectrum figures [Hz] (default: Nyquist)")
@@ -63,6 +66,10 @@ int run_report(int argc, char** argv) {
   const std::string session = (*vm)["session"].as<std::vector<std::string>>()[0];
   std::optional<std::filesystem::path> sim;
   if (vm->count("sim")) sim = (*vm)["sim"].as<std::string>();
+  if (vm->count("uncalibrated-sim")) {
+    if (!sim) throw config::ConfigError("--uncalibrated-sim needs --sim (the simulation of the calibrated case)");
+    o.uncalibrated_sim = (*vm)["uncalibrated-sim"].as<std::string>();
+  }
   Progress progress(!(*vm)["quiet"].as<bool>());
   const auto html = compare::write_report(session, sim, (*vm)["out"].as<std::string>(), cfg, o,
                                           [&](std::size_t i, std::size_t n, const std::string& label) {

@@ -135,6 +135,38 @@ Figure finish(svg::Plot&& p, const std::string& caption) {
   return out;
 }
 
+std::string rms_error_text(double s, double m) {
+  return std::isfinite(s) && m > 0 ? plain(100 * (s - m) / m, "%+.1f") + " %" : "n/a";
+}
+
+/// No-particle spectra at one speed before and after calibration (docs/calibrate.md).
+Figure calibration_figure(const daq::RunResult& m0, const SessionAnalysis& before, const SessionAnalysis& after,
+                          double rpm, const std::string& axis, double max_hz, int harmonics, double range_db) {
+  SpectrumFigure f = spectrum_figure("spectra-" + speed_tag(rpm) + "-calibration",
+                                     "Calibration: spectra without particles before and after, " + speed_text(rpm) +
+                                         ", axis " + axis,
+                                     m0, max_hz, harmonics);
+  add_spectrum(f, "measured 0 %", m0, axis, svg::Stroke::dashed, color_measured, max_hz);
+  std::string caption = "No-particle run at " + speed_text(rpm) + ": measured dashed; the simulation";
+  const char* names[] = {"before calibration", "after calibration"};
+  const SessionAnalysis* sides[] = {&before, &after};
+  for (int k = 0; k < 2; ++k) {
+    const std::size_t i = find_run(*sides[k], rpm, 0.0);
+    if (i == npos) {
+      caption += std::string(k ? "; " : " ") + names[k] + ": no run at this speed";
+      continue;
+    }
+    const daq::RunResult& r = sides[k]->runs[i];
+    add_spectrum(f, std::string("simulated 0 % ") + names[k], r, axis, svg::Stroke::solid,
+                 k ? color_simulated : color_simulated_0, max_hz);
+    const std::size_t am = axis_of(m0, axis), as = axis_of(r, axis);
+    caption += std::string(k ? "; " : " ") + names[k] + " (" + sides[k]->path.filename().string() +
+               "): vector RMS error " + rms_error_text(r.vector_rms, m0.vector_rms) + ", " + axis + " RMS error " +
+               (am != npos && as != npos ? rms_error_text(r.axes[as].stats.rms, m0.axes[am].stats.rms) : "n/a");
+  }
+  return finish(std::move(f), caption + ".", range_db);
+}
+
 double max_frequency(const SessionAnalysis& m, const SessionAnalysis* s, const ReportOptions& o) {
   double nyq = INFINITY;
   for (const auto& r : m.runs) nyq = std::min(nyq, r.sample_rate_hz / 2);
@@ -344,7 +376,8 @@ json session_block(const SessionAnalysis& s) {
 
 }  // namespace
 
-Report build_report(const SessionAnalysis& m, const SessionAnalysis* s, const ReportOptions& o) {
+Report build_report(const SessionAnalysis& m, const SessionAnalysis* s, const ReportOptions& o,
+                    const SessionAnalysis* u) {
   if (m.runs.empty()) throw config::ConfigError(m.path.string() + ": the session holds no runs");
   if (axis_of(m.runs[0], o.axis) == npos)
     throw config::ConfigError("report axis " + o.axis + ": " + m.path.string() + " has no such axis");
@@ -414,6 +447,8 @@ Report build_report(const SessionAnalysis& m, const SessionAnalysis* s, const Re
                                        (s0 == npos ? " (no simulated run without particles)." : "."),
                                    o.spectrum_range_db));
     }
+    if (s && u && m0 != npos)
+      rep.figures.push_back(calibration_figure(m.runs[m0], *u, *s, rpm, axis, max_hz, K, o.spectrum_range_db));
     if (s && mbest != npos) {
       // The simulated run paired with the measured best run.
       std::size_t sp = npos;
@@ -479,6 +514,7 @@ Report build_report(const SessionAnalysis& m, const SessionAnalysis* s, const Re
                {{"axis", o.axis}, {"spectrum_max_hz", max_hz}, {"spectrum_range_db", o.spectrum_range_db}}},
               {"measured", session_block(m)},
               {"simulated", s ? session_block(*s) : json(nullptr)},
+              {"uncalibrated", u ? session_block(*u) : json(nullptr)},
               {"comparison", s ? to_json(*rep.comparison, m, *s) : json(nullptr)},
               {"figures", figs}};
 
@@ -659,7 +695,9 @@ std::filesystem::path write_report(const std::filesystem::path& session,
   const SessionAnalysis m = analyze_session(session, cfg, progress);
   std::optional<SessionAnalysis> s;
   if (simulated) s = analyze_session(*simulated, cfg, progress);
-  const Report rep = build_report(m, s ? &*s : nullptr, options);
+  std::optional<SessionAnalysis> u;
+  if (options.uncalibrated_sim) u = analyze_session(*options.uncalibrated_sim, cfg, progress);
+  const Report rep = build_report(m, s ? &*s : nullptr, options, u ? &*u : nullptr);
   return write_report_files(rep, out_dir, m, s ? &*s : nullptr);
 }
 

@@ -32,6 +32,9 @@ struct ReportOptions {
   double spectrum_range_db = 80;        ///< spectrum y axis spans this far below the highest peak
   CompareOptions compare;               ///< used when a simulated session is given
   std::string title;                    ///< empty: "pdrig report: <session_id>"
+  /// The simulation before calibration (pdrig calibrate, docs/calibrate.md): adds the
+  /// spectra-<rpm>rpm-calibration figures (measured 0 %, simulated 0 % before and after).
+  std::optional<std::filesystem::path> uncalibrated_sim;
 };
 
 struct Figure {
@@ -51,7 +54,9 @@ struct Report {
 
 /// Builds figures, tables, JSON and the HTML from analysed sessions. Throws
 /// config::ConfigError for bad options (e.g. an axis neither session has).
-Report build_report(const SessionAnalysis& measured, const SessionAnalysis* simulated, const ReportOptions& options);
+/// `uncalibrated`: the analysed options.uncalibrated_sim, when given.
+Report build_report(const SessionAnalysis& measured, const SessionAnalysis* simulated, const ReportOptions& options,
+                    const SessionAnalysis* uncalibrated = nullptr);
 
 /// Analyses `session` (and `simulated`) with `cfg` and returns the HTML page: for
 /// callers that serve the page (the daemon) rather than write a folder.

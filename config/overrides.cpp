@@ -17,6 +17,20 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
     const auto dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (key.empty()) throw ConfigError(origin + ": --set " + assignment + ": empty key in the path");
+    const std::string here = path.substr(0, dot);
+    if (node->is_array()) {  // an element of an array by its 0-based index, e.g. transmission_error.0
+      const bool digits = key.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits || key.size() > 9 || std::stoul(key) >= node->size())
+        throw ConfigError(origin + ": --set " + path + ": " + here + ": expected a 0-based index below " +
+                          std::to_string(node->size()) + " into the array " + path.substr(0, start ? start - 1 : 0));
+      node = &(*node)[std::stoul(key)];
+      if (dot == std::string::npos) {
+        *node = value;
+        return;
+      }
+      start = dot + 1;
+      continue;
+    }
     if (!node->is_object())
       throw ConfigError(origin + ": --set " + path + ": " + path.substr(0, start ? start - 1 : 0) + " is not an object");
     if (dot == std::string::npos) {
@@ -24,7 +38,7 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
       return;
     }
     if (!node->contains(key))
-      throw ConfigError(origin + ": --set " + path + ": no key " + path.substr(0, dot) + " in the configuration");
+      throw ConfigError(origin + ": --set " + path + ": no key " + here + " in the configuration");
     node = &(*node)[key];
     start = dot + 1;
   }

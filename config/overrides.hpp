@@ -3,7 +3,8 @@
 // The value is parsed as JSON (numbers, booleans, arrays, objects, quoted strings) and
 // taken as a plain string when it is not JSON. Every object on the path must exist, so
 // a misspelt path is an error naming it; the last key may be new (the loader's finish()
-// then rejects it if it is unknown).
+// then rejects it if it is unknown). A path element that meets an array is a 0-based
+// index into it (`gear_pair.transmission_error.0.amplitude_um`) and must exist.
 
 #include <string>
 #include <vector>

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: installs dependencies, builds, analyses the
 # shipped sample session (synthetic bench data, 3 speeds x 12 filling rates), prints
-# the RMS table with the best filling rate per speed, simulates the quick case and
-# writes the comparison report. Everything goes to out/demo/.
+# the RMS table with the best filling rate per speed, simulates the quick case,
+# calibrates it on the sample session's no-particle runs, predicts the particle runs with
+# the calibrated case and writes the comparison report. Everything goes to out/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -37,7 +38,25 @@ $pdrig analyze recordings/synthetic-bench-session.h5 --out "$out" --quiet
 echo
 # Quick simulation case (300 rpm, no particles and 88 %: gear model + DEM damper slice).
 $pdrig sim --config config/sim/quick.json --out "$out/sim-quick.h5" --quiet
-$pdrig report recordings/synthetic-bench-session.h5 --sim "$out/sim-quick.h5" --out "$out/report" --quiet
+# Calibration (docs/calibrate.md): fit the quick case's uncertain gear parameters to the
+# sample session's no-particle runs at 300, 600 and 1000 rpm. The sample session is
+# SYNTHETIC (bench emulator, not a bench): the fit shows the workflow, not the rig.
+echo "calibrating config/sim/quick.json on the no-particle runs of the SYNTHETIC sample session"
+$pdrig calibrate recordings/synthetic-bench-session.h5 --config config/sim/quick.json \
+  --parameter gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9 \
+  --parameter gear_pair.mesh_damping_ratio=0.01:0.2 \
+  --parameter gear_pair.transmission_error.0.amplitude_um=0.05:20 \
+  --parameter gear_pair.transmission_error.1.amplitude_um=0.02:10 \
+  --out "$out/quick-calibrated.json" --quiet | tee "$out/calibration.txt"
+# Prediction with the calibrated case: the particle run (88 %) is simulated, not fitted;
+# the nominal case is simulated at the same points for the before/after figures.
+rm -rf "$out/sim-calibrated.h5.points"
+$pdrig sweep --config "$out/quick-calibrated.json" --speed-rpm 300,600,1000 --fill 0.88 \
+  --out "$out/sim-calibrated.h5" --quiet > /dev/null
+$pdrig sim --config config/sim/quick.json --speed-rpm 300,600,1000 --fill 0 --out "$out/sim-nominal.h5" --quiet
+$pdrig report recordings/synthetic-bench-session.h5 --sim "$out/sim-calibrated.h5" \
+  --uncalibrated-sim "$out/sim-nominal.h5" --out "$out/report" --quiet \
+  --title "pdrig demo: calibrated quick case against the SYNTHETIC sample session"
 echo
 echo "demo outputs in $(pwd)/$out"
 echo "report: $(pwd)/$out/report/report.html"

@@ -40,3 +40,25 @@ TEST(Overrides, bad_paths_name_what_is_wrong) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Overrides, array_elements_by_index) {
+  json j = json::parse(R"({"gear_pair": {"transmission_error": [{"order": 1, "amplitude_um": 5}, {"order": 2, "amplitude_um": 2}]}})");
+  apply_override(j, "gear_pair.transmission_error.1.amplitude_um=3.5", "case.json");
+  EXPECT_EQ(j["gear_pair"]["transmission_error"][1]["amplitude_um"], 3.5);
+  EXPECT_EQ(j["gear_pair"]["transmission_error"][0]["amplitude_um"], 5);
+  apply_override(j, "gear_pair.transmission_error.0={\"order\": 3, \"amplitude_um\": 1}", "case.json");
+  EXPECT_EQ(j["gear_pair"]["transmission_error"][0]["order"], 3);
+  try {
+    apply_override(j, "gear_pair.transmission_error.2.amplitude_um=1", "case.json");
+    FAIL() << "index past the end accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "case.json: --set gear_pair.transmission_error.2.amplitude_um: "
+                                     "gear_pair.transmission_error.2: expected a 0-based index below 2 into the array "
+                                     "gear_pair.transmission_error");
+  }
+  EXPECT_THROW(apply_override(j, "gear_pair.transmission_error.x.order=1", "case.json"), ConfigError);
+}
+
+}  // namespace

@@ -1,0 +1,268 @@
+#include "app/calibration_fit.hpp"
+
+#include <Eigen/Dense>
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pdrig::app {
+
+namespace {
+
+constexpr double failed_objective = 1e12;  // a candidate the simulator cannot run
+
+struct Search {
+  CalibrationEvaluator& evaluator;
+  const FitProgress& progress;
+  std::string stage;
+  std::vector<double> best_u;
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t failed = 0;
+
+  double score(const std::vector<double>& u) {
+    auto e = evaluator.evaluate({u});
+    const double f = e[0].failed ? failed_objective : e[0].objective.value;
+    if (e[0].failed) ++failed;
+    if (f < best) {
+      best = f;
+      best_u = u;
+    }
+    if (progress) progress(stage, evaluator.evaluations(), best);
+    return f;
+  }
+};
+
+double nlopt_objective(unsigned n, const double* x, double*, void* data) {
+  return static_cast<Search*>(data)->score(std::vector<double>(x, x + n));
+}
+
+void run_stage(Search& s, nlopt::algorithm algorithm, const std::string& name, int evaluations,
+               const std::vector<double>& start) {
+  const std::size_t n = start.size();
+  nlopt::opt opt(algorithm, static_cast<unsigned>(n));
+  opt.set_lower_bounds(std::vector<double>(n, 0.0));
+  opt.set_upper_bounds(std::vector<double>(n, 1.0));
+  opt.set_min_objective(&nlopt_objective, &s);
+  opt.set_maxeval(evaluations);
+  nlopt::srand(1);  // CRS2 and ISRES draw random points: the same fit every time
+  if (algorithm == nlopt::LN_BOBYQA) {
+    opt.set_xtol_abs(1e-6);
+    opt.set_initial_step(0.05);
+  }
+  s.stage = name;
+  std::vector<double> x = start;
+  double f = 0;
+  try {
+    opt.optimize(x, f);
+  } catch (const nlopt::roundoff_limited&) {
+    // Converged as far as the objective's resolution allows; the best point is kept.
+  } catch (const nlopt::forced_stop&) {
+  }
+}
+
+/// Central (one-sided at a bound) differences of the residual vector, one batch.
+Eigen::MatrixXd jacobian(CalibrationEvaluator& ev, const std::vector<double>& u, const Evaluation& at, double h,
+                         std::size_t& failed) {
+  const std::size_t n = u.size(), m = at.objective.residuals.size();
+  std::vector<std::vector<double>> batch;
+  std::vector<double> lo(n), hi(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    lo[j] = std::max(0.0, u[j] - h);
+    hi[j] = std::min(1.0, u[j] + h);
+    auto a = u, b = u;
+    a[j] = lo[j];
+    b[j] = hi[j];
+    batch.push_back(a);
+    batch.push_back(b);
+  }
+  const auto e = ev.evaluate(batch);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
+  for (std::size_t j = 0; j < n; ++j) {
+    const Evaluation& a = e[2 * j];
+    const Evaluation& b = e[2 * j + 1];
+    if (a.failed || b.failed || a.objective.residuals.size() != m || b.objective.residuals.size() != m) {
+      failed += 1;
+      J.col(static_cast<Eigen::Index>(j)).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    for (std::size_t i = 0; i < m; ++i)
+      J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+          (b.objective.residuals[i] - a.objective.residuals[i]) / (hi[j] - lo[j]);
+  }
+  return J;
+}
+
+/// Levenberg-Marquardt on the residual vector from `at` (F is a sum of squares, so a
+/// Gauss-Newton model converges where BOBYQA's quadratic model of F stalls on a small,
+/// slightly rough objective). Each Jacobian is one parallel batch. On return `J` is the
+/// Jacobian at `at`.
+void refine(CalibrationEvaluator& ev, Search& s, Evaluation& at, Eigen::MatrixXd& J, double h, std::size_t& failed,
+            int iterations) {
+  s.stage = "refinement (Levenberg-Marquardt)";
+  double lambda = 1e-3;
+  J = jacobian(ev, at.u, at, h, failed);
+  for (int it = 0; it < iterations && J.allFinite(); ++it) {
+    const Eigen::Map<const Eigen::VectorXd> r(at.objective.residuals.data(),
+                                              static_cast<Eigen::Index>(at.objective.residuals.size()));
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    bool accepted = false;
+    for (int attempt = 0; attempt < 4 && !accepted; ++attempt, lambda *= 10) {
+      Eigen::MatrixXd D = A;
+      for (Eigen::Index k = 0; k < A.rows(); ++k) D(k, k) += lambda * A(k, k) + 1e-12;
+      const Eigen::VectorXd step = D.ldlt().solve(-g);
+      std::vector<double> u = at.u;
+      double moved = 0;
+      for (std::size_t j = 0; j < u.size(); ++j) {
+        const double v = std::clamp(u[j] + step(static_cast<Eigen::Index>(j)), 0.0, 1.0);
+        moved = std::max(moved, std::abs(v - u[j]));
+        u[j] = v;
+      }
+      if (moved < 1e-9) return;
+      Evaluation e = std::move(ev.evaluate({u})[0]);
+      if (e.failed) {
+        ++failed;
+        continue;
+      }
+      if (e.objective.value < s.best) {
+        s.best = e.objective.value;
+        s.best_u = u;
+      }
+      if (s.progress) s.progress(s.stage, ev.evaluations(), s.best);
+      if (e.objective.value < at.objective.value) {
+        const double gain = 1 - e.objective.value / at.objective.value;
+        at = std::move(e);
+        accepted = true;
+        lambda = std::max(1e-6, lambda / 30);  // undo the loop's *10 and relax
+        J = jacobian(ev, at.u, at, h, failed);
+        if (gain < 1e-4) return;
+      }
+    }
+    if (!accepted) return;
+  }
+}
+
+/// Lag-1 autocorrelation of the residuals within each group (not across groups).
+double lag1_correlation(const compare::ObjectiveValue& v) {
+  double num = 0, den = 0;
+  for (std::size_t g = 0; g < v.groups.size(); ++g) {
+    const std::size_t a = v.groups[g].first_residual;
+    const std::size_t b = g + 1 < v.groups.size() ? v.groups[g + 1].first_residual : v.residuals.size();
+    for (std::size_t i = a; i < b; ++i) {
+      den += v.residuals[i] * v.residuals[i];
+      if (i + 1 < b) num += v.residuals[i] * v.residuals[i + 1];
+    }
+  }
+  return den > 0 ? num / den : 0;
+}
+
+void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, const std::vector<double>& u,
+                 const Eigen::MatrixXd& J, const Evaluation& at) {
+  const std::size_t n = params.size();
+  const double groups = static_cast<double>(at.objective.groups.size());
+  double max_s = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto col = J.col(static_cast<Eigen::Index>(j));
+    r.parameters[j].sensitivity_db = col.allFinite() ? col.norm() / std::sqrt(groups) : 0.0;
+    max_s = std::max(max_s, r.parameters[j].sensitivity_db);
+  }
+  std::vector<Eigen::Index> keep;
+  for (std::size_t j = 0; j < n; ++j) {
+    auto& p = r.parameters[j];
+    if (!J.col(static_cast<Eigen::Index>(j)).allFinite()) {
+      p.identifiable = false;
+      p.note = "the simulation failed next to the optimum";
+    } else if (p.sensitivity_db < 1e-3 || p.sensitivity_db < 1e-3 * max_s) {
+      p.identifiable = false;
+      p.note = "near-zero sensitivity: the no-particle runs do not depend on it";
+    } else {
+      keep.push_back(static_cast<Eigen::Index>(j));
+    }
+  }
+  const auto m = static_cast<double>(at.objective.residuals.size());
+  double ss = 0;
+  for (double x : at.objective.residuals) ss += x * x;
+  r.residual_variance = ss / std::max(1.0, m - static_cast<double>(keep.size()));
+  const double rho = lag1_correlation(at.objective);
+  r.inflation = rho > 0 ? (1 + rho) / std::max(1e-6, 1 - rho) : 1.0;
+  Eigen::MatrixXd Jk(J.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t k = 0; k < keep.size(); ++k) Jk.col(static_cast<Eigen::Index>(k)) = J.col(keep[k]);
+  const Eigen::MatrixXd JtJ = Jk.transpose() * Jk;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
+  const Eigen::VectorXd lambda = eig.eigenvalues();
+  const double lmax = lambda.size() ? lambda.maxCoeff() : 0;
+  Eigen::VectorXd inv = lambda;  // pseudo-inverse: a collinear direction gets infinite variance
+  for (Eigen::Index k = 0; k < lambda.size(); ++k)
+    inv(k) = lambda(k) > 1e-12 * lmax ? 1 / lambda(k) : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    double var = 0;
+    for (Eigen::Index q = 0; q < lambda.size(); ++q) {
+      const double v = eig.eigenvectors()(static_cast<Eigen::Index>(k), q);
+      if (v != 0) var += v * v * inv(q);
+    }
+    const std::size_t j = static_cast<std::size_t>(keep[k]);
+    auto& p = r.parameters[j];
+    p.std_u = std::sqrt(r.inflation * r.residual_variance * var);
+    p.std = std::abs(params[j].slope_at(u[j])) * p.std_u;
+    if (!(p.std_u <= 0.25)) {
+      p.identifiable = false;
+      p.note = "poorly constrained: the std spans more than a quarter of its bounds (or it trades off against "
+               "another parameter)";
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j)
+    if (std::find(keep.begin(), keep.end(), static_cast<Eigen::Index>(j)) == keep.end())
+      r.parameters[j].std = r.parameters[j].std_u = std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const FitProgress& progress) {
+  const auto& params = ev.problem().parameters;
+  const std::size_t n = params.size();
+  FitResult r;
+  r.parameters.resize(n);
+  std::vector<double> u0(n);
+  for (std::size_t j = 0; j < n; ++j) u0[j] = params[j].u_of(params[j].initial);
+  r.initial = std::move(ev.evaluate({u0})[0]);
+  if (r.initial.failed) throw config::ConfigError("the case at its initial values: " + r.initial.error);
+
+  Search s{ev, progress, "initial", u0, r.initial.objective.value};
+  const int global = o.global_evaluations == 0 ? static_cast<int>(15 * (n + 1)) : o.global_evaluations;
+  const int local = o.local_evaluations == 0 ? static_cast<int>(40 * (n + 1)) : o.local_evaluations;
+  if (global > 0) {
+    if (o.global_algorithm == "direct-l") run_stage(s, nlopt::GN_DIRECT_L, "global (DIRECT-L)", global, u0);
+    else if (o.global_algorithm == "crs2") run_stage(s, nlopt::GN_CRS2_LM, "global (CRS2)", global, u0);
+    else if (o.global_algorithm == "isres") run_stage(s, nlopt::GN_ISRES, "global (ISRES)", global, u0);
+    else throw config::ConfigError("global algorithm " + o.global_algorithm + ": expected direct-l, crs2 or isres");
+  }
+  if (local > 0) run_stage(s, nlopt::LN_BOBYQA, "local (BOBYQA)", local, s.best_u);
+  r.failed = s.failed;
+
+  Evaluation at = std::move(ev.evaluate({s.best_u})[0]);
+  if (at.failed) throw config::ConfigError("the case at the best values found: " + at.error);
+  Eigen::MatrixXd J;
+  refine(ev, s, at, J, o.fd_step, r.failed, o.refine_iterations);
+  const std::vector<double> u = at.u;
+  uncertainty(r, params, u, J, at);
+
+  std::vector<double> written = u;
+  bool reset = false;
+  for (std::size_t j = 0; j < n; ++j) {
+    r.parameters[j].optimum = params[j].value_at(u[j]);
+    const bool keep_initial = !r.parameters[j].identifiable && std::isnan(r.parameters[j].std);
+    if (keep_initial) {
+      written[j] = u0[j];
+      reset = true;
+    }
+    r.parameters[j].fitted = keep_initial ? params[j].initial : r.parameters[j].optimum;
+  }
+  r.final = reset ? std::move(ev.evaluate({written})[0]) : std::move(at);
+  if (r.final.failed) throw config::ConfigError("the case at the fitted values: " + r.final.error);
+  r.evaluations = ev.evaluations();
+  return r;
+}
+
+}  // namespace pdrig::app

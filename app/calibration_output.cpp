@@ -1,0 +1,128 @@
+#include "app/calibration_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "app/sim_session.hpp"
+#include "config/overrides.hpp"
+#include "config/version.hpp"
+#include "daq/recording_writer.hpp"
+
+namespace pdrig::app {
+
+namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string file_digest(const std::filesystem::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return case_digest(ss.str());
+}
+
+std::string g(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string provenance(const CalibrationProblem& p, const FitResult& r, const compare::SessionAnalysis& m,
+                       const sim::SimCase& reference) {
+  std::string speeds;
+  for (double s : p.speeds_rpm) speeds += (speeds.empty() ? "" : ", ") + g(s);
+  std::string text = " Calibrated by pdrig calibrate (" + std::string(config::software_version) + ", " +
+                     daq::format_utc(daq::utc_now_ns()) + ") on the no-particle runs at " + speeds + " rpm of " +
+                     m.path.string() + " (session " + m.info.session_id + ", FNV-1a 64 digest " + file_digest(m.path) +
+                     (m.info.synthetic ? ", SYNTHETIC bench-emulator data, not bench measurements" : "") +
+                     "), starting from " + reference.file + " (case digest " + case_digest(reference.text) + "):";
+  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
+    const auto& q = p.parameters[j];
+    const auto& f = r.parameters[j];
+    text += " " + q.key + " " + g(q.initial) + " -> " + g(f.fitted);
+    text += f.identifiable ? " (std " + g(f.std) + ")" : " (not identifiable: " + f.note + ")";
+    text += j + 1 < p.parameters.size() ? ";" : ".";
+  }
+  text += " Objective " + g(r.initial.objective.value) + " -> " + g(r.final.objective.value) +
+          " dB^2 (docs/calibrate.md), " + std::to_string(r.evaluations) + " evaluations.";
+  return text;
+}
+
+}  // namespace
+
+void write_calibrated_case(const std::filesystem::path& out, nlohmann::json j, const CalibrationProblem& p,
+                           const FitResult& r, const compare::SessionAnalysis& measured, const sim::SimCase& reference) {
+  for (std::size_t k = 0; k < p.parameters.size(); ++k)
+    config::apply_override(j, override_of(p.parameters[k].key, r.parameters[k].fitted), out.string());
+  j["case"]["name"] = j["case"].value("name", std::string("case")) + "-calibrated";
+  j["case"]["description"] = j["case"].value("description", std::string()) + provenance(p, r, measured, reference);
+  std::string hidden = ".";  // (built step by step: GCC 12 warns falsely on "." + string)
+  hidden += out.filename().string();
+  hidden += ".partial";
+  const std::filesystem::path partial = out.parent_path() / hidden;
+  {
+    std::ofstream f(partial);
+    if (!f) throw config::ConfigError(out.string() + ": cannot write the calibrated case");
+    f << j.dump(1) << "\n";
+    if (!f) throw config::ConfigError(out.string() + ": writing the calibrated case failed");
+  }
+  try {
+    (void)sim::load_sim_case(partial);  // relative file references resolve from the output's folder
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    throw config::ConfigError(out.string() + ": the calibrated case does not load from its folder (" + e.what() +
+                              "); write it next to " + reference.file + " or make its file references absolute");
+  }
+  std::filesystem::rename(partial, out);
+}
+
+nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r) {
+  nlohmann::json params = nlohmann::json::array();
+  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
+    const auto& q = p.parameters[j];
+    const auto& f = r.parameters[j];
+    nlohmann::json e{{"key", q.key},          {"initial", q.initial},
+                     {"fitted", f.fitted},    {"lower", q.lower},
+                     {"upper", q.upper},      {"std", number_or_null(f.std)},
+                     {"identifiable", f.identifiable}, {"sensitivity", number_or_null(f.sensitivity_db)},
+                     {"optimum", f.optimum},  {"scale", q.log_scale ? "log" : "linear"}};
+    if (!f.note.empty()) e["note"] = f.note;
+    params.push_back(e);
+  }
+  return {{"parameters", params},
+          {"objective", {{"initial", r.initial.objective.value}, {"final", r.final.objective.value}}},
+          {"evaluations", r.evaluations}};
+}
+
+void print_calibration(const CalibrationProblem& p, const FitResult& r, const compare::SessionAnalysis& m) {
+  if (m.info.synthetic)
+    std::printf("measured: %s -- SYNTHETIC (bench emulator), not bench measurements\n", m.path.c_str());
+  else
+    std::printf("measured: %s (session %s)\n", m.path.c_str(), m.info.session_id.c_str());
+  std::printf("\n%-48s %12s %12s %12s %12s %12s %10s  %s\n", "parameter", "initial", "fitted", "std", "lower", "upper",
+              "sens [dB]", "identifiable");
+  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
+    const auto& q = p.parameters[j];
+    const auto& f = r.parameters[j];
+    std::printf("%-48s %12.5g %12.5g %12.4g %12.5g %12.5g %10.3g  %s\n", q.key.c_str(), q.initial, f.fitted, f.std,
+                q.lower, q.upper, f.sensitivity_db, f.identifiable ? "yes" : ("NO: " + f.note).c_str());
+  }
+  std::printf("\nobjective %.5g -> %.5g dB^2 (mean over runs and axes of LSD^2 + RMS level error^2)\n",
+              r.initial.objective.value, r.final.objective.value);
+  std::printf("\n%-14s %5s %12s %12s %12s %9s %9s %9s %9s\n", "measured run", "axis", "rms meas", "rms before",
+              "rms after", "err0 [%]", "err1 [%]", "LSD0 [dB]", "LSD1 [dB]");
+  const auto& g0 = r.initial.objective.groups;
+  const auto& g1 = r.final.objective.groups;
+  for (std::size_t k = 0; k < g1.size() && k < g0.size(); ++k) {
+    const auto& a = g0[k];
+    const auto& b = g1[k];
+    std::printf("%-14s %5s %12.4g %12.4g %12.4g %9.1f %9.1f %9.2f %9.2f\n", b.measured_run.c_str(), b.axis.c_str(),
+                b.rms_measured, a.rms_simulated, b.rms_simulated, 100 * (a.rms_simulated / a.rms_measured - 1),
+                100 * (b.rms_simulated / b.rms_measured - 1), a.log_spectral_distance_db, b.log_spectral_distance_db);
+  }
+}
+
+}  // namespace pdrig::app

@@ -1,0 +1,26 @@
+#pragma once
+// What `pdrig calibrate` writes and prints (docs/calibrate.md): the calibrated case
+// (the case with its --set overrides, the fitted values at their key paths and the
+// provenance in case.description, written atomically after it loads as a case), the
+// --json document and the text summary.
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "app/calibration_fit.hpp"
+
+namespace pdrig::app {
+
+/// Writes `out` (under a hidden name first, renamed once sim::load_sim_case accepts
+/// it from its final folder). Throws ConfigError, leaving no output.
+void write_calibrated_case(const std::filesystem::path& out, nlohmann::json case_json, const CalibrationProblem& p,
+                           const FitResult& r, const compare::SessionAnalysis& measured, const sim::SimCase& reference);
+
+/// {"parameters": [{key, initial, fitted, lower, upper, std, identifiable, sensitivity, ...}],
+///  "objective": {initial, final}, "evaluations"}
+nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r);
+
+/// Parameters, objective and the per-run, per-axis errors before and after, on stdout.
+void print_calibration(const CalibrationProblem& p, const FitResult& r, const compare::SessionAnalysis& measured);
+
+}  // namespace pdrig::app

@@ -1,0 +1,65 @@
+#pragma once
+// Evaluation of `pdrig calibrate`'s objective for candidate parameter sets: each
+// candidate's case (the case file, its --set overrides and the candidate's values at
+// the parameters' key paths) simulated at every measured no-particle speed, the points
+// of all candidates of a batch spread over `jobs` threads; each candidate's points are
+// then written as a simulated session (app/sim_session, the same writer as pdrig sim,
+// so every sensor the simulator records is there) into a private temporary folder,
+// analysed as pdrig compare does and scored by compare::calibration_objective against
+// the measured runs. HDF5 calls stay on the calling thread (Debian's HDF5 is not
+// thread-safe).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/calibration_spec.hpp"
+#include "compare/calibration_objective.hpp"
+#include "sim/case/sim_case.hpp"
+
+namespace pdrig::app {
+
+struct CalibrationProblem {
+  std::filesystem::path case_file;
+  std::vector<std::string> overrides;            ///< --set, applied before the parameters
+  std::vector<CalibrationParameter> parameters;
+  compare::SessionAnalysis measured;             ///< the measured no-particle runs only
+  std::vector<double> speeds_rpm;                ///< distinct speeds of those runs
+  compare::ObjectiveOptions objective;
+  config::AnalysisConfig analysis;               ///< applied to both sessions
+  int jobs = 1;                                  ///< simulation threads
+};
+
+struct Evaluation {
+  std::vector<double> u;                 ///< normalised parameters, [0, 1] each
+  bool failed = false;
+  std::string error;                     ///< why, when failed
+  compare::ObjectiveValue objective;     ///< when not failed
+  compare::SessionAnalysis simulated;    ///< the candidate's analysed no-particle session
+};
+
+class CalibrationEvaluator {
+ public:
+  explicit CalibrationEvaluator(CalibrationProblem problem);
+  ~CalibrationEvaluator();
+  CalibrationEvaluator(const CalibrationEvaluator&) = delete;
+  CalibrationEvaluator& operator=(const CalibrationEvaluator&) = delete;
+
+  const CalibrationProblem& problem() const { return p_; }
+  /// The overrides of a candidate: --set, then "key=value" per parameter.
+  std::vector<std::string> overrides_at(const std::vector<double>& u) const;
+  /// Simulates and scores every candidate (in parallel). A candidate whose simulation
+  /// or analysis throws is returned with failed = true and the message.
+  std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& candidates);
+  /// Restricts the objective to these axes (for every later evaluation).
+  void set_objective_axes(std::vector<std::string> axes) { p_.objective.axes = std::move(axes); }
+  /// Candidates evaluated so far.
+  std::size_t evaluations() const { return count_; }
+
+ private:
+  CalibrationProblem p_;
+  sim::SimCase reference_;  ///< the case at its initial values (shares its FE body model)
+  std::filesystem::path temp_dir_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace pdrig::app

@@ -1,0 +1,92 @@
+#include "app/calibration_spec.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "app/cli.hpp"
+#include "config/params.hpp"
+
+namespace pdrig::app {
+
+using config::ConfigError;
+
+double CalibrationParameter::value_at(double u) const {
+  if (log_scale) return lower * std::pow(upper / lower, u);
+  return lower + u * (upper - lower);
+}
+
+double CalibrationParameter::u_of(double value) const {
+  if (log_scale) return std::log(value / lower) / std::log(upper / lower);
+  return (value - lower) / (upper - lower);
+}
+
+double CalibrationParameter::slope_at(double u) const {
+  if (log_scale) return value_at(u) * std::log(upper / lower);
+  return upper - lower;
+}
+
+double number_at_key(const nlohmann::json& j, const std::string& key, const std::string& origin) {
+  const nlohmann::json* node = &j;
+  std::size_t start = 0;
+  for (;;) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string here = key.substr(0, dot);
+    if (node->is_array()) {
+      const bool digits = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos && part.size() < 10;
+      if (!digits || std::stoul(part) >= node->size())
+        throw ConfigError(origin + ": --parameter " + key + ": " + here + ": expected a 0-based index below " +
+                          std::to_string(node->size()));
+      node = &(*node)[std::stoul(part)];
+    } else if (node->is_object() && !part.empty() && node->contains(part)) {
+      node = &(*node)[part];
+    } else {
+      throw ConfigError(origin + ": --parameter " + key + ": no key " + here + " in the case");
+    }
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (!node->is_number())
+    throw ConfigError(origin + ": --parameter " + key + ": the case's value " + node->dump() +
+                      " is not a number (only numeric values can be fitted)");
+  return node->get<double>();
+}
+
+CalibrationParameter parse_calibration_parameter(const std::string& spec, const nlohmann::json& case_json,
+                                                 const std::string& origin) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--parameter " + spec + ": expected KEY.PATH=LO:HI, e.g. "
+                      "gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9");
+  CalibrationParameter p;
+  p.key = spec.substr(0, eq);
+  const std::string range = spec.substr(eq + 1);
+  const auto colon = range.find(':');
+  const auto v = colon == std::string::npos ? std::vector<double>{}
+                                            : number_list(range.substr(0, colon) + "," + range.substr(colon + 1),
+                                                          "--parameter " + p.key);
+  if (v.size() != 2) throw ConfigError("--parameter " + spec + ": expected bounds LO:HI after '='");
+  p.lower = v[0];
+  p.upper = v[1];
+  p.initial = number_at_key(case_json, p.key, origin);
+  char text[200];
+  if (!(p.lower < p.upper)) {
+    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g are inverted or empty (expected LO < HI)", p.lower, p.upper);
+    throw ConfigError("--parameter " + p.key + text);
+  }
+  if (!(p.initial >= p.lower && p.initial <= p.upper)) {
+    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g do not contain the case's value %.6g", p.lower, p.upper,
+                  p.initial);
+    throw ConfigError("--parameter " + p.key + text + " (" + origin + ")");
+  }
+  p.log_scale = p.lower > 0 && p.upper / p.lower >= 10;
+  return p;
+}
+
+std::string override_of(const std::string& key, double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return key + "=" + text;
+}
+
+}  // namespace pdrig::app

@@ -1,0 +1,231 @@
+// pdrig calibrate: fits uncertain parameters of a simulation case to the measured
+// no-particle runs of a session (the reference state of FE model updating, PHYSICS.md
+// section 9) and writes the case with the fitted values; the particle runs are then
+// predicted with it, nothing fitted on them. Objective: compare/calibration_objective;
+// optimiser and std: app/calibration_fit; schema and definitions: docs/calibrate.md.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "app/calibration_fit.hpp"
+#include "app/calibration_output.hpp"
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "config/overrides.hpp"
+
+namespace pdrig::app {
+
+namespace {
+
+const char* usage_text =
+    "usage: pdrig calibrate MEASURED.h5 --config CASE.json --parameter KEY.PATH=LO:HI [...] --out CALIBRATED.json\n"
+    "                       [--set K.P=V ...] [--json] [--band LO:HI] [--axes x,y,z] [--jobs N] [options]\n\n"
+    "Fits the listed parameters of a simulation case (the --set key paths, array elements by\n"
+    "index) within their bounds to the measured session's no-particle runs (filling rate 0) at\n"
+    "every speed, on the simulated sensor that pdrig compare pairs with the measured one.\n"
+    "Objective: per run and axis, the mean squared log-spectral distance of the amplitude\n"
+    "spectra over the band plus the squared RMS level error, both in dB (docs/calibrate.md).\n"
+    "Optimiser (NLopt): a bounded global stage (DIRECT-L), then a local one (BOBYQA), in\n"
+    "normalised coordinates (logarithmic where the bounds span a decade or more); each\n"
+    "candidate's speeds are simulated in parallel. Then the std of each fitted value from the\n"
+    "Gauss-Newton curvature scaled by the residual variance; a parameter with near-zero\n"
+    "sensitivity is reported as not identifiable and keeps its value. Writes the case with the\n"
+    "fitted values and the provenance in case.description; nothing is written on an error.\n"
+    "Predict the particle runs with it: pdrig sim --config CALIBRATED.json. Example:\n"
+    "  pdrig calibrate recordings/synthetic-bench-session.h5 --config config/sim/quick.json \\\n"
+    "    --parameter gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9 \\\n"
+    "    --parameter gear_pair.mesh_damping_ratio=0.01:0.2 --out calibrated.json";
+
+/// The measured session's no-particle runs; every error names the run and the file.
+compare::SessionAnalysis no_particle_runs(const compare::SessionAnalysis& all, const sim::SimCase& c,
+                                          std::vector<double>& speeds) {
+  compare::SessionAnalysis m = all;
+  m.runs.clear();
+  std::string seen;
+  for (const auto& r : all.runs) {
+    const double phi = r.run.filling_rate;
+    if (!(std::abs(phi) <= 1e-6)) {
+      if (seen.size() < 300) seen += (seen.empty() ? "" : ", ") + r.run.label + " (fill " + std::to_string(phi) + ")";
+      continue;
+    }
+    const std::string what = all.path.string() + ": run " + r.run.label;
+    if (!std::isfinite(r.run.speed_rpm))
+      throw config::ConfigError(what + ": its speed is unknown, so the case cannot simulate it");
+    sim::check_points(c, {r.run.speed_rpm}, {0.0}, what + " cannot be simulated by " + c.file);
+    m.runs.push_back(r);
+    bool known = false;
+    for (double s : speeds) known = known || std::abs(s - r.run.speed_rpm) <= 0.5;
+    if (!known) speeds.push_back(r.run.speed_rpm);
+  }
+  if (m.runs.empty())
+    throw config::ConfigError(all.path.string() + ": no no-particle run (filling rate 0) to calibrate on; its runs: " +
+                              (seen.empty() ? std::string("none") : seen));
+  const auto& rig = all.info.rig;
+  if (rig.driver_teeth > 0 && rig.driven_teeth > 0 &&
+      (rig.driver_teeth != c.driver_teeth || rig.driven_teeth != c.driven_teeth))
+    throw config::ConfigError(all.path.string() + ": the rig has " + std::to_string(rig.driver_teeth) + "/" +
+                              std::to_string(rig.driven_teeth) + " teeth, the case " + c.file + " " +
+                              std::to_string(c.driver_teeth) + "/" + std::to_string(c.driven_teeth) +
+                              ": its mesh lines cannot match");
+  return m;
+}
+
+compare::ObjectiveOptions objective_options(const po::variables_map& vm) {
+  compare::ObjectiveOptions o;
+  if (vm.count("band")) {
+    const std::string b = vm["band"].as<std::string>();
+    const auto colon = b.find(':');
+    const auto v = colon == std::string::npos ? std::vector<double>{}
+                                              : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
+    if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
+      throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
+    o.band_low_hz = v[0];
+    o.band_high_hz = v[1];
+  }
+  o.spectrum_weight = vm["spectrum-weight"].as<double>();
+  o.rms_weight = vm["rms-weight"].as<double>();
+  o.dynamic_range_db = vm["dynamic-range-db"].as<double>();
+  o.noise_margin_db = vm["noise-margin-db"].as<double>();
+  if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
+  return o;
+}
+
+/// Without --axes: the axes whose simulated response is not identically zero at the
+/// initial values (today's gear-centre sensor writes z = 0; a zero axis carries no
+/// information about the parameters, only a constant penalty).
+std::vector<std::string> live_axes(const Evaluation& e, std::vector<std::string>& dropped) {
+  std::vector<std::string> live;
+  for (const auto& g : e.objective.groups) {
+    auto& list = g.rms_simulated > 0 ? live : dropped;
+    if (std::find(list.begin(), list.end(), g.axis) == list.end()) list.push_back(g.axis);
+  }
+  for (const auto& a : live) dropped.erase(std::remove(dropped.begin(), dropped.end(), a), dropped.end());
+  return live;
+}
+
+int run_calibrate(int argc, char** argv) {
+  po::options_description opts;
+  opts.add_options()
+    ("measured", po::value<std::vector<std::string>>()->multitoken(), "MEASURED.h5 (the measured session)")
+    ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
+    ("parameter,p", po::value<std::vector<std::string>>()->composing(),
+     "KEY.PATH=LO:HI, a case value to fit within [LO, HI] (repeatable)")
+    ("set", po::value<std::vector<std::string>>()->composing(), "override a case value first, KEY.PATH=JSON (repeatable)")
+    ("out,o", po::value<std::string>(), "calibrated case to write (JSON)")
+    ("json", po::bool_switch(), "print the result as JSON (docs/calibrate.md)")
+    ("band", po::value<std::string>(), "objective band LO:HI [Hz] (default 10 Hz to the common Nyquist)")
+    ("axes", po::value<std::string>(), "axes in the objective (default: those the simulation does not leave at zero)")
+    ("spectrum-weight", po::value<double>()->default_value(1.0), "weight on the squared log-spectral distance")
+    ("rms-weight", po::value<double>()->default_value(1.0), "weight on the squared RMS level error")
+    ("dynamic-range-db", po::value<double>()->default_value(60.0), "spectra floored this far below the measured peak [dB]")
+    ("noise-margin-db", po::value<double>()->default_value(10.0),
+     "and this far above the measured noise floor (lowest decile of the band) [dB]")
+    ("global-evaluations", po::value<int>()->default_value(0), "global stage budget (0: 15 (n+1); -1: skip)")
+    ("local-evaluations", po::value<int>()->default_value(0), "local stage budget (0: 40 (n+1); -1: skip)")
+    ("refine-iterations", po::value<int>()->default_value(8), "Levenberg-Marquardt iterations after the local stage")
+    ("global-algorithm", po::value<std::string>()->default_value("direct-l"),
+     "NLopt global stage: direct-l (GN_DIRECT_L) | crs2 (GN_CRS2_LM) | isres (GN_ISRES)")
+    ("jobs,j", po::value<int>(), "simulation threads (default: the cores)")
+    ("analysis", po::value<std::string>(), "JSON file with an \"analysis\" object for both sessions (config/analysis.json)")
+    ("quiet,q", po::bool_switch(), "no progress output");
+  po::positional_options_description pos;
+  pos.add("measured", -1);
+  auto vm = parse(argc, argv, usage_text, opts, pos);
+  if (!vm) return 0;
+  if (!vm->count("measured") || (*vm)["measured"].as<std::vector<std::string>>().size() != 1)
+    throw config::ConfigError("expected one MEASURED.h5 (see pdrig calibrate --help)");
+  if (!vm->count("config")) throw config::ConfigError("--config CASE.json is required");
+  if (!vm->count("out")) throw config::ConfigError("--out CALIBRATED.json is required");
+  if (!vm->count("parameter")) throw config::ConfigError("give at least one --parameter KEY.PATH=LO:HI");
+  const bool quiet = (*vm)["quiet"].as<bool>();
+
+  CalibrationProblem p;
+  p.case_file = (*vm)["config"].as<std::string>();
+  if (vm->count("set")) p.overrides = (*vm)["set"].as<std::vector<std::string>>();
+  nlohmann::json case_json = config::load_json_file(p.case_file);
+  config::apply_overrides(case_json, p.overrides, p.case_file.string());
+  for (const auto& spec : (*vm)["parameter"].as<std::vector<std::string>>())
+    p.parameters.push_back(parse_calibration_parameter(spec, case_json, p.case_file.string()));
+  for (std::size_t a = 0; a < p.parameters.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (p.parameters[a].key == p.parameters[b].key)
+        throw config::ConfigError("--parameter " + p.parameters[a].key + ": given twice");
+  const sim::SimCase reference = sim::load_sim_case(p.case_file, p.overrides);
+  p.objective = objective_options(*vm);
+  if (vm->count("analysis")) {
+    config::Params a = config::Params::load_file((*vm)["analysis"].as<std::string>());
+    p.analysis = config::AnalysisConfig::load(a.child("analysis"));
+    a.finish();
+  }
+  p.jobs = vm->count("jobs") ? (*vm)["jobs"].as<int>() : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (p.jobs < 1) throw config::ConfigError("--jobs: must be >= 1");
+  FitOptions fo;
+  fo.global_evaluations = (*vm)["global-evaluations"].as<int>();
+  fo.local_evaluations = (*vm)["local-evaluations"].as<int>();
+  fo.global_algorithm = (*vm)["global-algorithm"].as<std::string>();
+  fo.refine_iterations = (*vm)["refine-iterations"].as<int>();
+  if (fo.global_evaluations < -1 || fo.local_evaluations < -1 || fo.refine_iterations < 0)
+    throw config::ConfigError("--global-evaluations / --local-evaluations / --refine-iterations: expected >= 0 "
+                              "(-1 skips the global or local stage)");
+
+  const std::filesystem::path measured_file = (*vm)["measured"].as<std::vector<std::string>>()[0];
+  Progress progress(!quiet);
+  const compare::SessionAnalysis all = compare::analyze_session(measured_file, p.analysis);
+  p.measured = no_particle_runs(all, reference, p.speeds_rpm);
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& line) {
+    progress.done();
+    if (!quiet) std::fprintf(stderr, "pdrig calibrate: %s\n", line.c_str());
+  };
+  say(std::to_string(p.parameters.size()) + " parameter(s), " + std::to_string(p.measured.runs.size()) +
+      " no-particle run(s) at " + std::to_string(p.speeds_rpm.size()) + " speed(s), " + std::to_string(p.jobs) +
+      " thread(s)" + (all.info.synthetic ? "; the measured session is SYNTHETIC (bench emulator)" : ""));
+
+  CalibrationEvaluator ev(p);
+  if (p.objective.axes.empty()) {
+    std::vector<double> u0;
+    for (const auto& q : p.parameters) u0.push_back(q.u_of(q.initial));
+    const Evaluation e0 = std::move(ev.evaluate({u0})[0]);
+    if (e0.failed) throw config::ConfigError("the case at its initial values: " + e0.error);
+    std::vector<std::string> dropped;
+    p.objective.axes = live_axes(e0, dropped);
+    if (p.objective.axes.empty()) throw config::ConfigError("the simulated response is zero on every axis");
+    for (const auto& a : dropped) say("axis " + a + " left out: the simulated response is zero on it");
+    ev.set_objective_axes(p.objective.axes);
+  }
+  std::string last_stage;
+  const FitResult r = fit_parameters(ev, fo, [&](const std::string& stage, std::size_t n, double best) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (stage != last_stage) say(stage + " stage from evaluation " + std::to_string(n));
+    last_stage = stage;
+    char line[200];
+    std::snprintf(line, sizeof line, "%s: %zu evaluations, best objective %.5g dB^2, %.1f s", stage.c_str(), n, best, wall);
+    progress.update(line);
+  });
+  progress.done();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  const std::filesystem::path out = (*vm)["out"].as<std::string>();
+  write_calibrated_case(out, case_json, p, r, all, reference);
+  if ((*vm)["json"].as<bool>()) {
+    std::cout << calibration_json(p, r).dump(1) << "\n";
+  } else {
+    print_calibration(p, r, all);
+    std::printf("wrote %s (%zu evaluations, %.1f s wall). Predict the particle runs: pdrig sim --config %s --out SIM.h5\n",
+                out.string().c_str(), r.evaluations, wall, out.string().c_str());
+  }
+  if (!quiet)
+    std::fprintf(stderr, "pdrig calibrate: %zu evaluations in %.1f s wall\n", r.evaluations, wall);
+  return 0;
+}
+
+}  // namespace
+
+const Registration register_calibrate{
+    {"calibrate", "fit a case's uncertain parameters to the measured no-particle runs", &run_calibrate}};
+
+}  // namespace pdrig::app

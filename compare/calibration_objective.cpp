@@ -1,0 +1,104 @@
+#include "compare/calibration_objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pdrig::compare {
+
+namespace {
+
+std::size_t axis_index(const daq::RunResult& r, const std::string& axis) {
+  for (std::size_t a = 0; a < r.axes.size(); ++a)
+    if (r.axes[a].axis == axis) return a;
+  return r.axes.size();
+}
+
+bool wanted(const ObjectiveOptions& o, const std::string& axis) {
+  return o.axes.empty() || std::find(o.axes.begin(), o.axes.end(), axis) != o.axes.end();
+}
+
+}  // namespace
+
+ObjectiveValue calibration_objective(const SessionAnalysis& measured, const SessionAnalysis& simulated,
+                                     const ObjectiveOptions& o) {
+  if (!(o.spectrum_weight >= 0) || !(o.rms_weight >= 0) || o.spectrum_weight + o.rms_weight <= 0)
+    throw config::ConfigError("calibration weights (spectrum " + std::to_string(o.spectrum_weight) + ", rms " +
+                              std::to_string(o.rms_weight) + "): expected >= 0, not both 0");
+  if (!(o.noise_margin_db >= 0))
+    throw config::ConfigError("calibration noise_margin_db = " + std::to_string(o.noise_margin_db) + ": must be >= 0");
+  if (!(o.dynamic_range_db > 0))
+    throw config::ConfigError("calibration dynamic_range_db = " + std::to_string(o.dynamic_range_db) + ": must be > 0");
+  CompareOptions co;
+  co.band_low_hz = o.band_low_hz;
+  co.band_high_hz = o.band_high_hz;
+  co.mesh_harmonics = 0;
+  co.exact_only = true;
+  const Comparison cmp = compare_sessions(measured, simulated, co);
+  if (cmp.pairs.empty())
+    throw config::ConfigError("calibration: no simulated run of " + simulated.path.string() +
+                              " has a measured run at the same speed and filling rate in " + measured.path.string());
+
+  ObjectiveValue out;
+  const double floor_ratio = std::pow(10.0, -o.dynamic_range_db / 10);
+  for (const RunPair& p : cmp.pairs) {
+    const daq::RunResult& m = measured.runs[p.measured];
+    const daq::RunResult& s = simulated.runs[p.simulated];
+    const CommonGrid grid = common_grid(m.psd, s.psd);
+    for (const AxisComparison& a : p.axes) {
+      if (!wanted(o, a.axis)) continue;
+      const std::size_t am = axis_index(m, a.axis), as = axis_index(s, a.axis);
+      const auto pm = resample_density(m.psd, am, grid);
+      const auto ps = resample_density(s.psd, as, grid);
+      std::vector<std::size_t> bins;
+      double peak = 0;
+      for (std::size_t k = 0; k < grid.frequency_hz.size(); ++k) {
+        const double f = grid.frequency_hz[k];
+        if (f < p.band_low_hz || f > p.band_high_hz) continue;
+        bins.push_back(k);
+        peak = std::max(peak, pm[k]);
+      }
+      ObjectiveGroup g;
+      g.measured_run = m.run.label;
+      g.simulated_run = s.run.label;
+      g.axis = a.axis;
+      g.speed_rpm = m.run.speed_rpm;
+      g.bins = bins.size();
+      g.rms_measured = a.rms_measured;
+      g.rms_simulated = a.rms_simulated;
+      g.first_residual = out.residuals.size();
+      // Measured noise floor: the lowest decile of the band bins; bins that do not stand
+      // noise_margin_db above it carry noise, not the rig's response.
+      std::vector<double> sorted;
+      for (std::size_t k : bins) sorted.push_back(pm[k]);
+      double noise = 0;
+      if (!sorted.empty()) {
+        const std::size_t q = (sorted.size() - 1) / 10;
+        std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(q), sorted.end());
+        noise = sorted[q] * std::pow(10.0, o.noise_margin_db / 10);
+      }
+      const double floor =
+          peak > 0 ? std::max(peak * floor_ratio, std::min(noise, peak)) : std::numeric_limits<double>::min();
+      const double scale = bins.empty() ? 0 : std::sqrt(o.spectrum_weight / static_cast<double>(bins.size()));
+      double sum = 0;
+      for (std::size_t k : bins) {
+        const double d = 10 * std::log10(std::max(ps[k], floor) / std::max(pm[k], floor));
+        sum += d * d;
+        out.residuals.push_back(scale * d);
+      }
+      g.log_spectral_distance_db = bins.empty() ? 0 : std::sqrt(sum / static_cast<double>(bins.size()));
+      const double rms_floor = a.rms_measured * std::pow(10.0, -o.dynamic_range_db / 20);
+      g.rms_level_difference_db =
+          a.rms_measured > 0 ? 20 * std::log10(std::max(a.rms_simulated, rms_floor) / a.rms_measured) : 0;
+      out.residuals.push_back(std::sqrt(o.rms_weight) * g.rms_level_difference_db);
+      out.groups.push_back(g);
+    }
+  }
+  if (out.groups.empty())
+    throw config::ConfigError("calibration: none of the requested axes is in both sessions' paired runs");
+  double ss = 0;
+  for (double r : out.residuals) ss += r * r;
+  out.value = ss / static_cast<double>(out.groups.size());
+  return out;
+}
+
+}  // namespace pdrig::compare

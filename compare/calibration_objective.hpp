@@ -1,0 +1,66 @@
+#pragma once
+// The objective `pdrig calibrate` minimises (docs/calibrate.md): how far a simulated
+// session's no-particle runs are from the measured ones, as a residual vector so that
+// a least-squares view (Gauss-Newton curvature, parameter std) is available too.
+//
+// The runs are paired by compare_sessions (exact speed and filling rate), so the
+// simulated sensor is whichever one compare pairs with the measured sensor. For each
+// pair and each shared axis (a "group", g = 1..G), on the common grid of
+// compare/session_comparison.hpp, over the band bins k = 1..n_g:
+//   P~ = max(P, P_floor), P_floor = max(max_k P_m,k 10^(-dynamic_range_db / 10),
+//                                     min(N 10^(noise_margin_db / 10), max_k P_m,k))
+//   with N the measured noise floor, the lowest decile (10th percentile) of P_m,k
+//   d_k = 10 log10(P~_s,k / P~_m,k)          [dB] = 20 log10 of the amplitude ratio
+//   LSD_g = sqrt(mean_k d_k^2)               [dB] log-spectral distance
+//   L_g  = 20 log10(max(rms_s, rms_floor) / rms_m)  [dB], rms_floor = rms_m 10^(-dr/20)
+// residuals r = { sqrt(w_spectrum / n_g) d_k } and { sqrt(w_rms) L_g } per group, and
+//   F = sum r^2 / G = mean_g (w_spectrum LSD_g^2 + w_rms L_g^2)   [dB^2].
+// The floor keeps bins where one spectrum is at its numerical noise (a deterministic
+// simulation between its lines) or the measurement at its noise floor from counting with
+// arbitrary dB values: only where the measured spectrum stands noise_margin_db above its
+// noise floor and within dynamic_range_db of its peak do differences count fully (a
+// simulation without noise compared with noisy data would otherwise be pulled up to the
+// noise between its lines).
+
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "compare/session_comparison.hpp"
+
+namespace pdrig::compare {
+
+struct ObjectiveOptions {
+  double band_low_hz = 10;   ///< analysis band [Hz]
+  double band_high_hz = std::numeric_limits<double>::infinity();  ///< clipped to the common Nyquist
+  double spectrum_weight = 1;   ///< w_spectrum on LSD^2
+  double rms_weight = 1;        ///< w_rms on the squared RMS level difference
+  double dynamic_range_db = 60; ///< spectra floored this far below the measured peak in the band
+  double noise_margin_db = 10;  ///< and this far above the measured noise floor (lowest decile)
+  std::vector<std::string> axes;  ///< axes used; empty = every axis both runs have
+};
+
+/// One pair and axis.
+struct ObjectiveGroup {
+  std::string measured_run, simulated_run, axis;
+  double speed_rpm = 0;
+  std::size_t bins = 0;
+  double log_spectral_distance_db = 0;  ///< LSD_g
+  double rms_level_difference_db = 0;   ///< L_g
+  double rms_measured = 0, rms_simulated = 0;
+  std::size_t first_residual = 0;       ///< index of its first residual in `residuals`
+};
+
+struct ObjectiveValue {
+  std::vector<double> residuals;  ///< r, in group order (spectral bins, then the RMS term)
+  std::vector<ObjectiveGroup> groups;
+  double value = 0;               ///< F [dB^2]
+};
+
+/// Throws config::ConfigError for bad options, when no simulated run has an exact
+/// partner, or when a requested axis is in no pair.
+ObjectiveValue calibration_objective(const SessionAnalysis& measured, const SessionAnalysis& simulated,
+                                     const ObjectiveOptions& options);
+
+}  // namespace pdrig::compare

@@ -1,0 +1,196 @@
+// `pdrig calibrate` (docs/calibrate.md).
+// Identifiability: a stand-in "measured" session is the quick case's gear pair simulated
+// with known parameters (driver bearing stiffness x 1.6, mesh damping x 0.7) plus white
+// measurement noise (2 % of each axis' RMS, tests/verification/calibrate/make_measured.py)
+// at 300 and 600 rpm. (The gear pair has backlash: below a mesh damping ratio of about
+// 0.029 the teeth lose contact at these speeds and the response jumps, and at 1000 rpm,
+// next to the driver's bearing mode, the objective is rough at every damping; x 0.7 keeps
+// the known answer in the smooth regime, so the test checks the fit, not the chaos.)
+// calibrating the nominal case on it must recover each parameter, the error within two of
+// its reported std (a 95 % interval for a Gaussian estimate; one std would fail one
+// parameter in three by chance alone) and the std small enough (< 10 % of the value) for
+// the check to mean something. A parameter with no effect on the no-particle runs (the
+// damper's stiffness scale: the DEM runs only with particles) must be reported as not
+// identifiable, with a near-zero sensitivity and no std, and keep its value.
+// Bad input: each case exits 1 naming the run or key, and writes no output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/temp_dir.hpp"
+
+using nlohmann::json;
+using pdrig::test::run_command;
+
+namespace {
+
+const std::string pdrig_exe = PDRIG_BINARY;
+const std::string source_dir = PDRIG_SOURCE_DIR;
+const std::string python = PDRIG_PYTHON;
+const std::string make_measured = source_dir + "/tests/verification/calibrate/make_measured.py";
+
+constexpr double k_nominal = 5e8, zeta_nominal = 0.05;
+constexpr double k_true = 1.6 * k_nominal, zeta_true = 0.7 * zeta_nominal;
+
+/// The quick case, short: 0.16 s recorded after half a revolution (about 0.05-0.1 s of
+/// wall time per no-particle point).
+json short_case() {
+  std::ifstream in(source_dir + "/config/sim/quick.json");
+  json c = json::parse(in);
+  c["output"]["duration_s"] = 0.16;
+  c["output"]["warmup_revolutions"] = 0.5;
+  c["runs"]["speeds_rpm"] = json::array({300, 600});
+  c["runs"]["filling_rates"] = json::array({0});
+  return c;
+}
+
+std::string write(const pdrig::test::TempDir& dir, const std::string& name, const json& j) {
+  const auto p = dir / name;
+  std::ofstream(p) << j.dump(1);
+  return p.string();
+}
+
+/// A "measured" session: `c` simulated, then noise added by the h5py script.
+std::string measured_session(const pdrig::test::TempDir& dir, const json& c, const std::string& extra = "") {
+  const std::string sim = (dir / "truth-sim.h5").string(), out = (dir / "measured.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + write(dir, "truth.json", c) + " --out " + sim + " > /dev/null");
+  run_command(python + " " + make_measured + " " + sim + " " + out + " --noise 0.02 --seed 7 " + extra);
+  return out;
+}
+
+const json* find_parameter(const json& r, const std::string& key) {
+  for (const json& p : r["parameters"])
+    if (p["key"] == key) return &p;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(Calibrate, recovers_known_parameters_with_covering_std_and_flags_the_one_without_effect) {
+  pdrig::test::TempDir dir;
+  json truth = short_case();
+  truth["gear_pair"]["driver"]["bearing_stiffness_n_per_m"] = k_true;
+  truth["gear_pair"]["mesh_damping_ratio"] = zeta_true;
+  const std::string measured = measured_session(dir, truth);
+  const std::string nominal = write(dir, "nominal.json", short_case());
+  const std::string out = (dir / "calibrated.json").string();
+  const json r = json::parse(run_command(
+      pdrig_exe + " calibrate --quiet --json " + measured + " --config " + nominal + " --out " + out +
+      " --parameter gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9"
+      " --parameter gear_pair.mesh_damping_ratio=0.01:0.2 --parameter damper.stiffness_scale=1e-4:1e-2"));
+  ASSERT_EQ(r["parameters"].size(), 3u) << r.dump(1);
+  EXPECT_LT(r["objective"]["final"].get<double>(), r["objective"]["initial"].get<double>());
+  EXPECT_GT(r["evaluations"].get<int>(), 10);
+
+  const json written = json::parse(std::ifstream(out));
+  for (auto [key, truth_value] : {std::pair<std::string, double>{"gear_pair.driver.bearing_stiffness_n_per_m", k_true},
+                                  {"gear_pair.mesh_damping_ratio", zeta_true}}) {
+    const json* p = find_parameter(r, key);
+    ASSERT_TRUE(p) << key;
+    const double fitted = (*p)["fitted"].get<double>();
+    ASSERT_TRUE((*p)["std"].is_number()) << p->dump();
+    const double std = (*p)["std"].get<double>();
+    EXPECT_TRUE((*p)["identifiable"].get<bool>()) << p->dump();
+    EXPECT_LE(std::abs(fitted - truth_value), 2 * std) << key << ": fitted " << fitted << " true " << truth_value;
+    EXPECT_LT(std, 0.1 * truth_value) << key;
+    EXPECT_GT(std, 0) << key;
+    EXPECT_LT(std::abs(fitted / truth_value - 1), 0.1) << key << ": fitted " << fitted << " true " << truth_value;
+  }
+  EXPECT_DOUBLE_EQ(written["gear_pair"]["driver"]["bearing_stiffness_n_per_m"].get<double>(),
+                   (*find_parameter(r, "gear_pair.driver.bearing_stiffness_n_per_m"))["fitted"].get<double>());
+  EXPECT_DOUBLE_EQ(written["gear_pair"]["mesh_damping_ratio"].get<double>(),
+                   (*find_parameter(r, "gear_pair.mesh_damping_ratio"))["fitted"].get<double>());
+
+  const json* none = find_parameter(r, "damper.stiffness_scale");
+  ASSERT_TRUE(none);
+  EXPECT_FALSE((*none)["identifiable"].get<bool>()) << none->dump();
+  EXPECT_TRUE((*none)["std"].is_null()) << none->dump();
+  EXPECT_LT((*none)["sensitivity"].get<double>(), 1e-3) << none->dump();
+  EXPECT_EQ((*none)["fitted"].get<double>(), 0.001);
+  EXPECT_EQ(written["damper"]["stiffness_scale"].get<double>(), 0.001);
+  EXPECT_NE(written["case"]["description"].get<std::string>().find("Calibrated by pdrig calibrate"), std::string::npos);
+
+  // The written case is a case: pdrig sim runs it.
+  run_command(pdrig_exe + " sim --quiet --config " + out + " --speed-rpm 300 --fill 0 --out " +
+              (dir / "check.h5").string() + " > /dev/null");
+}
+
+namespace {
+
+struct Failure {
+  int code = 0;
+  std::string message;
+  bool wrote = false;
+};
+
+Failure calibrate_fails(const pdrig::test::TempDir& dir, const std::string& measured, const std::string& config,
+                        const std::string& parameters) {
+  const auto out = dir / "never.json";
+  Failure f;
+  f.message = run_command(pdrig_exe + " calibrate --quiet " + measured + " --config " + config + " --out " +
+                              out.string() + " " + parameters + " 2>&1",
+                          &f.code);
+  f.wrote = std::filesystem::exists(out);
+  return f;
+}
+
+}  // namespace
+
+TEST(Calibrate, bad_input_names_the_run_or_key_and_writes_nothing) {
+  pdrig::test::TempDir dir;
+  const json c = short_case();
+  const std::string cfg = write(dir, "case.json", c);
+  const std::string ok = " --parameter gear_pair.mesh_damping_ratio=0.01:0.2";
+  const std::string sim = (dir / "sim.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + cfg + " --out " + sim + " > /dev/null");
+  auto variant = [&](const std::string& name, const std::string& edits) {
+    const std::string out = (dir / name).string();
+    run_command(python + " " + make_measured + " " + sim + " " + out + " --noise 0.01 " + edits);
+    return out;
+  };
+  const std::string good = variant("good.h5", "");
+
+  // A session without no-particle runs: both runs marked 50 %.
+  Failure f = calibrate_fails(dir, variant("filled.h5", "--set-run 0 filling_rate 0.5 --set-run 1 filling_rate 0.5"), cfg, ok);
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("no no-particle run (filling rate 0)"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("300rpm-0%"), std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+
+  // A run at a speed the case cannot produce (the case takes speeds in (0, 1e5) rpm).
+  f = calibrate_fails(dir, variant("fast.h5", "--set-run 1 speed_rpm 200000"), cfg, ok);
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("run 600rpm-0%"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("speed 200000"), std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+  f = calibrate_fails(dir, variant("unknown.h5", "--set-run 0 speed_rpm nan"), cfg, ok);
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("run 300rpm-0%: its speed is unknown"), std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+
+  // A key path that is not a number in the case, and one that is not there.
+  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.mesh_stiffness.model=1:2");
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("--parameter gear_pair.mesh_stiffness.model: the case's value \"iso6336\" is not a number"),
+            std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.driver.bearing_stifness_n_per_m=1e8:1e9");
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("no key gear_pair.driver.bearing_stifness_n_per_m in the case"), std::string::npos)
+      << f.message;
+  EXPECT_FALSE(f.wrote);
+
+  // Bounds that do not contain the case's value, and inverted bounds.
+  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.mesh_damping_ratio=0.1:0.2");
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("--parameter gear_pair.mesh_damping_ratio: bounds 0.1:0.2 do not contain the case's value 0.05"),
+            std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.driver.bearing_stiffness_n_per_m=5e9:1e8");
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.message.find("--parameter gear_pair.driver.bearing_stiffness_n_per_m: bounds 5e+09:1e+08 are inverted"),
+            std::string::npos) << f.message;
+  EXPECT_FALSE(f.wrote);
+}
