@@ -196,6 +196,15 @@ std::vector<double> number_list(const std::string& text, const std::string& opti
   return out;
 }
 
+std::pair<double, double> band_hz(const std::string& b, const std::string& option) {
+  const auto colon = b.find(':');
+  const auto v = colon == std::string::npos ? std::vector<double>{}
+                                            : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), option);
+  if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
+    throw ConfigError(option + " " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
+  return {v[0], v[1]};
+}
+
 double parse_fill(const std::string& text, const std::string& option) {
   std::string s = text;
   bool percent = !s.empty() && s.back() == '%';

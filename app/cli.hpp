@@ -42,6 +42,8 @@ std::optional<po::variables_map> parse(int argc, char** argv, const std::string&
 /// "a,b,c" -> {"a","b","c"}; empty items rejected.
 std::vector<std::string> split_list(const std::string& text, const std::string& option);
 std::vector<double> number_list(const std::string& text, const std::string& option);
+/// "LO:HI" in Hz with 0 <= LO < HI (the comparison band of compare, report, calibrate).
+std::pair<double, double> band_hz(const std::string& text, const std::string& option);
 /// "0.88" or "88%" -> 0.88; values outside [0, 1] rejected.
 double parse_fill(const std::string& text, const std::string& option);
 

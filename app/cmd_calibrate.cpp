@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -76,16 +77,7 @@ compare::SessionAnalysis no_particle_runs(const compare::SessionAnalysis& all, c
 
 compare::ObjectiveOptions objective_options(const po::variables_map& vm) {
   compare::ObjectiveOptions o;
-  if (vm.count("band")) {
-    const std::string b = vm["band"].as<std::string>();
-    const auto colon = b.find(':');
-    const auto v = colon == std::string::npos ? std::vector<double>{}
-                                              : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
-    if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
-      throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
-    o.band_low_hz = v[0];
-    o.band_high_hz = v[1];
-  }
+  if (vm.count("band")) std::tie(o.band_low_hz, o.band_high_hz) = band_hz(vm["band"].as<std::string>(), "--band");
   o.spectrum_weight = vm["spectrum-weight"].as<double>();
   o.rms_weight = vm["rms-weight"].as<double>();
   o.dynamic_range_db = vm["dynamic-range-db"].as<double>();

@@ -3,6 +3,7 @@
 // and the best filling rate and reduction per speed on both sides.
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 #include <iostream>
 
 #include "app/cli.hpp"
@@ -111,16 +112,7 @@ int run_compare(int argc, char** argv) {
 
   compare::CompareOptions o;
   o.mesh_harmonics = vm->count("harmonics") ? (*vm)["harmonics"].as<int>() : cfg.mesh_harmonics;
-  if (vm->count("band")) {
-    const std::string b = (*vm)["band"].as<std::string>();
-    const auto colon = b.find(':');
-    const auto v = colon == std::string::npos ? std::vector<double>{}
-                                              : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
-    if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
-      throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
-    o.band_low_hz = v[0];
-    o.band_high_hz = v[1];
-  }
+  if (vm->count("band")) std::tie(o.band_low_hz, o.band_high_hz) = band_hz((*vm)["band"].as<std::string>(), "--band");
   if (vm->count("peak-search-hz")) o.peak_search_hz = (*vm)["peak-search-hz"].as<double>();
   o.exact_only = (*vm)["exact-only"].as<bool>();
 

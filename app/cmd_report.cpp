@@ -1,6 +1,7 @@
 // pdrig report: the HTML report of a session (optionally against a simulated session),
 // with its numbers as JSON and CSV and each figure as SVG (compare/report.hpp).
 #include <cstdio>
+#include <tuple>
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
@@ -52,16 +53,7 @@ int run_report(int argc, char** argv) {
   o.spectrum_range_db = (*vm)["range-db"].as<double>();
   if (vm->count("title")) o.title = (*vm)["title"].as<std::string>();
   o.compare.mesh_harmonics = cfg.mesh_harmonics;
-  if (vm->count("band")) {
-    const std::string b = (*vm)["band"].as<std::string>();
-    const auto colon = b.find(':');
-    const auto v = colon == std::string::npos ? std::vector<double>{}
-                                              : number_list(b.substr(0, colon) + "," + b.substr(colon + 1), "--band");
-    if (v.size() != 2 || !(v[0] >= 0) || !(v[1] > v[0]))
-      throw config::ConfigError("--band " + b + ": expected LO:HI in Hz with 0 <= LO < HI");
-    o.compare.band_low_hz = v[0];
-    o.compare.band_high_hz = v[1];
-  }
+  if (vm->count("band")) std::tie(o.compare.band_low_hz, o.compare.band_high_hz) = band_hz((*vm)["band"].as<std::string>(), "--band");
 
   const std::string session = (*vm)["session"].as<std::vector<std::string>>()[0];
   std::optional<std::filesystem::path> sim;

@@ -24,8 +24,9 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
   if (!(o.spectrum_weight >= 0) || !(o.rms_weight >= 0) || o.spectrum_weight + o.rms_weight <= 0)
     throw config::ConfigError("calibration weights (spectrum " + std::to_string(o.spectrum_weight) + ", rms " +
                               std::to_string(o.rms_weight) + "): expected >= 0, not both 0");
-  if (!(o.noise_margin_db >= 0))
-    throw config::ConfigError("calibration noise_margin_db = " + std::to_string(o.noise_margin_db) + ": must be >= 0");
+  if (std::isnan(o.noise_margin_db) || o.noise_margin_db == std::numeric_limits<double>::infinity())
+    throw config::ConfigError("calibration noise_margin_db = " + std::to_string(o.noise_margin_db) +
+                              ": expected a number of dB (-inf: no noise floor)");
   if (!(o.dynamic_range_db > 0))
     throw config::ConfigError("calibration dynamic_range_db = " + std::to_string(o.dynamic_range_db) + ": must be > 0");
   CompareOptions co;

@@ -37,7 +37,7 @@ struct ObjectiveOptions {
   double spectrum_weight = 1;   ///< w_spectrum on LSD^2
   double rms_weight = 1;        ///< w_rms on the squared RMS level difference
   double dynamic_range_db = 60; ///< spectra floored this far below the measured peak in the band
-  double noise_margin_db = 10;  ///< and this far above the measured noise floor (lowest decile)
+  double noise_margin_db = 10;  ///< and this far above the measured noise floor (lowest decile); -inf: off
   std::vector<std::string> axes;  ///< axes used; empty = every axis both runs have
 };
 

@@ -112,9 +112,31 @@ TEST(Calibrate, recovers_known_parameters_with_covering_std_and_flags_the_one_wi
   EXPECT_EQ(written["damper"]["stiffness_scale"].get<double>(), 0.001);
   EXPECT_NE(written["case"]["description"].get<std::string>().find("Calibrated by pdrig calibrate"), std::string::npos);
 
-  // The written case is a case: pdrig sim runs it.
-  run_command(pdrig_exe + " sim --quiet --config " + out + " --speed-rpm 300 --fill 0 --out " +
-              (dir / "check.h5").string() + " > /dev/null");
+  // The written case is a case: pdrig sim runs it; the report shows it against the
+  // nominal case's simulation (docs/report.md, spectra-<rpm>rpm-calibration), and the
+  // calibrated vector RMS is nearer the measured one than the nominal one at both speeds.
+  const std::string after = (dir / "after.h5").string(), before = (dir / "before.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + out + " --out " + after + " > /dev/null");
+  run_command(pdrig_exe + " sim --quiet --config " + nominal + " --out " + before + " > /dev/null");
+  run_command(pdrig_exe + " report --quiet " + measured + " --sim " + after + " --uncalibrated-sim " + before +
+              " --out " + (dir / "report").string() + " > /dev/null");
+  const json rep = json::parse(std::ifstream(dir / "report" / "report.json"));
+  int figures = 0;
+  for (const json& f : rep["figures"]) {
+    if (f["name"].get<std::string>().find("-calibration") == std::string::npos) continue;
+    ++figures;
+    ASSERT_EQ(f["series"].size(), 3u) << f["name"];
+    EXPECT_EQ(f["series"][0]["name"], "measured 0 %");
+    EXPECT_EQ(f["series"][1]["name"], "simulated 0 % before calibration");
+    EXPECT_EQ(f["series"][2]["name"], "simulated 0 % after calibration");
+  }
+  EXPECT_EQ(figures, 2);
+  auto vector_rms = [&](const char* side, std::size_t i) {
+    return rep[side]["analysis_runs"][i]["vector_rms"].get<double>();
+  };
+  for (std::size_t i = 0; i < 2; ++i)
+    EXPECT_LT(std::abs(vector_rms("simulated", i) - vector_rms("measured", i)),
+              std::abs(vector_rms("uncalibrated", i) - vector_rms("measured", i))) << "run " << i;
 }
 
 namespace {

@@ -1,3 +1,3 @@
 pdrig_test(test_compare_metrics LABEL unit
-  SOURCES test_session_comparison.cpp
+  SOURCES test_session_comparison.cpp test_calibration_objective.cpp
   LIBS pdrig::compare)

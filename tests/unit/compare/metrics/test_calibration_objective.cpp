@@ -1,0 +1,113 @@
+// compare::calibration_objective on hand-made sessions (real HDF5 files through
+// daq::write_recording). With the floors off (dynamic range 300 dB, no noise floor) a
+// simulated session that is the measured one times a gain g has every bin difference
+// d_k = 20 log10 g exactly, so LSD = |20 log10 g|, the RMS level error = 20 log10 g and
+// F = (w_s + w_r) (20 log10 g)^2 (docs/calibrate.md); identical sessions give F = 0.
+// Tolerance 1e-4 dB: the samples are float32 (relative rounding 6e-8 = 5e-7 dB).
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "compare/calibration_objective.hpp"
+#include "daq/recording_writer.hpp"
+#include "tests/support/temp_dir.hpp"
+
+namespace pdrig::compare {
+namespace {
+
+/// Runs at 300 and 600 rpm, fill 0 (plus one at 88 % that must be ignored when the other
+/// side has no partner for it): mesh tones and white noise on x, y, z, scaled by `gain`.
+SessionAnalysis session(const test::TempDir& dir, const std::string& name, const std::string& source, double gain,
+                        bool with_particles) {
+  daq::SessionInfo s;
+  s.session_id = name;
+  s.source = source;
+  s.rig = {"test rig", 30, 90};
+  daq::SensorInfo sensor;
+  sensor.id = "cap";
+  sensor.sample_rate_hz = 6400;
+  sensor.axes = {"x", "y", "z"};
+  s.sensors.push_back(sensor);
+  std::vector<float> samples;
+  std::vector<std::pair<double, double>> runs{{300, 0}, {600, 0}};
+  if (with_particles) runs.push_back({600, 0.88});
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::mt19937_64 rng(7 + i);
+    std::normal_distribution<double> noise(0.0, 0.05);
+    daq::RunInfo run;
+    run.label = "run" + std::to_string(i);
+    run.sensor_id = "cap";
+    run.speed_rpm = runs[i].first;
+    run.filling_rate = runs[i].second;
+    run.first_sample = static_cast<std::int64_t>(samples.size() / 3);
+    run.sample_count = 8192;
+    s.runs.push_back(run);
+    const double fm = 30 * runs[i].first / 60;
+    for (int n = 0; n < 8192; ++n) {
+      const double t = n / 6400.0;
+      for (int a = 0; a < 3; ++a)
+        samples.push_back(static_cast<float>(
+            gain * ((a + 1) * std::sin(2 * M_PI * fm * t + a) + 0.3 * std::sin(4 * M_PI * fm * t) + noise(rng))));
+    }
+  }
+  daq::write_recording(dir / name, s, {samples});
+  return analyze_session(dir / name, config::AnalysisConfig{});
+}
+
+ObjectiveOptions no_floors() {
+  ObjectiveOptions o;
+  o.dynamic_range_db = 300;
+  o.noise_margin_db = -std::numeric_limits<double>::infinity();
+  return o;
+}
+
+TEST(CalibrationObjective, identical_sessions_score_zero) {
+  test::TempDir dir;
+  const auto m = session(dir, "m.h5", "measured", 1, true);
+  const auto v = calibration_objective(m, m, ObjectiveOptions{});
+  EXPECT_EQ(v.value, 0);
+  ASSERT_EQ(v.groups.size(), 9u);  // 3 runs x 3 axes, each paired with itself
+  for (double r : v.residuals) EXPECT_EQ(r, 0);
+}
+
+TEST(CalibrationObjective, a_gain_gives_its_db_in_every_bin_and_the_weighted_sum) {
+  test::TempDir dir;
+  const auto m = session(dir, "m.h5", "measured", 1, true);
+  const double g = 2.5, db = 20 * std::log10(g);
+  const auto s = session(dir, "s.h5", "simulated", g, false);
+  ObjectiveOptions o = no_floors();
+  o.spectrum_weight = 2;
+  o.rms_weight = 0.5;
+  const auto v = calibration_objective(m, s, o);
+  ASSERT_EQ(v.groups.size(), 6u);  // the 88 % run has no simulated partner
+  for (const auto& grp : v.groups) {
+    EXPECT_NEAR(grp.log_spectral_distance_db, db, 1e-4) << grp.measured_run << " " << grp.axis;
+    EXPECT_NEAR(grp.rms_level_difference_db, db, 1e-4);
+    EXPECT_GT(grp.bins, 400u);  // 10 Hz to 3200 Hz on 6.25 Hz bins
+  }
+  EXPECT_NEAR(v.value, 2.5 * db * db, 1e-3);
+  // Only the x axis: the same per-group figures, G = 2.
+  o.axes = {"x"};
+  const auto vx = calibration_objective(m, s, o);
+  ASSERT_EQ(vx.groups.size(), 2u);
+  EXPECT_EQ(vx.groups[0].axis, "x");
+  EXPECT_NEAR(vx.value, 2.5 * db * db, 1e-3);
+}
+
+TEST(CalibrationObjective, the_floor_limits_what_one_bin_can_cost) {
+  test::TempDir dir;
+  const auto m = session(dir, "m.h5", "measured", 1, false);
+  const auto s = session(dir, "s.h5", "simulated", 1e-6, false);  // 120 dB too low
+  ObjectiveOptions o;
+  o.dynamic_range_db = 40;
+  o.noise_margin_db = -std::numeric_limits<double>::infinity();
+  const auto v = calibration_objective(m, s, o);
+  for (const auto& grp : v.groups) {
+    EXPECT_LE(grp.log_spectral_distance_db, 40 + 1e-9);    // every bin within the 40 dB floor
+    EXPECT_NEAR(grp.rms_level_difference_db, -40, 1e-9);   // rms floored at rms_m 10^(-40/20)
+  }
+}
+
+}  // namespace
+}  // namespace pdrig::compare
