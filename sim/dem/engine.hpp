@@ -24,21 +24,32 @@
 // preempted by another job) costs the waiting thread its time slice, not a spinning core.
 // Pair kernel: the pair loop tests the distance of every listed pair and hands the
 // touching ones to the contact law in batches (ContactLaw::evaluate_batch,
-// contact/contact_batch.hpp); Hertz-Mindlin evaluates them in a vectorised kernel with
-// the bits of its scalar law (tested). The kernel has a baseline
-// x86-64 and an x86-64-v3 (AVX2) build picked at load time; the library builds with
-// -ffp-contract=off, so both give the same bits: the kernel adds no dependence on the
-// CPU (the C library's own per-CPU variants, e.g. of sin/cos for the mesh pose, may).
+// contact/contact_batch.hpp); Hertz-Mindlin evaluates them in a vectorised kernel with the
+// bits of its scalar law (tested), with a baseline x86-64 and an x86-64-v3 (AVX2) build
+// picked at load time; the library builds with -ffp-contract=off, so both give the same
+// bits: the kernel adds no dependence on the CPU (the C library's own per-CPU variants,
+// e.g. of sin/cos for the mesh pose, may). Wall contacts call the law's evaluate().
+// Where it is: engine.cpp (set-up, the step driver, results), neighbour_search.cpp (list
+// builds and re-sorts; cell_grid, triangle_grid, pair_list), integrator.cpp (the force
+// pass: pair forces, gather, body forces, kicks and drifts), wall_contacts.cpp,
+// energy_book.hpp and wall_load_book.hpp (the step's sums), thread_team.hpp (barrier).
 // Units: SI. Angular velocities are relative to the integration frame.
 #include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "sim/dem/block_partition.hpp"
 #include "sim/dem/contact/contact_law.hpp"
+#include "sim/dem/energy_book.hpp"
 #include "sim/dem/material.hpp"
+#include "sim/dem/pair_list.hpp"
+#include "sim/dem/periodic_axis.hpp"
+#include "sim/dem/sphere_triangle.hpp"
+#include "sim/dem/triangle_grid.hpp"
 #include "sim/dem/vec3.hpp"
+#include "sim/dem/wall_load_book.hpp"
 #include "sim/dem/wall_mesh.hpp"
 
 namespace pdrig::sim::dem {
@@ -83,21 +94,6 @@ struct EngineOptions {
   double z_lo_m = 0, z_hi_m = 0;
 };
 
-/// Cumulative energy bookkeeping [J] in the integration frame. Balance:
-/// KE + elastic - (KE0 + elastic0) = wall_work + body_work - dissipated.
-struct Energies {
-  double kinetic_translational_j = 0;
-  double kinetic_rotational_j = 0;
-  double elastic_j = 0;
-  double dissipated_normal_j = 0;
-  double dissipated_friction_j = 0;
-  double dissipated_rolling_j = 0;
-  double wall_work_j = 0;   // work done by moving walls on the particles
-  double body_work_j = 0;   // gravity and fictitious forces
-  double dissipated_total_j() const { return dissipated_normal_j + dissipated_friction_j + dissipated_rolling_j; }
-  double mechanical_j() const { return kinetic_translational_j + kinetic_rotational_j + elastic_j; }
-};
-
 struct PairContact {
   int id_i, id_j;         // stable particle ids
   Vec3 point_m;
@@ -109,14 +105,6 @@ struct WallContact {
   int triangle;           // index into the mesh (element id: mesh.element_ids[triangle])
   Vec3 point_m;           // on the wall, integration frame
   Vec3 force_on_wall_n;
-};
-
-/// Loads of the current step on the walls, integration frame.
-struct WallLoads {
-  std::vector<Vec3> force_n;    // per triangle
-  std::vector<Vec3> moment_nm;  // per triangle, about its centroid
-  Vec3 total_force_n = Vec3::Zero();
-  Vec3 total_moment_nm = Vec3::Zero();  // about the gear axis origin
 };
 
 struct EngineStats {
@@ -143,6 +131,12 @@ class Engine {
   /// next force evaluation, a lag of one step).
   void update_frame(const FrameMotion& motion);
 
+  /// Evaluates the forces of the current state if add_particle, set_walls or set_frame
+  /// changed it since (lists, forces, wall loads, and the reference energy of the
+  /// balance on the first call). step() does it itself; the observers below that report
+  /// forces or energies need it after such a change. Throws naming a material pair
+  /// without coefficients.
+  void prepare();
   /// Advances n steps of dt.
   void step(long long n = 1);
   double time_s() const { return time_s_; }
@@ -158,26 +152,29 @@ class Engine {
   /// Storage index of a stable id.
   std::size_t index_of(int id) const;
   /// Overwrites the velocity of particle i (storage order), e.g. for initial conditions.
-  void set_velocity(std::size_t i, const Vec3& v) { vel_[i] = v; energies_valid_ = false; }
-  void set_omega(std::size_t i, const Vec3& w) { omega_[i] = w; energies_valid_ = false; }
+  void set_velocity(std::size_t i, const Vec3& v) { vel_[i] = v; }
+  void set_omega(std::size_t i, const Vec3& w) { omega_[i] = w; }
 
-  Energies energies();
-  /// (KE + elastic) - (KE0 + elastic0) - wall_work - body_work + dissipated.
-  double energy_balance_residual_j();
+  /// Energies of the current state (kinetic now, elastic at the last force evaluation,
+  /// the cumulative terms since prepare()). Needs prepare() or step() after a change
+  /// (throws std::logic_error otherwise).
+  Energies energies() const;
+  /// (KE + elastic) - (KE0 + elastic0) - wall_work - body_work + dissipated. As energies().
+  double energy_balance_residual_j() const;
 
   const WallMesh& walls() const { return mesh_; }
   /// Wall mesh vertices at the current time, integration frame.
   std::vector<Vec3> wall_vertices_now() const;
-  const WallLoads& wall_loads() const { return loads_; }
+  const WallLoads& wall_loads() const { return wall_book_.loads(); }
   /// Running sums of the per-step wall loads (the loads of every force evaluation that
   /// ends a step) since reset_wall_load_sums(), for interval means without stepping one
   /// step per call: `per_triangle` false sums the totals only. Off by default (costs one
   /// pass over the particles' wall slots per step). Each step's loads are formed as in
   /// wall_loads() and added in step order.
-  void keep_wall_load_sums(bool on, bool per_triangle);
-  void reset_wall_load_sums();
-  const WallLoads& wall_load_sums() const { return load_sums_; }
-  long long wall_load_sum_steps() const { return load_sum_steps_; }
+  void keep_wall_load_sums(bool on, bool per_triangle) { wall_book_.keep_sums(on, per_triangle); }
+  void reset_wall_load_sums() { wall_book_.reset_sums(); }
+  const WallLoads& wall_load_sums() const { return wall_book_.sums(); }
+  long long wall_load_sum_steps() const { return wall_book_.sum_steps(); }
   std::vector<PairContact> pair_contacts() const;
   std::vector<WallContact> wall_contacts() const;
   const EngineStats& stats() const { return stats_; }
@@ -198,15 +195,56 @@ class Engine {
     Vec3 rolling_torque_nm = Vec3::Zero();  // on the particle
   };
   static constexpr int kWallSlots = 6;
-
-  struct alignas(64) ChunkSums {  // per block of kChunk particles, this force evaluation [J]; one cache line
-    double e_el = 0, d_n = 0, d_f = 0, d_r = 0, w_wall = 0, w_body = 0;
-  };
-  static constexpr std::ptrdiff_t kChunk = 256;
+  static constexpr std::ptrdiff_t kBlock = 256;  // particles per block (threads, sums)
   // What force_pass() does to each particle once its force is complete.
   enum class After { none, kick_drift, half_kick };
+  // Mesh pose in the integration frame: x = o + R(angle) (X - o) + u.
   struct MeshPose { double cos = 1, sin = 0; Vec3 u = Vec3::Zero(); };
+  struct PassContext;  // integrator.cpp
+  struct StepPlan;
 
+  // engine.cpp: the frame and the mesh pose.
+  void update_mesh_transform();
+  MeshPose mesh_pose_at(double t) const;
+  Vec3 to_body(const MeshPose& p, const Vec3& x) const {
+    const Vec3& o = frame_.axis_origin_m;
+    return o + rot_z(p.cos, -p.sin, x - o - p.u);
+  }
+  Vec3 to_body(const Vec3& x) const { return to_body(pose_, x); }
+  Vec3 from_body(const Vec3& x) const {
+    const Vec3& o = frame_.axis_origin_m;
+    return o + rot_z(pose_.cos, pose_.sin, x - o) + pose_.u;
+  }
+  static Vec3 rot_z(double c, double s, const Vec3& v) { return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()); }
+  void check_material_pairs() const;
+  void require_forces(const char* what) const;
+
+  // neighbour_search.cpp: list builds and re-sorts.
+  void build_lists();
+  std::vector<PairList::Part> find_pairs(const PairList& old) const;
+  void find_wall_candidates();
+  void resort();
+
+  // wall_contacts.cpp.
+  // The closest point of a triangle is no nearer than its plane: one dot product rejects
+  // most triangles; the margin covers the round-off of the plane distance, so no contact
+  // the exact test would find is skipped.
+  bool beyond_plane(int tri, const Vec3& x_body, double reach_m) const {
+    return std::abs(tri_normal_[tri].dot(x_body) - tri_offset_m_[tri]) > reach_m * (1.0 + 1e-9);
+  }
+  ClosestPoint closest_on(int tri, const Vec3& x_body) const {
+    const auto& tv = mesh_.triangles[tri];
+    return closest_point_on_triangle(x_body, mesh_.vertices_m[tv[0]], mesh_.vertices_m[tv[1]], mesh_.vertices_m[tv[2]]);
+  }
+  struct WallHit { int tri; TriangleRegion region; Vec3 q; double dist; };
+  static constexpr int kMaxWallHits = 32;
+  int find_wall_hits(std::size_t i, const Vec3& x_body, WallHit (&hits)[kMaxWallHits]) const;
+  int drop_repeated_hits(const WallHit* hits, int nh, double radius_m, int (&accepted)[kWallSlots]) const;
+  void wall_forces(std::size_t i, BlockSums& sums);
+  WallLoadEntry wall_load_entry(const WallSlot& ws) const;
+  void accumulate_wall_loads();
+
+  // integrator.cpp: the force pass and its steps.
   void compute_forces();
   /// Up to `nsteps` force evaluations in one parallel region, each followed per particle
   /// by kick and drift (the last one by `last_after`), with the step's bookkeeping
@@ -215,30 +253,28 @@ class Engine {
   /// With open_first, the first step's opening half kick and drift run first; if they make
   /// a list build due (or the lists are invalid), it returns 0 with `rebuild` set.
   long long force_pass(After last_after, long long nsteps, bool& rebuild, bool open_first = false);
+  bool open_step(PassContext& ctx, int tid, int team);
+  void run_steps(PassContext& ctx, ContactBatch& batch, int tid, int team);
+  StepPlan plan_step(const PassContext& ctx, long long step) const;
+  BlockSums pair_forces(const PassContext& ctx, ContactBatch& batch, std::ptrdiff_t block, long long& contacts);
+  void flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, BlockSums& sums, long long& contacts);
+  void update_block(const PassContext& ctx, const StepPlan& plan, std::ptrdiff_t block, int& rebuild_flag);
+  void add_body_forces(const PassContext& ctx, std::ptrdiff_t i, BlockSums& sums);
+  void drift(Vec3& x, const Vec3& v) const {
+    x += opt_.dt_s * v;
+    x.z() = z_.wrap_position(x.z());
+  }
+  /// Moved more than half the skin relative to the cavity since the build (see build_lists).
+  bool moved_beyond_skin(std::size_t i, const MeshPose& pose) const {
+    return z_.min_image(to_body(pose, pos_[i]) - body_build_[i]).squaredNorm() > 0.25 * opt_.skin_m * opt_.skin_m;
+  }
   /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
   void end_of_step(After after);
-  MeshPose mesh_pose_at(double t) const;
-  void build_lists();
-  void resort();
-  void build_triangle_grid();
-  void update_mesh_transform();
-  void wall_forces(std::size_t i, ChunkSums& sums);
-  Vec3 to_body(const Vec3& x) const;
-  Vec3 from_body(const Vec3& x) const;
-  Vec3 min_image(Vec3 d) const;
-  // One wall contact's load on its triangle: force, moment about the triangle's centroid
-  // and about the axis origin (for the resultant).
-  struct WallLoadEntry { int triangle; Vec3 force_n, moment_centroid_nm, moment_origin_nm; };
-  WallLoadEntry wall_load_entry(const WallSlot& ws) const;
-  void clear_wall_loads();
-  void add_wall_load(const WallLoadEntry& e);
-  void accumulate_wall_loads();
-  void add_to_wall_load_sums();
-  void initialise_energy();
 
   MaterialTable materials_;
   std::unique_ptr<ContactLaw> law_;
   EngineOptions opt_;
+  PeriodicAxis z_;
   FrameMotion frame_;
   double time_s_ = 0;
 
@@ -247,56 +283,35 @@ class Engine {
   std::vector<Vec3> body_build_;  // body-frame positions at the last list build
   std::vector<double> radius_, inv_mass_, inv_inertia_, mass_;
   std::vector<int> material_, id_;
-  std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;
-  std::vector<unsigned char> wall_count_;
-  std::vector<ChunkSums> chunk_;
-  BlockPartition blocks_;  // force_pass's blocks per thread (both passes)
-  double elastic_now_j_ = 0;  // stored elastic energy at the last force evaluation
   double max_radius_ = 0;
 
-  // Half neighbour list (CSR by owner i < j) with per-pair history and partner results.
-  std::vector<int> nbr_offset_, nbr_j_;
-  std::vector<ContactHistory> pair_hist_;
-  // The partner's share of each pair, stored in partner order (slot q of partner_pair_) so
-  // the gather reads each particle's shares contiguously; zero for pairs not in contact.
-  struct PairShare { Vec3 force_n, torque_nm; };  // on the partner j
-  std::vector<PairShare> pair_share_;
-  std::vector<int> pair_slot_;  // pair -> its slot in partner order
-  std::vector<unsigned char> pair_active_;  // in contact at the last force pass
-  std::vector<int> partner_offset_, partner_pair_;  // pairs in which a particle is j
+  // Contacts: particle pairs and each particle's wall contacts and candidates.
+  PairList pairs_;
   long long builds_since_resort_ = 0;
+  std::vector<std::array<WallSlot, kWallSlots>> wall_slots_;
+  std::vector<unsigned char> wall_count_;
+  std::vector<int> cand_offset_, cand_tri_;  // per particle wall candidates (CSR)
 
-  // Walls.
+  // Walls (body frame) and their pose.
   WallMesh mesh_;
   int wall_material_ = -1;
   std::vector<Vec3> tri_centroid_;
-  std::vector<Vec3> tri_normal_;      // unit, body frame
+  std::vector<Vec3> tri_normal_;      // unit
   std::vector<double> tri_offset_m_;  // normal . vertex 0: plane distance = n . x - offset
-  Vec3 grid_lo_ = Vec3::Zero();
-  double grid_cell_ = 0;
-  std::array<int, 3> grid_n_{0, 0, 0};
-  std::vector<int> grid_offset_, grid_tri_;
-  std::vector<int> cand_offset_, cand_tri_;  // per particle wall candidates
-  // Mesh pose in the integration frame: x = o + R (X - o) + u.
-  double mesh_angle_ = 0, mesh_omega_ = 0, mesh_cos_ = 1, mesh_sin_ = 0;
-  Vec3 mesh_u_ = Vec3::Zero(), mesh_u_dot_ = Vec3::Zero();
-  // Co-rotating frame quantities.
+  TriangleGrid tri_grid_;
+  MeshPose pose_;                     // at time_s_
+  double mesh_omega_ = 0;
+  Vec3 mesh_u_dot_ = Vec3::Zero();
   Vec3 frame_body_accel_ = Vec3::Zero();  // gravity and vibration in the frame, per unit mass
 
-  WallLoads loads_;
-  WallLoads load_sums_;
-  bool keep_sums_ = false, sums_per_triangle_ = false;
-  long long load_sum_steps_ = 0;
-  std::vector<int> touched_tri_;  // triangles with wall contacts at the last accumulation
-  std::vector<unsigned char> tri_touched_;
-  std::vector<std::vector<WallLoadEntry>> block_wall_;  // per block: this step's wall contacts
+  // The force pass's threads and the step's books.
+  BlockPartition blocks_;  // force_pass's blocks per thread (both passes)
+  std::vector<BlockSums> block_sums_;
+  EnergyBook energy_;
+  WallLoadBook wall_book_;
   EngineStats stats_;
   bool forces_valid_ = false;
   bool lists_valid_ = false;
-  bool energies_valid_ = false;
-  Energies acc_;  // cumulative terms
-  double mech0_ = 0;
-  bool have_mech0_ = false;
 };
 
 }  // namespace pdrig::sim::dem

@@ -134,8 +134,9 @@ std::vector<ParticleState> read_liggghts_dump(const std::filesystem::path& file,
   return out;
 }
 
-Scenario load_scenario(const config::Params& p, const std::filesystem::path& base) {
-  Scenario s;
+namespace {
+
+MaterialTable read_materials(const config::Params& p) {
   MaterialTable mats;
   for (const config::Params& m : p.children("materials")) {
     Material mm{m.text("name"), m.positive("youngs_modulus_pa"), m.number_in("poisson_ratio", -1, 0.5, true, true),
@@ -151,17 +152,21 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
     mats.set_pair(mats.index(names[0]), mats.index(names[1]), c, in.where("").substr(0, in.where("").size() - 1));
     in.finish();
   }
-  s.stiffness_scale = p.number_in("stiffness_scale", 0, 1e6, true);
-  mats.set_stiffness_scale(s.stiffness_scale);
+  return mats;
+}
 
+// The model by name from the registry; it reads its own parameters (all but "model").
+std::unique_ptr<ContactLaw> read_contact_law(const config::Params& p, std::string& model) {
   const config::Params contact = p.child("contact");
-  s.contact_model = contact.text("model");
-  // The model reads its own parameters; pass everything but "model".
+  model = contact.text("model");
   const config::Params model_params = contact.optional_child("parameters").value_or(
       config::Params::from_json(nlohmann::json::object(), contact.where("parameters")));
   contact.finish();
-  auto law = make_contact_law(s.contact_model, model_params);
+  return make_contact_law(model, model_params);
+}
 
+// All options but the time step (which needs the particles).
+EngineOptions read_options(const config::Params& p) {
   EngineOptions opt;
   opt.gravity_m_per_s2 = vec3(p, "gravity_m_per_s2");
   opt.skin_m = p.number_in("skin_m", 0, 1, false);
@@ -173,12 +178,13 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
     opt.z_lo_m = z[0];
     opt.z_hi_m = z[1];
   }
+  return opt;
+}
 
-  // Particles (needed before the time step: the Rayleigh time depends on them).
-  const config::Params pp = p.child("particles");
-  const int pmat = mats.index(pp.text("material"));
+// Particles given by a LIGGGHTS dump ("file") or one by one ("list").
+std::vector<ParticleState> read_given_particles(const config::Params& pp, const std::string& source, int pmat,
+                                                const std::filesystem::path& base) {
   std::vector<ParticleState> parts;
-  const std::string source = pp.choice("source", {"file", "list", "fill"});
   if (source == "file") {
     parts = read_liggghts_dump(resolve(base, pp.text("file")), pmat);
   } else if (source == "list") {
@@ -193,46 +199,59 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
       parts.push_back(st);
     }
   }
-  const config::Params w = p.child("walls");
-  WallMesh mesh;
-  double cyl_r = 0, cyl_l = 0;
-  Vec3 cyl_c = Vec3::Zero();
-  const std::string wkind = w.choice("kind", {"stl", "capped_cylinder"});
-  if (wkind == "stl") {
-    mesh = load_stl(resolve(base, w.text("file")));
-  } else {
-    cyl_r = w.positive("radius_m");
-    cyl_l = w.positive("length_m");
-    cyl_c = vec3(w, "base_centre_m");
-    mesh = make_capped_cylinder(cyl_r, cyl_l, cyl_c, static_cast<int>(w.integer_in("segments", 3, 100000)),
-                                static_cast<int>(w.integer_in("axial_divisions", 1, 100000)), w.flag_or("caps", true));
-  }
-  const int wmat = mats.index(w.text("material"));
-  if (source == "fill") {
-    if (wkind != "capped_cylinder") pp.fail("source", "a fill needs walls.kind = capped_cylinder");
-    const double r = pp.positive("radius_m");
-    s.filling_rate = pp.number_in("filling_rate", 0, 1, true, false);
-    if (pp.has("n_full")) {
-      s.n_full = pp.integer_in("n_full", 1, 100000000);
-    } else if (auto pour = pp.optional_child("pour")) {
-      // Base of the cavity at the origin for the pour; only the count matters.
-      const PourResult pr = pour_cylinder(mats, pmat, mats.index(w.text("material")), cyl_r, cyl_l, r,
-                                          static_cast<unsigned long long>(pour->integer_in("seed", 0, 1LL << 62)),
-                                          pour->positive("settle_time_s"));
-      pour->finish();
-      s.n_full = pr.n_full;
-    } else {
-      const double pf = pp.number_in("packing_fraction", 0.3, 0.74);
-      s.n_full = std::llround(pf * cyl_r * cyl_r * cyl_l / (4.0 / 3.0 * r * r * r));
-    }
-    const long long n = std::llround(s.filling_rate * s.n_full);
-    for (const Vec3& x : fill_cylinder(cyl_r, cyl_l, cyl_c, r, n, static_cast<unsigned long long>(pp.integer_in("seed", 0, 1LL << 62)),
-                                       opt.periodic_z))
-      parts.push_back({x, Vec3::Zero(), Vec3::Zero(), r, pmat});
-  }
-  pp.finish();
-  w.finish();
+  return parts;
+}
 
+struct Walls {
+  WallMesh mesh;
+  std::string kind;
+  double radius_m = 0, length_m = 0;  // capped_cylinder
+  Vec3 base_centre_m = Vec3::Zero();
+};
+
+Walls read_walls(const config::Params& w, const std::filesystem::path& base) {
+  Walls out;
+  out.kind = w.choice("kind", {"stl", "capped_cylinder"});
+  if (out.kind == "stl") {
+    out.mesh = load_stl(resolve(base, w.text("file")));
+  } else {
+    out.radius_m = w.positive("radius_m");
+    out.length_m = w.positive("length_m");
+    out.base_centre_m = vec3(w, "base_centre_m");
+    out.mesh = make_capped_cylinder(out.radius_m, out.length_m, out.base_centre_m,
+                                    static_cast<int>(w.integer_in("segments", 3, 100000)),
+                                    static_cast<int>(w.integer_in("axial_divisions", 1, 100000)), w.flag_or("caps", true));
+  }
+  return out;
+}
+
+// A "fill": the cavity filled to `filling_rate` of its full count (given, poured or from a
+// packing fraction) on a jittered lattice.
+void fill_particles(const config::Params& pp, const config::Params& w, const Walls& walls, const MaterialTable& mats,
+                    int pmat, bool periodic_z, Scenario& s, std::vector<ParticleState>& parts) {
+  if (walls.kind != "capped_cylinder") pp.fail("source", "a fill needs walls.kind = capped_cylinder");
+  const double r = pp.positive("radius_m");
+  s.filling_rate = pp.number_in("filling_rate", 0, 1, true, false);
+  if (pp.has("n_full")) {
+    s.n_full = pp.integer_in("n_full", 1, 100000000);
+  } else if (auto pour = pp.optional_child("pour")) {
+    // Base of the cavity at the origin for the pour; only the count matters.
+    const PourResult pr = pour_cylinder(mats, pmat, mats.index(w.text("material")), walls.radius_m, walls.length_m, r,
+                                        static_cast<unsigned long long>(pour->integer_in("seed", 0, 1LL << 62)),
+                                        pour->positive("settle_time_s"));
+    pour->finish();
+    s.n_full = pr.n_full;
+  } else {
+    const double pf = pp.number_in("packing_fraction", 0.3, 0.74);
+    s.n_full = std::llround(pf * walls.radius_m * walls.radius_m * walls.length_m / (4.0 / 3.0 * r * r * r));
+  }
+  const long long n = std::llround(s.filling_rate * s.n_full);
+  for (const Vec3& x : fill_cylinder(walls.radius_m, walls.length_m, walls.base_centre_m, r, n,
+                                     static_cast<unsigned long long>(pp.integer_in("seed", 0, 1LL << 62)), periodic_z))
+    parts.push_back({x, Vec3::Zero(), Vec3::Zero(), r, pmat});
+}
+
+FrameMotion read_frame(const config::Params& p) {
   FrameMotion fm;
   if (auto f = p.optional_child("frame")) {
     fm.kind = f->choice("kind", {"inertial", "co_rotating"}) == "inertial" ? FrameKind::inertial : FrameKind::co_rotating;
@@ -247,9 +266,12 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
     if (!(fm.vibration_direction.norm() > 0)) v->fail("direction", "must not be the zero vector");
     v->finish();
   }
-  const std::string init = p.choice_or("initial_velocity", {"as_given", "rest", "rigid_rotation"}, "as_given");
+  return fm;
+}
 
-  // Time step from the Rayleigh time.
+// The time step, given or as a fraction of the smallest Rayleigh time of the particles.
+void read_time_step(const config::Params& p, const std::vector<ParticleState>& parts, const MaterialTable& mats,
+                    EngineOptions& opt, Scenario& s) {
   double tr = INFINITY;
   for (const auto& q : parts)
     tr = std::min(tr, rayleigh_time_s(q.radius_m, mats.scaled_youngs_modulus_pa(q.material),
@@ -264,30 +286,61 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
   }
   ts.finish();
   s.rayleigh_fraction = opt.dt_s / tr;
+}
 
-  s.duration_s = p.number_in("duration_s", 0, 1e6, true);
-  s.output_interval_s = p.number_in("output_interval_s", 0, 1e6, true);
-  s.vtk_interval_s = p.number_in("vtk_interval_s", 0, 1e6);
-  p.finish();
-
-  s.engine = std::make_unique<Engine>(std::move(mats), std::move(law), opt);
-  s.engine->set_walls(std::move(mesh), wmat);
-  s.engine->set_frame(fm);
+void add_particles(Engine& e, std::vector<ParticleState> parts, const std::string& init, const FrameMotion& fm) {
   const Vec3 wz(0, 0, fm.speed_rad_per_s);
-  for (auto q : parts) {
+  for (auto& q : parts) {
     if (init == "rest") q.velocity_m_per_s.setZero();
     if (init == "rigid_rotation" && fm.kind == FrameKind::inertial) {
       q.velocity_m_per_s = wz.cross(q.position_m - fm.axis_origin_m);
     } else if (init == "rigid_rotation") {
       q.velocity_m_per_s.setZero();  // at rest in the co-rotating frame
     }
-    s.engine->add_particle(q);
+    e.add_particle(q);
   }
+}
+
+}  // namespace
+
+Scenario load_scenario(const config::Params& p, const std::filesystem::path& base) {
+  Scenario s;
+  MaterialTable mats = read_materials(p);
+  s.stiffness_scale = p.number_in("stiffness_scale", 0, 1e6, true);
+  mats.set_stiffness_scale(s.stiffness_scale);
+  auto law = read_contact_law(p, s.contact_model);
+  EngineOptions opt = read_options(p);
+
+  // Particles (needed before the time step: the Rayleigh time depends on them).
+  const config::Params pp = p.child("particles");
+  const int pmat = mats.index(pp.text("material"));
+  const std::string source = pp.choice("source", {"file", "list", "fill"});
+  std::vector<ParticleState> parts = read_given_particles(pp, source, pmat, base);
+  const config::Params w = p.child("walls");
+  Walls walls = read_walls(w, base);
+  const int wmat = mats.index(w.text("material"));
+  if (source == "fill") fill_particles(pp, w, walls, mats, pmat, opt.periodic_z, s, parts);
+  pp.finish();
+  w.finish();
+
+  const FrameMotion fm = read_frame(p);
+  const std::string init = p.choice_or("initial_velocity", {"as_given", "rest", "rigid_rotation"}, "as_given");
+  read_time_step(p, parts, mats, opt, s);
+  s.duration_s = p.number_in("duration_s", 0, 1e6, true);
+  s.output_interval_s = p.number_in("output_interval_s", 0, 1e6, true);
+  s.vtk_interval_s = p.number_in("vtk_interval_s", 0, 1e6);
+  p.finish();
+
+  s.engine = std::make_unique<Engine>(std::move(mats), std::move(law), opt);
+  s.engine->set_walls(std::move(walls.mesh), wmat);
+  s.engine->set_frame(fm);
+  add_particles(*s.engine, std::move(parts), init, fm);
   return s;
 }
 
 DemResult run_scenario(Scenario& s, const std::function<void(std::size_t, Engine&)>& on_output) {
   Engine& e = *s.engine;
+  e.prepare();  // the first record reports the forces and energies of the initial state
   DemResult r;
   r.radius_m.resize(e.size());
   for (std::size_t i = 0; i < e.size(); ++i) r.radius_m[e.id(i)] = e.radius(i);

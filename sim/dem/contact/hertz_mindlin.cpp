@@ -21,6 +21,8 @@ class HertzMindlin final : public ContactLaw {
   std::string name() const override { return "hertz_mindlin"; }
 };
 
+// One loop of about 100 lines on purpose (over STYLE.md's ~100): the whole contact is one
+// loop body, which the compiler vectorises across contacts as it stands.
 template <bool kRolling>
 [[gnu::always_inline]] inline void hm_batch_body(ContactBatch& b, double dt) {
   constexpr double k_damp = -1.8257418583505538;  // -2 sqrt(5/6), as hertz_mindlin_kernel

@@ -175,6 +175,7 @@ double gas_energy_error(double dt_fraction) {
       for (int iz = 0; iz < 5; ++iz)
         eng.add_particle({Vec3(-0.0033 + 0.0022 * ix, -0.0033 + 0.0022 * iy, 0.0015 + 0.0022 * iz),
                           Vec3(nv(rng), nv(rng), nv(rng)), Vec3::Zero(), kR, 0});
+  eng.prepare();  // forces and energies of the initial state
   const double e0 = eng.energies().mechanical_j();
   double worst = 0;
   const long long steps = static_cast<long long>(2e-3 / opt.dt_s);

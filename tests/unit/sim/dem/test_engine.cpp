@@ -212,5 +212,41 @@ TEST(DemEngine, resultant_wall_load_is_the_sum_of_element_loads) {
   EXPECT_NEAR((g - total).norm(), 0, 1e-12 * total.norm());
 }
 
+TEST(DemEngine, energies_need_the_forces_of_the_current_state) {
+  FrameMotion fm;
+  auto eng = cavity(Vec3(0, -9.81, 0), 20, fm);
+  eng->add_particle({Vec3(0, 0, 0.01), Vec3::Zero(), Vec3::Zero(), kR, 0});
+  EXPECT_THROW((void)eng->energies(), std::logic_error);  // added since the last evaluation
+  eng->prepare();
+  const Energies e = eng->energies();  // at rest, off the walls: nothing stored or done
+  EXPECT_EQ(e.mechanical_j(), 0.0);
+  EXPECT_EQ(eng->energy_balance_residual_j(), 0.0);
+  eng->add_particle({Vec3(0, 0, 0.02), Vec3(0, 1, 0), Vec3::Zero(), kR, 0});
+  EXPECT_THROW((void)eng->energy_balance_residual_j(), std::logic_error);
+  eng->step(1);
+  EXPECT_GT(eng->energies().kinetic_translational_j, 0.0);
+}
+
+TEST(DemEngine, bad_options_and_particles_are_rejected_with_the_value_and_unit) {
+  auto message = [](auto&& make) {
+    try {
+      make();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EngineOptions opt;
+  opt.dt_s = -1e-7;
+  EXPECT_EQ(message([&] { Engine(rig_materials(0.5, 0.3, 0.0), law("hertz_mindlin"), opt); }),
+            "dem engine: dt_s = -1e-07 s: must be > 0");
+  opt.dt_s = 1e-7;
+  Engine eng(rig_materials(0.5, 0.3, 0.0), law("hertz_mindlin"), opt);
+  EXPECT_EQ(message([&] { eng.add_particle({Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), -0.001, 0}); }),
+            "dem particle 0: radius_m = -0.001 m: must be > 0");
+  EXPECT_EQ(message([&] { eng.set_walls(make_capped_cylinder(0.01, 0.02, Vec3::Zero(), 8, 2), 7); }),
+            "dem walls: material = 7: must be in [0, 2)");
+}
+
 }  // namespace
 }  // namespace pdrig::test::dem

@@ -1,0 +1,115 @@
+// Particle-wall contacts of the DEM engine (PHYSICS.md sections 3-4): a sphere touches a
+// triangle where the closest point of the triangle (sphere_triangle.hpp) lies within its
+// radius; the contact acts along the line from that point to the centre, with the wall's
+// velocity at the point (rigid motion of the mesh) and a tangential history per triangle.
+// Also the loads these contacts put on the triangles (wall_load_book.hpp).
+#include <algorithm>
+#include <cmath>
+
+#include "sim/dem/engine.hpp"
+
+namespace pdrig::sim::dem {
+
+// The candidates (listed at the build) that the sphere now touches, body frame.
+int Engine::find_wall_hits(std::size_t i, const Vec3& pb, WallHit (&hits)[kMaxWallHits]) const {
+  int nh = 0;
+  const double r = radius_[i];
+  for (int q = cand_offset_[i]; q < cand_offset_[i + 1]; ++q) {
+    const int tri = cand_tri_[q];
+    if (beyond_plane(tri, pb, r)) continue;
+    const ClosestPoint cp = closest_on(tri, pb);
+    const double d2 = (pb - cp.point).squaredNorm();
+    if (d2 < r * r && nh < kMaxWallHits) hits[nh++] = {tri, cp.region, cp.point, std::sqrt(d2)};
+  }
+  return nh;
+}
+
+// Faces first, then edges, then vertices (hits sorted so); an edge or vertex contact whose
+// point lies on a triangle already accepted is the same contact seen from a neighbour
+// (shared edge or vertex) or is covered by a face contact: it is dropped, so nothing
+// counts twice. Returns the accepted hits' indices, at most kWallSlots.
+int Engine::drop_repeated_hits(const WallHit* hits, int nh, double radius_m, int (&accepted)[kWallSlots]) const {
+  const double tol2 = std::pow(1e-9 * radius_m + 1e-15, 2);
+  int na = 0;
+  for (int h = 0; h < nh && na < kWallSlots; ++h) {
+    bool dup = false;
+    if (hits[h].region != TriangleRegion::face)
+      for (int a = 0; a < na && !dup; ++a)
+        if ((closest_on(hits[accepted[a]].tri, hits[h].q).point - hits[h].q).squaredNorm() <= tol2) dup = true;
+    if (!dup) accepted[na++] = h;
+  }
+  return na;
+}
+
+void Engine::wall_forces(std::size_t i, BlockSums& sums) {
+  WallHit hits[kMaxWallHits];
+  const Vec3 pb = to_body(pos_[i]);
+  const int nh = find_wall_hits(i, pb, hits);
+  if (nh == 0 && wall_count_[i] == 0) return;  // near the wall, not touching it
+  std::sort(hits, hits + nh, [](const WallHit& a, const WallHit& b) {
+    return a.region != b.region ? a.region < b.region : a.tri < b.tri;
+  });
+  const double r = radius_[i];
+  int accepted[kWallSlots];
+  const int na = drop_repeated_hits(hits, nh, r, accepted);
+  // Histories matched by triangle.
+  std::array<WallSlot, kWallSlots> next;
+  const auto& prev = wall_slots_[i];
+  const int np = wall_count_[i];
+  const PairConstants& pc = materials_.pair(material_[i], wall_material_);
+  const Vec3 w_mesh(0, 0, mesh_omega_);
+  Vec3 f_sum = Vec3::Zero(), t_sum = Vec3::Zero();
+  for (int a = 0; a < na; ++a) {
+    const WallHit& h = hits[accepted[a]];
+    WallSlot& slot = next[a];
+    slot.triangle = h.tri;
+    for (int p = 0; p < np; ++p)
+      if (prev[p].triangle == h.tri) { slot.history = prev[p].history; break; }
+    const Vec3 n = rot_z(pose_.cos, pose_.sin, (pb - h.q) / h.dist);
+    const Vec3 point = from_body(h.q);
+    const Vec3 lever = point - pos_[i];
+    const Vec3 v_wall = w_mesh.cross(point - frame_.axis_origin_m - pose_.u) + mesh_u_dot_;
+    ContactGeometry g;
+    g.normal = n;
+    g.overlap_m = r - h.dist;
+    g.v_rel_m_per_s = vel_[i] + omega_[i].cross(lever) - v_wall;
+    g.omega_rel_rad_per_s = omega_[i] - w_mesh;
+    g.r_star_m = r;
+    g.m_star_kg = mass_[i];
+    g.pair = &pc;
+    const ContactForce f = law_->evaluate(g, slot.history, opt_.dt_s);
+    f_sum += f.force_n;
+    t_sum += lever.cross(f.force_n) + f.rolling_torque_nm;
+    slot.point_m = point;
+    slot.force_n = f.force_n;
+    slot.rolling_torque_nm = f.rolling_torque_nm;
+    sums.e_el += f.elastic_energy_j;
+    sums.d_n += f.dissipated_normal_j;
+    sums.d_f += f.dissipated_friction_j;
+    sums.d_r += f.dissipated_rolling_j;
+    sums.w_wall += (f.force_n.dot(v_wall) + f.rolling_torque_nm.dot(w_mesh)) * opt_.dt_s;
+  }
+  force_[i] += f_sum;
+  torque_[i] += t_sum;
+  for (int a = 0; a < na; ++a) wall_slots_[i][a] = next[a];
+  wall_count_[i] = static_cast<unsigned char>(na);
+}
+
+// One wall contact's load on its triangle: the reaction of the force on the particle,
+// its moment about the triangle's centroid and about the axis origin (for the resultant).
+WallLoadEntry Engine::wall_load_entry(const WallSlot& ws) const {
+  const Vec3 f = -ws.force_n;
+  const Vec3 centroid = from_body(tri_centroid_[ws.triangle]);
+  return {ws.triangle, f, (ws.point_m - centroid).cross(f) - ws.rolling_torque_nm,
+          (ws.point_m - frame_.axis_origin_m).cross(f) - ws.rolling_torque_nm};
+}
+
+void Engine::accumulate_wall_loads() {
+  if (mesh_.triangles.empty()) return;
+  wall_book_.begin();
+  for (std::size_t i = 0; i < pos_.size(); ++i)
+    for (int s = 0; s < wall_count_[i]; ++s) wall_book_.add(wall_load_entry(wall_slots_[i][s]));
+  stats_.wall_contacts = wall_book_.contacts();
+}
+
+}  // namespace pdrig::sim::dem
