@@ -65,12 +65,16 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
 }
 
 // Energies in the co-rotating frame (relative kinetic + elastic), scaled like the load.
+// prepare(): the engine evaluates the forces of its initial state if asked before its first
+// step (a no-op once it has stepped).
 double DemDamper::stored_energy_j() const {
-  return scale_ * const_cast<dem::Engine&>(*engine_).energies().mechanical_j();
+  engine_->prepare();
+  return scale_ * engine_->energies().mechanical_j();
 }
 
 double DemDamper::dissipated_j() const {
-  return scale_ * const_cast<dem::Engine&>(*engine_).energies().dissipated_total_j();
+  engine_->prepare();
+  return scale_ * engine_->energies().dissipated_total_j();
 }
 
 DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& origin,
