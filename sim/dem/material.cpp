@@ -4,13 +4,17 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/dem/contact/kernels.hpp"
 
 namespace pdrig::sim::dem {
 
 namespace {
+// Shortest text that reads back as v (as config::Params prints values).
+std::string text(double v) { return nlohmann::json(v).dump(); }
 [[noreturn]] void bad(const std::string& where, const std::string& key, double v, const std::string& what) {
-  throw config::ConfigError(where + "." + key + " = " + std::to_string(v) + ": " + what);
+  throw config::ConfigError(where + "." + key + " = " + text(v) + ": " + what);
 }
 }  // namespace
 
@@ -47,7 +51,7 @@ void MaterialTable::set_pair(int a, int b, PairCoefficients c, const std::string
 
 void MaterialTable::set_stiffness_scale(double scale) {
   if (!(scale > 0 && std::isfinite(scale)))
-    throw config::ConfigError("stiffness_scale = " + std::to_string(scale) + ": must be > 0");
+    throw config::ConfigError("stiffness_scale = " + text(scale) + ": must be > 0 and finite");
   stiffness_scale_ = scale;
   rebuild();
 }

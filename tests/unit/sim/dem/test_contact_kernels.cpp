@@ -225,7 +225,7 @@ TEST(DemMaterials, invalid_values_are_rejected_with_the_key) {
     t.add({"w", -1, 0.3, 1000}, "materials[0]");
     FAIL();
   } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("materials[0].youngs_modulus_pa"), std::string::npos);
+    EXPECT_STREQ(e.what(), "materials[0].youngs_modulus_pa = -1.0: must be > 0");
   }
   t.add(tungsten());
   EXPECT_THROW(t.set_pair(0, 0, {1.5, 0.3, 0}), config::ConfigError);
