@@ -40,7 +40,8 @@ int run_serve(int argc, char** argv) {
       "(TCP) as described in docs/stream-protocol.md; runs are started and stopped via\n"
       "the HTTP API, the dashboard (http://127.0.0.1:<http_port>/) or control messages\n"
       "in the stream. Everything is recorded into one live HDF5 session file in the\n"
-      "recording folder (flushed at least once a second; complete = 1 after a clean stop).\n"
+      "recording folder (flushed at least once a second; complete = 1 after a clean stop),\n"
+      "with a journal from which `pdrig recover` rebuilds a session cut by a crash.\n"
       "Stop with SIGINT or SIGTERM.";
   po::options_description opts;
   opts.add_options()

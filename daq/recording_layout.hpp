@@ -15,6 +15,9 @@ inline constexpr const char* samples_dataset = "acceleration";
 inline constexpr const char* gaps_dataset = "gaps";
 inline constexpr std::size_t gap_reason_chars = 32;   // fixed-length, NUL-padded
 inline constexpr std::size_t chunk_frames = 8192;     // rows per HDF5 chunk
+// Live recordings: unfiltered chunks (written in place); smaller, because each is
+// allocated, NaN-filled, in full when its first row is written.
+inline constexpr std::size_t live_chunk_frames = 1024;
 inline constexpr unsigned deflate_level = 4;
 
 /// Row of the gaps table (HDF5 compound, same field names).

@@ -48,6 +48,10 @@ struct RecordingReader::Impl {
   SessionInfo session;
   bool complete = false;
   std::vector<Handle> datasets;  // per sensor
+  // Rows a reader may use, per sensor: the extent, or for a file cut short (complete
+  // != 1) the sensor's sample_count, which a live writer advances only once the rows
+  // below it are on disk (docs/recording-format.md, "Writing guarantees").
+  std::vector<hsize_t> valid_rows;
 };
 
 namespace {
@@ -156,6 +160,10 @@ RecordingReader::RecordingReader(const fs::path& file) : impl_(std::make_shared<
     if (dims[1] != si.axes.size() || si.axes.empty())
       throw FormatError(sctx + "/acceleration: " + std::to_string(dims[1]) +
                         " columns but attribute axes lists " + std::to_string(si.axes.size()));
+    hsize_t valid = dims[0];
+    if (!im.complete && h5::has_attr(g, "sample_count"))
+      valid = std::min<hsize_t>(valid, static_cast<hsize_t>(std::max<std::int64_t>(0, h5::read_attr_int(g, "sample_count", sctx))));
+    im.valid_rows.push_back(valid);
     std::vector<Gap> gaps;
     if (h5::exists(g, layout::gaps_dataset)) {
       Handle gds(h5::check(H5Dopen2(g, layout::gaps_dataset, H5P_DEFAULT), sctx, "open gaps"),
@@ -202,9 +210,11 @@ RecordingReader::RecordingReader(const fs::path& file) : impl_(std::make_shared<
       r.sample_count = h5::read_attr_int(g, "sample_count", rctx);
       r.start_utc_ns = h5::has_attr(g, "start_utc_ns") ? h5::read_attr_int(g, "start_utc_ns", rctx) : 0;
       std::size_t si = sensor_index(r.sensor_id);  // validates the id
-      Handle space(H5Dget_space(im.datasets[si]), H5Sclose);
-      hsize_t dims[2];
-      H5Sget_simple_extent_dims(space, dims, nullptr);
+      hsize_t dims[1] = {im.valid_rows[si]};
+      // A cut file's open run may have been counted past the sensor's sample_count
+      // (the two attributes are not written at once): it ends at the valid rows.
+      if (!im.complete && r.first_sample >= 0 && static_cast<hsize_t>(r.first_sample) <= dims[0])
+        r.sample_count = std::min<std::int64_t>(r.sample_count, static_cast<std::int64_t>(dims[0]) - r.first_sample);
       if (r.first_sample < 0 || r.sample_count < 0 ||
           static_cast<hsize_t>(r.first_sample + r.sample_count) > dims[0])
         throw FormatError(rctx + ": sample range [" + std::to_string(r.first_sample) + ", " +
@@ -231,9 +241,7 @@ std::size_t RecordingReader::sensor_index(const std::string& id) const {
 std::unique_ptr<SampleSource> RecordingReader::open_range(std::size_t sensor, std::int64_t first,
                                                           std::int64_t count) const {
   const SensorInfo& si = impl_->session.sensors.at(sensor);
-  Handle space(H5Dget_space(impl_->datasets[sensor]), H5Sclose);
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(space, dims, nullptr);
+  const hsize_t dims[1] = {impl_->valid_rows.at(sensor)};
   if (first < 0 || count < 0 || static_cast<hsize_t>(first + count) > dims[0])
     throw FormatError(impl_->context + ": sensor " + si.id + ": range [" + std::to_string(first) +
                       ", " + std::to_string(first + count) + ") exceeds " +
@@ -257,10 +265,7 @@ std::unique_ptr<SampleSource> RecordingReader::open_run(std::size_t run) const {
 }
 
 std::unique_ptr<SampleSource> RecordingReader::open_sensor(std::size_t sensor) const {
-  Handle space(H5Dget_space(impl_->datasets.at(sensor)), H5Sclose);
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  return open_range(sensor, 0, static_cast<std::int64_t>(dims[0]));
+  return open_range(sensor, 0, static_cast<std::int64_t>(impl_->valid_rows.at(sensor)));
 }
 
 }  // namespace pdrig::daq

@@ -4,8 +4,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <ctime>
 #include <stdexcept>
 #include <vector>
@@ -124,6 +128,7 @@ struct RecordingWriter::Impl {
     RunInfo info;
     std::size_t sensor = 0;
     bool stopped = false;
+    bool group_written = false;
     bool final_written = false;
   };
 
@@ -137,6 +142,8 @@ struct RecordingWriter::Impl {
   WriteMode mode = WriteMode::atomic;
   Handle runs_group;              // live mode: created up front
   std::vector<LiveRun> live_runs;
+  bool failed = false;            // live mode: a flush failed; nothing more is written
+  std::function<void(const char*)> flush_hook;
 
   std::size_t sensor_of(const std::string& id) const {
     for (std::size_t i = 0; i < sensors.size(); ++i)
@@ -144,46 +151,104 @@ struct RecordingWriter::Impl {
     throw FormatError(context + ": run for unknown sensor id '" + id + "'");
   }
 
-  /// Live flush: everything buffered goes to the file, then one H5Fflush.
+  /// Live flush, in two steps so a reader is never told a row is valid before it is
+  /// on disk: (1) rows, gap rows, t0 and new run groups (counts 0), H5Fflush, fsync;
+  /// (2) the counts (sensor and run sample_count, run stopped, /runs count), H5Fflush,
+  /// fsync. Rows are only ever added, into chunks that are never moved (no filters:
+  /// a chunk is written in place). After a failure the file is left as it is.
   void live_flush() {
-    for (auto& s : sensors) {
-      write_buffer(s);
-      const std::string ctx = context + ": sensor " + s.info.id;
-      if (s.gaps_written < s.gaps.size()) {
-        std::vector<layout::GapRow> rows;
-        for (std::size_t i = s.gaps_written; i < s.gaps.size(); ++i) rows.push_back(gap_row(s.gaps[i]));
-        const hsize_t old_n = s.gaps_written, add = rows.size();
-        hsize_t dims[1] = {old_n + add};
-        h5::check(H5Dset_extent(s.gaps_dataset, dims), ctx, "extend gaps");
-        Handle fspace(H5Dget_space(s.gaps_dataset), H5Sclose);
-        hsize_t start[1] = {old_n}, count[1] = {add};
-        h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), ctx, "select gaps");
-        Handle mspace(H5Screate_simple(1, count, nullptr), H5Sclose);
-        Handle type = gap_row_type();
-        h5::check(H5Dwrite(s.gaps_dataset, type, mspace, fspace, H5P_DEFAULT, rows.data()), ctx, "write gaps");
-        s.gaps_written = s.gaps.size();
-      }
-      h5::write_attr(s.group, "sample_count", s.written);
-      if (s.t0_dirty) {
-        h5::write_attr(s.group, "t0_utc_ns", s.info.t0_utc_ns);
-        h5::write_attr(s.dataset, "t0_utc_ns", s.info.t0_utc_ns);
-        s.t0_dirty = false;
-      }
+    if (failed) throw FormatError(context + ": an earlier flush failed; the file keeps its state before it");
+    try {
+      for (auto& s : sensors) write_rows(s);
+      for (std::size_t i = 0; i < live_runs.size(); ++i) create_run_group(i);
+      hook("data_written");
+      flush_and_sync();
+      hook("data_flushed");
+      for (auto& s : sensors) h5::write_attr(s.group, "sample_count", s.written);
+      for (std::size_t i = 0; i < live_runs.size(); ++i) write_run_count(i);
+      h5::write_attr(runs_group, "count", static_cast<std::int64_t>(live_runs.size()));
+      hook("counts_written");
+      flush_and_sync();
+    } catch (...) {
+      failed = true;
+      throw;
     }
-    for (std::size_t i = 0; i < live_runs.size(); ++i) {
-      LiveRun& r = live_runs[i];
-      if (r.final_written) continue;
-      RunInfo info = r.info;
-      if (!r.stopped) info.sample_count = sensors[r.sensor].written - info.first_sample;
-      const std::string name = run_name(i);
-      Handle g = h5::exists(runs_group, name) ? h5::open_group(runs_group, name, context)
-                                              : h5::create_group(runs_group, name, context);
-      write_run_attrs(g, info);
-      h5::write_attr(g, "stopped", static_cast<std::int64_t>(r.stopped ? 1 : 0));
-      r.final_written = r.stopped;
-    }
-    h5::write_attr(runs_group, "count", static_cast<std::int64_t>(live_runs.size()));
+  }
+
+  void hook(const char* point) const {
+    if (flush_hook) flush_hook(point);
+  }
+
+  void flush_and_sync() {
     h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), context, "flush");
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) >= 0 && handle)
+      if (::fsync(*static_cast<int*>(handle)) != 0)
+        throw FormatError(context + ": fsync failed: " + std::strerror(errno));
+  }
+
+  void write_rows(Sensor& s) {
+    write_buffer(s);
+    const std::string ctx = context + ": sensor " + s.info.id;
+    if (s.gaps_written < s.gaps.size()) {
+      std::vector<layout::GapRow> rows;
+      for (std::size_t i = s.gaps_written; i < s.gaps.size(); ++i) rows.push_back(gap_row(s.gaps[i]));
+      const hsize_t old_n = s.gaps_written, add = rows.size();
+      hsize_t dims[1] = {old_n + add};
+      h5::check(H5Dset_extent(s.gaps_dataset, dims), ctx, "extend gaps");
+      Handle fspace(H5Dget_space(s.gaps_dataset), H5Sclose);
+      hsize_t start[1] = {old_n}, count[1] = {add};
+      h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), ctx, "select gaps");
+      Handle mspace(H5Screate_simple(1, count, nullptr), H5Sclose);
+      Handle type = gap_row_type();
+      h5::check(H5Dwrite(s.gaps_dataset, type, mspace, fspace, H5P_DEFAULT, rows.data()), ctx, "write gaps");
+      s.gaps_written = s.gaps.size();
+    }
+    if (s.t0_dirty) {
+      h5::write_attr(s.group, "t0_utc_ns", s.info.t0_utc_ns);
+      h5::write_attr(s.dataset, "t0_utc_ns", s.info.t0_utc_ns);
+      s.t0_dirty = false;
+    }
+  }
+
+  // A run's group is written once with all its attributes; later flushes update only
+  // its fixed-size counts, so its strings never move.
+  void create_run_group(std::size_t i) {
+    LiveRun& r = live_runs[i];
+    if (r.group_written) return;
+    RunInfo info = r.info;
+    info.sample_count = 0;
+    Handle g = h5::create_group(runs_group, run_name(i), context);
+    write_run_attrs(g, info);
+    h5::write_attr(g, "stopped", static_cast<std::int64_t>(0));
+    r.group_written = true;
+  }
+
+  void write_run_count(std::size_t i) {
+    LiveRun& r = live_runs[i];
+    if (r.final_written) return;
+    const std::int64_t written = sensors[r.sensor].written;
+    const std::int64_t end = r.stopped ? std::min(r.info.first_sample + r.info.sample_count, written) : written;
+    Handle g = h5::open_group(runs_group, run_name(i), context);
+    h5::write_attr(g, "sample_count", std::max<std::int64_t>(0, end - r.info.first_sample));
+    h5::write_attr(g, "stopped", static_cast<std::int64_t>(r.stopped ? 1 : 0));
+    r.final_written = r.stopped;
+  }
+
+  /// Bytes the next live flush may add to the file (new chunks, gap rows, run groups
+  /// and a margin for metadata), so the caller can refuse a flush that cannot fit.
+  std::uint64_t flush_bytes_needed() const {
+    std::uint64_t n = 64u << 10;
+    for (const auto& s : sensors) {
+      const std::uint64_t rows_now = static_cast<std::uint64_t>(s.written);
+      const std::uint64_t rows_after = rows_now + s.buffer.size() / s.info.axes.size();
+      const std::uint64_t c = layout::live_chunk_frames;
+      n += ((rows_after + c - 1) / c - (rows_now + c - 1) / c) * c * s.info.axes.size() * sizeof(float);
+      n += (s.gaps.size() - s.gaps_written) * sizeof(layout::GapRow) + (s.gaps.size() > s.gaps_written ? 4096 : 0);
+    }
+    for (const auto& r : live_runs)
+      if (!r.group_written) n += 4096;
+    return n;
   }
 
   void write_buffer(Sensor& s) {
@@ -225,8 +290,17 @@ RecordingWriter::RecordingWriter(fs::path target, const SessionInfo& session, Wr
     temp_name += std::to_string(::getpid());
     im.temp = dir / temp_name;
   }
+  // Live files: the 1.8 format at least (version-2 superblock and object headers carry
+  // checksums; not the 1.10 superblock, whose "open for writing" flag would make every
+  // reader refuse a file cut by a crash) and no reuse of freed file space (space the
+  // last flush's metadata still points at is never overwritten).
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose), fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (mode == WriteMode::live) {
+    h5::check(H5Pset_file_space_strategy(fcpl, H5F_FSPACE_STRATEGY_NONE, 0, 1), im.context, "set file space strategy");
+    h5::check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST), im.context, "set format version");
+  }
   im.file = Handle(h5::check(H5Fcreate(im.temp.c_str(), mode == WriteMode::live ? H5F_ACC_EXCL : H5F_ACC_TRUNC,
-                                       H5P_DEFAULT, H5P_DEFAULT),
+                                       fcpl, fapl),
                              im.context, "create file"),
                    H5Fclose);
   hid_t root = im.file;
@@ -259,7 +333,7 @@ RecordingWriter::~RecordingWriter() {
   if (!impl_ || impl_->committed) return;
   if (impl_->mode == WriteMode::live) {
     try {
-      impl_->live_flush();
+      if (!impl_->failed) impl_->live_flush();
     } catch (...) {  // the file keeps the state of the last good flush
     }
     impl_->sensors.clear();
@@ -303,13 +377,23 @@ std::size_t RecordingWriter::add_sensor(const SensorInfo& sensor) {
   hsize_t dims[2] = {0, n_axes};
   hsize_t maxdims[2] = {H5S_UNLIMITED, n_axes};
   Handle space(H5Screate_simple(2, dims, maxdims), H5Sclose);
+  const bool live = im.mode == WriteMode::live;
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  hsize_t chunk[2] = {layout::chunk_frames, n_axes};
+  hsize_t chunk[2] = {live ? layout::live_chunk_frames : layout::chunk_frames, n_axes};
   H5Pset_chunk(dcpl, 2, chunk);
-  H5Pset_shuffle(dcpl);
-  H5Pset_deflate(dcpl, layout::deflate_level);
+  // A unwritten row reads as NaN, never as a number.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  H5Pset_fill_value(dcpl, H5T_NATIVE_FLOAT, &nan);
+  if (!live) {  // live: no filters, so a chunk is written in place and never moves
+    H5Pset_shuffle(dcpl);
+    H5Pset_deflate(dcpl, layout::deflate_level);
+  }
+  // Live: no raw-data chunk cache, so rows reach the file in H5Dwrite, before any
+  // metadata that points at them.
+  Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+  if (live) H5Pset_chunk_cache(dapl, 0, 0, 1.0);
   s.dataset = Handle(h5::check(H5Dcreate2(s.group, layout::samples_dataset, H5T_IEEE_F32LE, space,
-                                          H5P_DEFAULT, dcpl, H5P_DEFAULT),
+                                          H5P_DEFAULT, dcpl, dapl),
                                im.context, "create sample dataset"),
                      H5Dclose);
   h5::write_attr(s.dataset, "unit", sensor.unit);
@@ -324,7 +408,7 @@ std::size_t RecordingWriter::add_sensor(const SensorInfo& sensor) {
     H5Pset_chunk(gdcpl, 1, gchunk);
     Handle type = gap_row_type();
     s.gaps_dataset = Handle(h5::check(H5Dcreate2(s.group, layout::gaps_dataset, type, gspace, H5P_DEFAULT,
-                                                 gdcpl, H5P_DEFAULT),
+                                                 gdcpl, dapl),
                                       im.context, "create gaps table"),
                             H5Dclose);
     h5::write_attr(s.gaps_dataset, "unit", std::string("samples"));
@@ -422,6 +506,16 @@ std::int64_t RecordingWriter::buffered_frames() const {
 
 WriteMode RecordingWriter::mode() const { return impl_->mode; }
 
+void RecordingWriter::abandon() { impl_->failed = true; }
+
+void RecordingWriter::set_root_attr(const char* name, const std::string& value) {
+  h5::write_attr(impl_->file, name, value);
+}
+
+std::uint64_t RecordingWriter::flush_bytes_needed() const { return impl_->flush_bytes_needed(); }
+
+void RecordingWriter::set_flush_hook(std::function<void(const char*)> hook) { impl_->flush_hook = std::move(hook); }
+
 void RecordingWriter::flush() {
   if (impl_->mode == WriteMode::live) {
     impl_->live_flush();
@@ -439,10 +533,10 @@ void RecordingWriter::commit() {
       if (!im.live_runs[i].stopped) stop_run(i, frames(im.live_runs[i].sensor));
     im.live_flush();
     h5::write_attr(im.file, "complete", static_cast<std::int64_t>(1));
+    im.flush_and_sync();
     im.sensors.clear();
     im.runs_group.reset();
     im.sensors_group.reset();
-    h5::check(H5Fflush(im.file, H5F_SCOPE_GLOBAL), im.context, "flush");
     im.file.reset();
     fsync_path(target_, false);
     im.committed = true;

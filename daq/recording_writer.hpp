@@ -6,16 +6,20 @@
 // - atomic (offline convert): everything goes to a hidden sibling file that is renamed
 //   onto the target only by commit(), so a failed or interrupted write never leaves a
 //   half-written output.
-// - live (the acquisition daemon): the file is written in place. append() and
-//   add_gap() only buffer in memory; flush() writes the buffers, the gaps, every run
-//   started so far (open runs with the sample count reached) and then flushes HDF5, so
-//   HDF5 touches the file only inside flush() and a process killed between two
-//   flushes leaves the state of the last flush on disk (root attribute complete = 0).
-//   commit() stops open runs, sets complete = 1 and closes; no rename.
+// - live (the acquisition daemon): the file is written in place, so that no reader is
+//   ever told a row is valid before it is on disk and no valid row ever changes
+//   (docs/recording-format.md, "Writing guarantees"): the 1.8 file format (metadata
+//   checksums), no reuse of freed file space, unfiltered chunks written in place, NaN
+//   fill. append() and add_gap() only buffer in memory; flush() writes rows, gaps and
+//   new runs, syncs, and only then advances the counts (sample_count, run
+//   sample_count/stopped) and syncs again, so a process killed at any instant leaves
+//   every counted row exact (root attribute complete = 0). After a failed flush
+//   nothing more is written. commit() stops open runs, sets complete = 1, closes.
 // Not thread-safe: one writer per thread.
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -69,6 +73,17 @@ class RecordingWriter {
   /// Frames appended but not yet written to the file.
   std::int64_t buffered_frames() const;
   WriteMode mode() const;
+  /// Live mode: nothing more is written, not even at destruction (the file keeps the
+  /// state of its last flush).
+  void abandon();
+  /// Adds a string attribute to the root group (e.g. `recovered_from`).
+  void set_root_attr(const char* name, const std::string& value);
+  /// Live mode: an upper bound of the bytes the next flush() adds to the file.
+  std::uint64_t flush_bytes_needed() const;
+  /// Live mode, test hook: called inside flush() at "data_written" (rows written,
+  /// before the first sync), "data_flushed" (after it) and "counts_written" (counts
+  /// set, before the second sync).
+  void set_flush_hook(std::function<void(const char*)> hook);
 
   const std::filesystem::path& target() const { return target_; }
 

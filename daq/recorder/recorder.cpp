@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "daq/recorder/session_recovery.hpp"
+
 namespace pdrig::daq::recorder {
 
 namespace fs = std::filesystem;
@@ -121,11 +123,12 @@ void Recorder::open_session() {
     info.synthetic = config_.synthetic;
     info.software_version = config_.software_version;
     info.rig = config_.rig;
+    report_cut_sessions();
+    info.sensors = config_.sensors;
     const fs::path file = session_path(config_, info);
     {
       std::lock_guard file_lock(file_mutex_);
-      writer_ = std::make_unique<RecordingWriter>(file, info, WriteMode::live);
-      for (const auto& s : config_.sensors) writer_->add_sensor(s);
+      writer_ = std::make_unique<LiveSession>(file, info, config_.flush_interval_s);
       writer_->flush();
       writer_open_ = true;
     }
@@ -136,6 +139,13 @@ void Recorder::open_session() {
   } catch (const std::exception& e) {
     fail(std::string("cannot open the session file: ") + e.what());
   }
+}
+
+void Recorder::report_cut_sessions() {
+  for (const fs::path& f : cut_sessions(config_.recording_folder))
+    log_(LogLevel::warn, "recorder",
+         "cut session found: " + f.string() + " (not closed cleanly; its journal " + journal_path(f).filename().string() +
+             " holds every flushed frame); rebuild it with: pdrig recover " + f.string());
 }
 
 void Recorder::write_items(std::size_t i, std::deque<QueueItem>& items) {

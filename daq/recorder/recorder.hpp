@@ -7,9 +7,12 @@
 // Runs come from commands (push_command) and from the config's schedule: on the
 // sample clock at exact frames (a block is split there), on the wall clock at the
 // sensor's next frame.
+// The session file has a journal (daq/recorder/live_session.hpp) from which `pdrig
+// recover` rebuilds it after a crash; at start the recorder names the cut sessions of
+// its folder (those with a journal left) and how to recover them.
 // Failure (folder not writable, disk full): logs, counts, closes the file as it is
-// (valid up to its last flush) and goes on counting the samples it can no longer
-// record; the producers are never blocked by it.
+// (valid up to its last flush; the journal stays) and goes on counting the samples it
+// can no longer record; the producers are never blocked by it.
 // Threading: push_*/would_overflow/queue_bytes from any producer thread; status
 // getters from any thread; everything that touches the file on the recorder thread.
 
@@ -27,7 +30,7 @@
 #include "daq/recorder/recorder_config.hpp"
 #include "daq/recorder/run_schedule.hpp"
 #include "daq/recorder/sample_queue.hpp"
-#include "daq/recording_writer.hpp"
+#include "daq/recorder/live_session.hpp"
 
 namespace pdrig::daq::recorder {
 
@@ -90,6 +93,7 @@ class Recorder {
 
   void main();
   void open_session();
+  void report_cut_sessions();
   void write_items(std::size_t sensor, std::deque<QueueItem>& items);
   void write_item(std::size_t sensor, QueueItem& item);
   void write_block(std::size_t sensor, const daq::stream::SampleBlock& block);
@@ -118,7 +122,7 @@ class Recorder {
   // Held by the recorder thread around every call that touches the live file (create,
   // flush, close) and by snapshot_live_file(), so a copy is never taken mid-flush.
   mutable std::mutex file_mutex_;
-  std::unique_ptr<RecordingWriter> writer_;  // recorder thread; null once failed
+  std::unique_ptr<LiveSession> writer_;  // recorder thread; null once failed
   bool writer_open_ = false;                 // guarded by file_mutex_
   std::chrono::steady_clock::time_point last_flush_;
 

@@ -28,3 +28,12 @@ pdrig_test(test_daemon_resources LABEL verification
   SOURCES test_daemon_resources.cpp
   LIBS pdrig::daq_stream Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_daemon_resources pdrig)
+# Recording integrity (issue 15): kill -9 at random instants and inside the flush
+# path, truncation, full disk, each cut file checked row by row (h5py and pdrig) and
+# recovered; the Python sender and oracle are written from the docs alone.
+foreach(_case IN ITEMS "kills;50" "hooks" "truncation" "disk-full")
+  list(GET _case 0 _name)
+  add_test(NAME RecordingIntegrity.${_name}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/recording_torture.py $<TARGET_FILE:pdrig> ${_case})
+  set_tests_properties(RecordingIntegrity.${_name} PROPERTIES LABELS verification TIMEOUT 600)
+endforeach()

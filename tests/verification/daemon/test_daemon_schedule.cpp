@@ -83,14 +83,17 @@ TEST(DaemonSchedule, sample_clock_runs_start_and_stop_at_exact_frames_of_a_repla
 
 TEST(DaemonSchedule, daemon_start_clock_runs_last_their_duration_in_real_time) {
   TempDir dir;
+  // The run starts 3 s after the daemon: `pdrig replay` itself takes up to ~1.5 s to
+  // start on a loaded machine (it loads ~150 shared libraries), and the run must begin
+  // while the stream flows for its length to be checked.
   Daemon d(dir.path(), config_with_schedule(dir, R"J({"relative_to": "daemon_start", "runs": [
-      {"at_s": 1.0, "duration_s": 1.0, "label": "wall-1s", "speed_rpm": 450, "filling_rate": 0.5}]})J"));
+      {"at_s": 3.0, "duration_s": 1.0, "label": "wall-1s", "speed_rpm": 450, "filling_rate": 0.5}]})J"));
   ASSERT_TRUE(d.running()) << d.log();
   pid_t rp = pdrig::test::spawn_shell(std::string("exec ") + PDRIG_BINARY + " replay " + sample + " --to 127.0.0.1:" +
                                       std::to_string(d.port("binary_tcp_port")) + " --speed 1 --no-runs --quiet");
   ASSERT_GT(rp, 0);
   bool stopped = false;
-  for (int i = 0; i < 100 && !stopped; ++i) {
+  for (int i = 0; i < 200 && !stopped; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const auto runs = d.status()["runs"];
     stopped = runs.size() == 1 && !runs[0]["open"].get<bool>();

@@ -1,0 +1,19 @@
+#pragma once
+// JSON payloads of the journal's session, gap and run_start records, shared by the
+// writer and the reader so the two cannot drift apart. NaN (unknown) is null.
+
+#include <string>
+
+#include "daq/session.hpp"
+
+namespace pdrig::daq::recorder::journal {
+
+std::string session_json(const SessionInfo& s, double flush_interval_s);
+/// Throws FormatError (naming `context`) for a payload that is not a session record.
+SessionInfo parse_session(const std::string& json, const std::string& context, double* flush_interval_s);
+std::string gap_json(const Gap& g);
+Gap parse_gap(const std::string& json, const std::string& context);
+std::string run_json(const RunInfo& r);
+RunInfo parse_run(const std::string& json, const std::string& context);
+
+}  // namespace pdrig::daq::recorder::journal
