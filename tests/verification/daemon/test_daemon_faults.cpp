@@ -182,9 +182,16 @@ TEST(DaemonFaults, thousands_of_connect_disconnect_cycles_keep_memory_bounded) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const long before = rss_kb(daemon_pid);
   cycle(3000);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The daemon may still be closing the last connections on a loaded machine: wait
+  // until it has seen them all (at most 10 s), then measure.
+  nlohmann::json st;
+  for (int i = 0; i < 200; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    st = d.status();
+    if (st["connections_total"] == 3500 && st["connected"] == 0) break;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const long after = rss_kb(daemon_pid);
-  const auto st = d.status();
   EXPECT_EQ(st["connections_total"], 3500);
   EXPECT_EQ(st["connected"], 0);
   // Each connection holds ~330 kB while open (one maximal message + one read); after
