@@ -31,8 +31,9 @@ const char* usage_text =
     "Objective: per run and axis, the mean squared log-spectral distance of the amplitude\n"
     "spectra over the band plus the squared RMS level error, both in dB (docs/calibrate.md).\n"
     "Optimiser (NLopt): a bounded global stage (DIRECT-L), then a local one (BOBYQA), in\n"
-    "normalised coordinates (logarithmic where the bounds span a decade or more); each\n"
-    "candidate's speeds are simulated in parallel. Then the std of each fitted value from the\n"
+    "normalised coordinates (logarithmic where the bounds span a decade or more), then a\n"
+    "Levenberg-Marquardt refinement on the residuals; each candidate's speeds are simulated\n"
+    "in parallel, a Jacobian's candidates all at once. Then the std of each fitted value from the\n"
     "Gauss-Newton curvature scaled by the residual variance; a parameter with near-zero\n"
     "sensitivity is reported as not identifiable and keeps its value. Writes the case with the\n"
     "fitted values and the provenance in case.description; nothing is written on an error.\n"
@@ -99,7 +100,7 @@ std::vector<std::string> live_axes(const Evaluation& e, std::vector<std::string>
   return live;
 }
 
-int run_calibrate(int argc, char** argv) {
+po::options_description calibrate_options() {
   po::options_description opts;
   opts.add_options()
     ("measured", po::value<std::vector<std::string>>()->multitoken(), "MEASURED.h5 (the measured session)")
@@ -124,6 +125,23 @@ int run_calibrate(int argc, char** argv) {
     ("jobs,j", po::value<int>(), "simulation threads (default: the cores)")
     ("analysis", po::value<std::string>(), "JSON file with an \"analysis\" object for both sessions (config/analysis.json)")
     ("quiet,q", po::bool_switch(), "no progress output");
+  return opts;
+}
+
+FitOptions fit_options_from(const po::variables_map& vm) {
+  FitOptions fo;
+  fo.global_evaluations = vm["global-evaluations"].as<int>();
+  fo.local_evaluations = vm["local-evaluations"].as<int>();
+  fo.global_algorithm = vm["global-algorithm"].as<std::string>();
+  fo.refine_iterations = vm["refine-iterations"].as<int>();
+  if (fo.global_evaluations < -1 || fo.local_evaluations < -1 || fo.refine_iterations < 0)
+    throw config::ConfigError("--global-evaluations / --local-evaluations / --refine-iterations: expected >= 0 "
+                              "(-1 skips the global or local stage)");
+  return fo;
+}
+
+int run_calibrate(int argc, char** argv) {
+  const po::options_description opts = calibrate_options();
   po::positional_options_description pos;
   pos.add("measured", -1);
   auto vm = parse(argc, argv, usage_text, opts, pos);
@@ -155,15 +173,7 @@ int run_calibrate(int argc, char** argv) {
   }
   p.jobs = vm->count("jobs") ? (*vm)["jobs"].as<int>() : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (p.jobs < 1) throw config::ConfigError("--jobs: must be >= 1");
-  FitOptions fo;
-  fo.global_evaluations = (*vm)["global-evaluations"].as<int>();
-  fo.local_evaluations = (*vm)["local-evaluations"].as<int>();
-  fo.global_algorithm = (*vm)["global-algorithm"].as<std::string>();
-  fo.refine_iterations = (*vm)["refine-iterations"].as<int>();
-  if (fo.global_evaluations < -1 || fo.local_evaluations < -1 || fo.refine_iterations < 0)
-    throw config::ConfigError("--global-evaluations / --local-evaluations / --refine-iterations: expected >= 0 "
-                              "(-1 skips the global or local stage)");
-
+  const FitOptions fo = fit_options_from(*vm);
   const std::filesystem::path measured_file = (*vm)["measured"].as<std::vector<std::string>>()[0];
   Progress progress(!quiet);
   const compare::SessionAnalysis all = compare::analyze_session(measured_file, p.analysis);
