@@ -174,45 +174,29 @@ TEST(Calibrate, bad_input_names_the_run_or_key_and_writes_nothing) {
   };
   const std::string good = variant("good.h5", "");
 
+  // Exit 1, every expected text in the message, no output file.
+  auto refused = [&](const std::string& measured, const std::string& parameters,
+                     const std::vector<std::string>& texts) {
+    const Failure f = calibrate_fails(dir, measured, cfg, parameters);
+    EXPECT_EQ(f.code, 1) << f.message;
+    for (const auto& t : texts) EXPECT_NE(f.message.find(t), std::string::npos) << t << "\n" << f.message;
+    EXPECT_FALSE(f.wrote) << parameters;
+  };
   // A session without no-particle runs: both runs marked 50 %.
-  Failure f = calibrate_fails(dir, variant("filled.h5", "--set-run 0 filling_rate 0.5 --set-run 1 filling_rate 0.5"), cfg, ok);
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("no no-particle run (filling rate 0)"), std::string::npos) << f.message;
-  EXPECT_NE(f.message.find("300rpm-0%"), std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
-
-  // A run at a speed the case cannot produce (the case takes speeds in (0, 1e5) rpm).
-  f = calibrate_fails(dir, variant("fast.h5", "--set-run 1 speed_rpm 200000"), cfg, ok);
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("run 600rpm-0%"), std::string::npos) << f.message;
-  EXPECT_NE(f.message.find("speed 200000"), std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
-  f = calibrate_fails(dir, variant("unknown.h5", "--set-run 0 speed_rpm nan"), cfg, ok);
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("run 300rpm-0%: its speed is unknown"), std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
-
+  refused(variant("filled.h5", "--set-run 0 filling_rate 0.5 --set-run 1 filling_rate 0.5"), ok,
+          {"no no-particle run (filling rate 0)", "300rpm-0%"});
+  // A run at a speed the case cannot produce (the case takes speeds in (0, 1e5) rpm), and
+  // one whose speed is unknown.
+  refused(variant("fast.h5", "--set-run 1 speed_rpm 200000"), ok, {"run 600rpm-0%", "speed 200000"});
+  refused(variant("unknown.h5", "--set-run 0 speed_rpm nan"), ok, {"run 300rpm-0%: its speed is unknown"});
   // A key path that is not a number in the case, and one that is not there.
-  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.mesh_stiffness.model=1:2");
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("--parameter gear_pair.mesh_stiffness.model: the case's value \"iso6336\" is not a number"),
-            std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
-  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.driver.bearing_stifness_n_per_m=1e8:1e9");
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("no key gear_pair.driver.bearing_stifness_n_per_m in the case"), std::string::npos)
-      << f.message;
-  EXPECT_FALSE(f.wrote);
-
+  refused(good, "--parameter gear_pair.mesh_stiffness.model=1:2",
+          {"--parameter gear_pair.mesh_stiffness.model: the case's value \"iso6336\" is not a number"});
+  refused(good, "--parameter gear_pair.driver.bearing_stifness_n_per_m=1e8:1e9",
+          {"no key gear_pair.driver.bearing_stifness_n_per_m in the case"});
   // Bounds that do not contain the case's value, and inverted bounds.
-  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.mesh_damping_ratio=0.1:0.2");
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("--parameter gear_pair.mesh_damping_ratio: bounds 0.1:0.2 do not contain the case's value 0.05"),
-            std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
-  f = calibrate_fails(dir, good, cfg, "--parameter gear_pair.driver.bearing_stiffness_n_per_m=5e9:1e8");
-  EXPECT_EQ(f.code, 1);
-  EXPECT_NE(f.message.find("--parameter gear_pair.driver.bearing_stiffness_n_per_m: bounds 5e+09:1e+08 are inverted"),
-            std::string::npos) << f.message;
-  EXPECT_FALSE(f.wrote);
+  refused(good, "--parameter gear_pair.mesh_damping_ratio=0.1:0.2",
+          {"--parameter gear_pair.mesh_damping_ratio: bounds 0.1:0.2 do not contain the case's value 0.05"});
+  refused(good, "--parameter gear_pair.driver.bearing_stiffness_n_per_m=5e9:1e8",
+          {"--parameter gear_pair.driver.bearing_stiffness_n_per_m: bounds 5e+09:1e+08 are inverted"});
 }
