@@ -5,6 +5,7 @@ add_executable(pdrig
   commands.cpp
   cli.cpp
   sim_session.cpp
+  point_store.cpp
   sweep_plan.cpp
   sweep_local.cpp
   calibration_spec.cpp

@@ -16,6 +16,7 @@
 #include "app/server/daemon_config.hpp"
 #include "app/server/http_server.hpp"
 #include "app/server/log.hpp"
+#include "app/server/sim_twin.hpp"
 
 namespace pdrig::app {
 
@@ -42,7 +43,9 @@ int run_serve(int argc, char** argv) {
       "in the stream. Everything is recorded into one live HDF5 session file in the\n"
       "recording folder (flushed at least once a second; complete = 1 after a clean stop),\n"
       "with a journal from which `pdrig recover` rebuilds a session cut by a crash.\n"
-      "Stop with SIGINT or SIGTERM.";
+      "With a \"simulation\" object in the config, the live twin simulates the session's test\n"
+      "points in child processes and overlays them on the live view (docs/live-twin.md).\n"
+      "Stop with SIGINT or SIGTERM (running simulations are stopped, finished points kept).";
   po::options_description opts;
   opts.add_options()
     ("config,c", po::value<std::string>(), "daemon configuration (see config/rig.json)")
@@ -55,7 +58,13 @@ int run_serve(int argc, char** argv) {
   if (!vm->count("config")) throw config::ConfigError("--config RIG.json is required");
   server::Logger log(server::parse_level((*vm)["log-level"].as<std::string>()));
   server::DaemonConfig cfg = server::load_daemon_config((*vm)["config"].as<std::string>());
-  if (vm->count("recording-folder")) cfg.recording_folder = (*vm)["recording-folder"].as<std::string>();
+  if (vm->count("recording-folder")) {
+    const std::filesystem::path old = cfg.recording_folder;
+    cfg.recording_folder = (*vm)["recording-folder"].as<std::string>();
+    // The twin's default point store lives in the recording folder: follow the override.
+    if (cfg.simulation && cfg.simulation->cache_folder == old / "sim-points")
+      cfg.simulation->cache_folder = cfg.recording_folder / "sim-points";
+  }
   if ((*vm)["ephemeral-ports"].as<bool>()) {
     auto zero = [](int& p) { if (p >= 0) p = 0; };
     zero(cfg.binary_tcp_port);
@@ -67,7 +76,11 @@ int run_serve(int argc, char** argv) {
   // Signals are taken by the io_context (signal_set), not by a raw handler.
   boost::asio::io_context stream_io, http_io;
   server::Acquisition acq(cfg, log);
+  // The twin is made before anything starts: a bad case or cache folder is refused here.
+  std::unique_ptr<server::SimTwin> twin;
+  if (cfg.simulation) twin = std::make_unique<server::SimTwin>(cfg, acq, log, std::filesystem::read_symlink("/proc/self/exe"));
   acq.start();
+  if (twin) twin->start();
   daq::stream::ListenerOptions lo;
   lo.bind_address = cfg.address;
   lo.binary_tcp_port = cfg.binary_tcp_port;
@@ -76,8 +89,7 @@ int run_serve(int argc, char** argv) {
   lo.max_connections = cfg.max_connections;
   lo.idle_timeout_s = cfg.idle_timeout_s;
   daq::stream::StreamListener listener(stream_io, acq, lo);
-  server::HttpServer http(http_io, acq, log, cfg.address, cfg.http_port,
-                          cfg.token);
+  server::HttpServer http(http_io, acq, log, cfg.address, cfg.http_port, cfg.token, twin.get());
 
   // Wait briefly for the recorder to name the session file, so the port file has it.
   for (int i = 0; i < 200 && acq.session_file().empty() && acq.status()["recorder"] == "not started"; ++i)
@@ -142,6 +154,7 @@ int run_serve(int argc, char** argv) {
       log.log(server::Level::error, "stream", std::string("handler error: ") + e.what());
     }
   }
+  if (twin) twin->stop();  // children stopped; finished points stay in the store
   acq.stop();
   http.stop();
   http_io.stop();

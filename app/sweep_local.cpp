@@ -49,7 +49,7 @@ SweepFailures run_points_local(const sim::SimCase& c, const SweepPlan& plan, con
       };
       try {
         sim::PointResult r = sim::simulate_point(c, p.speed_rpm, p.filling_rate, o.threads_per_point, report);
-        store_point(plan, todo[k], c, r);
+        plan.store().store(c, r, "pdrig sweep");
         std::lock_guard lock(m);
         ++finished;
         running[slot].clear();

@@ -11,28 +11,48 @@ out=out/demo
 mkdir -p "$out"
 pdrig=./build/app/pdrig
 
-# Live acquisition: start the daemon on loopback (ephemeral ports), replay the sample
-# session into it as a sensor would, stop it cleanly (SIGTERM) and analyse the file it
-# recorded; the round trip is sample-exact, so its table equals the one printed below.
+# Live acquisition with the live twin: start the daemon on loopback (ephemeral ports)
+# with the quick case as its simulation (config/rig-twin.json, docs/live-twin.md), queue
+# the 300 rpm points at 0 and 88 %, replay the sample session into it as a sensor would,
+# wait for the two points, fetch the served report (measured against simulated), stop
+# it cleanly (SIGTERM: the other queued points are not simulated) and analyse the file
+# it recorded; the round trip is sample-exact, so its table equals the one printed below.
 live="$out/live"
 rm -rf "$live"
 mkdir -p "$live"
-$pdrig serve --config config/rig.json --recording-folder "$live" --ephemeral-ports \
+$pdrig serve --config config/rig-twin.json --recording-folder "$live" --ephemeral-ports \
   --port-file "$live/ports.json" --log-level warn 2> "$live/serve.log" &
 serve_pid=$!
 trap 'kill "$serve_pid" 2>/dev/null || true' EXIT
 for _ in $(seq 100); do [ -s "$live/ports.json" ] && break; sleep 0.1; done
 port_of() { grep -o "\"$1\": [0-9]*" "$live/ports.json" | grep -o '[0-9]*$'; }
+http() {  # METHOD PATH [BODY]: the response body
+  exec 3<>"/dev/tcp/127.0.0.1/$(port_of http_port)"
+  printf '%s %s HTTP/1.0\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n%s' "$1" "$2" "${#3}" "${3:-}" >&3
+  sed '1,/^\r$/d' <&3
+  exec 3<&-
+}
+http POST /api/sim/points '{"points": [{"speed_rpm": 300, "filling_rate": 0}, {"speed_rpm": 300, "filling_rate": 0.88}]}' > /dev/null
 $pdrig replay recordings/synthetic-bench-session.h5 --to "127.0.0.1:$(port_of binary_tcp_port)" --speed max --quiet
-status() { exec 3<>"/dev/tcp/127.0.0.1/$(port_of http_port)"; printf 'GET /api/status HTTP/1.0\r\n\r\n' >&3; cat <&3; exec 3<&-; }
-for _ in $(seq 100); do status | grep -q '"frames_recorded":294912' && break; sleep 0.1; done
+for _ in $(seq 100); do http GET /api/status | grep -q '"frames_recorded":294912' && break; sleep 0.1; done
+echo "live twin: simulating the quick case at 300 rpm, 0 and 88 % beside acquisition (GET /api/sim) ..."
+points300() { http GET /api/sim | grep -o '"label":"300rpm-\(0\|88\)%"[^}]*"state":"[a-z]*"'; }
+for _ in $(seq 1800); do
+  [ "$(points300 | grep -c '"state":"done"')" -ge 2 ] && break
+  points300 | grep -q '"state":"failed"' && { echo "live twin: a 300 rpm point failed (see $live/sim.json)"; break; }
+  sleep 1
+done
+http GET /api/sim > "$live/sim.json"
+name=$(basename "$(grep -o '"session_file": "[^"]*"' "$live/ports.json" | cut -d'"' -f4)")
+http GET "/report?session=$name" > "$live/report.html"
 kill -TERM "$serve_pid"
 wait "$serve_pid"
 trap - EXIT
 session=$(ls "$live"/*.h5)
 $pdrig analyze "$session" --out "$live/analysis" --quiet > "$live/analysis.txt"
 echo "live acquisition: sample session replayed through pdrig serve into $session;"
-echo "  its analysis is in $live/analysis/ (same table as below)"
+echo "  its analysis is in $live/analysis/ (same table as below); the live twin's points"
+echo "  are in $live/sim.json, the served report with the simulated curves in $live/report.html"
 echo
 $pdrig analyze recordings/synthetic-bench-session.h5 --out "$out" --quiet
 echo

@@ -9,7 +9,7 @@ packages=(
   nlohmann-json3-dev libgtest-dev libmatio-dev libsndfile1-dev
   hdf5-tools python3-numpy python3-scipy python3-h5py
   libgmsh-dev gmsh libspectra-dev libsuitesparse-dev libopenblas0-pthread libopenmpi-dev openmpi-bin libnlopt-cxx-dev
-  calculix-ccx liggghts chromium libxml2-utils rsync clang libclang-rt-14-dev python3-vtk9
+  calculix-ccx liggghts chromium libxml2-utils rsync clang libclang-rt-14-dev python3-vtk9 libjs-dygraphs
 )
 
 missing=()

@@ -125,6 +125,8 @@ DaemonConfig load_daemon_config(const std::filesystem::path& file) {
     if (c.schedule.empty()) sc->fail("runs", "at least one run: {\"at_s\": 0, \"duration_s\": 2, \"speed_rpm\": 300, ...}");
     sc->finish();
   }
+  if (auto sim = p.optional_child("simulation"))
+    c.simulation = load_simulation_config(*sim, file.parent_path(), c.recording_folder);
   p.finish();
   return c;
 }

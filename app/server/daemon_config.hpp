@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "app/server/simulation_config.hpp"
 #include "config/analysis_config.hpp"
 #include "daq/recorder/recorder_config.hpp"
 #include "daq/session.hpp"
@@ -39,6 +42,7 @@ struct DaemonConfig {
   ScheduleClock schedule_clock = ScheduleClock::none;
   std::string schedule_sensor;            ///< first_sample: the sensor whose clock counts
   std::vector<ScheduledRun> schedule;     ///< in time order, not overlapping
+  std::optional<SimulationConfig> simulation;  ///< the live twin ("simulation", optional)
 };
 
 DaemonConfig load_daemon_config(const std::filesystem::path& file);

@@ -4,6 +4,8 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 
 #include "config/params.hpp"
 #include "app/server/session_reports.hpp"
@@ -24,6 +26,7 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   asio::io_context& io;
   Acquisition& acq;
   Logger& log;
+  SimTwin* twin;  // null without a "simulation" config
   tcp::acceptor acceptor;
   std::string token;
   bool stopped = false;
@@ -38,8 +41,22 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   static constexpr int max_event_streams = 64;
   static constexpr auto event_interval = std::chrono::milliseconds(250);  // ~4 Hz, as the dashboard polled
 
-  Impl(asio::io_context& i, Acquisition& a, Logger& l, std::string t)
-      : io(i), acq(a), log(l), acceptor(i), token(std::move(t)), reports(a, l, a.config().analysis) {}
+  Impl(asio::io_context& i, Acquisition& a, Logger& l, std::string t, SimTwin* tw)
+      : io(i), acq(a), log(l), twin(tw), acceptor(i), token(std::move(t)), reports(a, l, a.config().analysis, tw) {}
+  json live(const std::string& sensor, std::size_t trace_frames, std::size_t max_bins) const {
+    json j = acq.live(sensor, trace_frames, max_bins);
+    if (twin) twin->decorate_live(j);
+    return j;
+  }
+  json status() const {
+    json j = acq.status();
+    const auto& rig = acq.config().rig;  // for the dashboard's mesh-harmonic lines
+    j["rig"] = {{"name", rig.name}, {"driver_teeth", rig.driver_teeth}, {"driven_teeth", rig.driven_teeth}};
+    if (twin) twin->decorate_status(j);
+    return j;
+  }
+  /// The /api/sim* routes; false when `path` is none of them.
+  bool handle_sim(const Request& req, const std::string& path, const std::string& target, Response& res);
   void accept();
   /// A 401 response when the path needs the token and the request lacks it.
   std::optional<Response> check_token(const Request& req, const std::string& path, const std::string& target);
@@ -206,8 +223,12 @@ class Session : public std::enable_shared_from_this<Session> {
   void event_tick() {
     auto msg = std::make_shared<std::string>();
     try {
-      *msg = "event: live\ndata: " + owner_->acq.live(sensor_, 512, 256).dump() + "\n\n";
-      if (ticks_++ % 4 == 0) *msg += "event: status\ndata: " + owner_->acq.status().dump() + "\n\n";
+      *msg = "event: live\ndata: " + owner_->live(sensor_, 512, 256).dump() + "\n\n";
+      if (ticks_++ % 4 == 0) *msg += "event: status\ndata: " + owner_->status().dump() + "\n\n";
+      if (owner_->twin && owner_->twin->version() != sim_version_) {  // a point changed state
+        sim_version_ = owner_->twin->version();
+        *msg += "event: sim\ndata: " + owner_->twin->state().dump() + "\n\n";
+      }
     } catch (const std::exception& e) {  // never let a handler throw
       owner_->log.log(Level::error, "http", std::string("event stream ended: ") + e.what());
       end_events();
@@ -270,6 +291,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string sensor_;
   bool in_events_ = false;
   std::uint64_t ticks_ = 0;
+  std::uint64_t sim_version_ = static_cast<std::uint64_t>(-1);  // last twin version sent
   std::chrono::steady_clock::time_point next_tick_;
 };
 
@@ -327,6 +349,44 @@ Response HttpServer::Impl::report(const Request& req) {
   return res;
 }
 
+bool HttpServer::Impl::handle_sim(const Request& req, const std::string& path, const std::string& target,
+                                  Response& res) {
+  const bool get = req.method() == http::verb::get, post = req.method() == http::verb::post;
+  auto reply = [&](http::status st, const json& body) {
+    res.result(st);
+    res.set(http::field::content_type, "application/json");
+    res.body() = body.dump();
+    if (st != http::status::ok) acq.count_api_error();
+  };
+  if (!((path == "/api/sim" && get) || (path == "/api/sim/point" && get) || (path == "/api/sim/points" && post)))
+    return false;
+  if (!twin) {
+    reply(http::status::not_found, {{"error", "no live twin: the daemon config has no \"simulation\" object "
+                                              "(docs/live-twin.md)"}});
+    return true;
+  }
+  if (path == "/api/sim") {
+    reply(http::status::ok, twin->state());
+  } else if (path == "/api/sim/point") {
+    auto number = [&](const char* key) {
+      const std::string v = url_decode(query_param(target, key));
+      char* end = nullptr;
+      const double d = v.empty() ? NAN : std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !std::isfinite(d))
+        throw config::ConfigError(std::string("GET /api/sim/point: ") + key + " = \"" + v + "\": expected a number (" +
+                                  (std::string(key) == "speed_rpm" ? "rpm" : "fraction 0..1") + ")");
+      return d;
+    };
+    const double rpm = number("speed_rpm"), phi = number("filling_rate");
+    std::string why;
+    if (auto p = twin->point(rpm, phi, &why)) reply(http::status::ok, *p);
+    else reply(http::status::not_found, {{"error", why}});
+  } else {
+    reply(http::status::ok, twin->queue_request(req.body().empty() ? "{}" : req.body()));
+  }
+  return true;
+}
+
 Response HttpServer::Impl::handle(const Request& req) {
   const std::string target(req.target());
   const std::string path = target.substr(0, target.find('?'));
@@ -346,10 +406,11 @@ Response HttpServer::Impl::handle(const Request& req) {
       reply_json(http::status::ok, {{"recording_folder", acq.config().recording_folder.string()},
                                     {"sessions", reports.list()}});
     } else if (path == "/api/status" && get) {
-      reply_json(http::status::ok, acq.status());
+      reply_json(http::status::ok, status());
     } else if (path == "/api/live" && get) {
       const std::string sensor = query_param(target, "sensor");
-      reply_json(http::status::ok, acq.live(sensor, 512, 256));
+      reply_json(http::status::ok, live(sensor, 512, 256));
+    } else if (path.rfind("/api/sim", 0) == 0 && handle_sim(req, path, target, res)) {
     } else if ((path == "/api/runs/start" || path == "/api/runs/stop") && post) {
       const auto action = path.ends_with("start") ? daq::stream::RunCommand::Action::start
                                                   : daq::stream::RunCommand::Action::stop;
@@ -378,8 +439,8 @@ Response HttpServer::Impl::handle(const Request& req) {
 }
 
 HttpServer::HttpServer(asio::io_context& io, Acquisition& acq, Logger& log, const std::string& address, int port,
-                       std::string token)
-    : impl_(std::make_shared<Impl>(io, acq, log, std::move(token))) {
+                       std::string token, SimTwin* twin)
+    : impl_(std::make_shared<Impl>(io, acq, log, std::move(token), twin)) {
   tcp::endpoint ep(asio::ip::make_address(address), static_cast<unsigned short>(port));
   impl_->acceptor.open(ep.protocol());
   impl_->acceptor.set_option(tcp::acceptor::reuse_address(true));

@@ -12,7 +12,13 @@
 //   GET  /metrics           Prometheus text format
 //   GET  /api/sessions      the session files of the recording folder (JSON)
 //   GET  /report?session=   HTML report of one of them (default: the one being recorded),
-//                           rendered on a worker thread (app/server/session_reports.hpp)
+//                           rendered on a worker thread (app/server/session_reports.hpp);
+//                           with the live twin, against its simulated points
+//   GET  /api/sim           the live twin's case and points (docs/live-twin.md)
+//   GET  /api/sim/point?speed_rpm=&filling_rate=   a done point's spectra (404 otherwise)
+//   POST /api/sim/points    JSON body {"points": [{"speed_rpm", "filling_rate"}, ...]}
+// With the twin, /api/live and /api/status are decorated by SimTwin, and the event
+// stream carries an "event: sim" (the /api/sim JSON) whenever a point changes state.
 // When a token is configured, /api/, /metrics and /report need "Authorization: Bearer
 // <token>" (/report and /api/events also take ?token=, for links and EventSource).
 // Requests are bounded (headers 8 KiB, body 64 KiB, 15 s to arrive); errors are JSON
@@ -25,13 +31,15 @@
 #include <string>
 
 #include "app/server/acquisition.hpp"
+#include "app/server/sim_twin.hpp"
 
 namespace pdrig::app::server {
 
 class HttpServer {
  public:
+  /// `twin` may be null (no "simulation" in the config); it outlives the server.
   HttpServer(boost::asio::io_context& io, Acquisition& acq, Logger& log, const std::string& address, int port,
-             std::string token);
+             std::string token, SimTwin* twin = nullptr);
   ~HttpServer();
   int port() const;
   void stop();

@@ -41,8 +41,8 @@ std::string url_decode(const std::string& t) {
   return out;
 }
 
-SessionReports::SessionReports(const Acquisition& acq, Logger& log, config::AnalysisConfig analysis)
-    : acq_(acq), log_(log), analysis_(std::move(analysis)) {}
+SessionReports::SessionReports(const Acquisition& acq, Logger& log, config::AnalysisConfig analysis, const SimTwin* twin)
+    : acq_(acq), log_(log), analysis_(std::move(analysis)), twin_(twin) {}
 
 fs::path SessionReports::resolve(const std::string& name) const {
   const fs::path folder = acq_.config().recording_folder;
@@ -79,7 +79,7 @@ std::string SessionReports::render(const std::string& name) const {
       std::error_code ec;
       fs::remove(p, ec);
     }
-  } remove_copy{copy};
+  } remove_copy{copy}, remove_sim{fs::path(copy.string() + ".sim.h5")};
   compare::ReportOptions options;
   options.compare.mesh_harmonics = analysis_.mesh_harmonics;
   fs::path source = file;
@@ -95,7 +95,13 @@ std::string SessionReports::render(const std::string& name) const {
   }
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    std::string html = compare::render_report_html(source, std::nullopt, analysis_, options);
+    std::optional<fs::path> simulated;
+    try {
+      if (twin_ && twin_->merged_points_for(source, remove_sim.p)) simulated = remove_sim.p;
+    } catch (const std::exception& e) {  // a bad point file must not cost the measured report
+      log_.log(Level::warn, "http", "report: the simulated points cannot be read: " + std::string(e.what()));
+    }
+    std::string html = compare::render_report_html(source, simulated, analysis_, options);
     char took[32];
     std::snprintf(took, sizeof took, "%.2f", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     log_.log(Level::info, "http", "report of " + file.filename().string() + " rendered in " + took + " s");

@@ -18,6 +18,7 @@
 
 #include "app/server/acquisition.hpp"
 #include "app/server/log.hpp"
+#include "app/server/sim_twin.hpp"
 #include "config/analysis_config.hpp"
 
 namespace pdrig::app::server {
@@ -30,7 +31,9 @@ struct RequestError : std::runtime_error {
 
 class SessionReports {
  public:
-  SessionReports(const Acquisition& acq, Logger& log, config::AnalysisConfig analysis);
+  /// With a live twin, the report compares the session with the twin's stored points
+  /// that pair with its runs (SimTwin::merged_points_for), as `pdrig report --case`.
+  SessionReports(const Acquisition& acq, Logger& log, config::AnalysisConfig analysis, const SimTwin* twin = nullptr);
 
   /// The file `name` names in the recording folder; empty = the current session file.
   /// Throws RequestError (400 bad name, 404 missing); the caller logs it.
@@ -46,6 +49,7 @@ class SessionReports {
   const Acquisition& acq_;
   Logger& log_;
   config::AnalysisConfig analysis_;
+  const SimTwin* twin_;
 };
 
 /// Decodes %XX and '+' in a URL query value; a malformed escape throws RequestError 400.

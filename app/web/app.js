@@ -1,15 +1,22 @@
 // pdrig dashboard: live data and status arrive as server-sent events from
-// /api/events (live ~4 Hz, status ~1 Hz); when no event has come for 1.5 s (no
-// EventSource, stream refused or broken) it polls /api/status (1 Hz) and /api/live
-// (4 Hz) instead, until events flow again. It lists /api/sessions (0.2 Hz), draws the
-// time trace and the PSD as SVG polylines, starts/stops runs through POST /api/runs/*
-// and links to each session's report (/report?session=).
-// Vanilla JS, no external resources, no build step. A token (when the daemon needs
-// one) is taken from ?token= and sent as "Authorization: Bearer".
+// /api/events (live ~4 Hz, status ~1 Hz, sim on every point change); when no event
+// has come for 1.5 s (no EventSource, stream refused or broken) it polls /api/status
+// (1 Hz), /api/live (4 Hz) and /api/sim (0.5 Hz) instead, until events flow again. It
+// lists /api/sessions (0.2 Hz), draws the time trace and the PSD with the simulated PSD
+// of the open run's point (plots.js, dygraphs), the RMS measured and simulated, the
+// study table and the simulation queue of the live twin (docs/live-twin.md), starts and
+// stops runs through POST /api/runs/* and links to each session's report.
+// No external resources, no build step. A token (when the daemon needs one) is taken
+// from ?token= and sent as "Authorization: Bearer".
 'use strict';
 const token = new URLSearchParams(location.search).get('token');
 const headers = token ? { Authorization: 'Bearer ' + token } : {};
-const colours = ['#c00', '#070', '#00c'];
+const psdPlot = makePsdPlot(document.getElementById('psd'), document.getElementById('psd-legend'));
+const tracePlot = makeTracePlot(document.getElementById('trace'), document.getElementById('trace-legend'));
+window.pdrigPlots = { psd: psdPlot, trace: tracePlot };  // for the browser test
+let driverTeeth = 0;  // from /api/status rig: mesh frequency = teeth x speed / 60
+let openRuns = {};    // sensor id -> its open run (status)
+let hasTwin = true;
 let selected = null;
 let source = null;    // EventSource on /api/events for the selected sensor
 let lastEvent = 0;    // Date.now() of the last server-sent event
@@ -23,44 +30,59 @@ async function getJson(path) {
   return r.json();
 }
 
-function polyline(svg, xs, ys, colour, xmin, xmax, ymin, ymax) {
-  const w = 600, h = 200, pts = [];
-  for (let i = 0; i < xs.length; i++) {
-    const x = (xs[i] - xmin) / (xmax - xmin || 1) * w;
-    const y = h - (ys[i] - ymin) / (ymax - ymin || 1) * h;
-    if (isFinite(x) && isFinite(y)) pts.push(x.toFixed(1) + ',' + y.toFixed(1));
-  }
-  const p = document.createElementNS('http://www.w3.org/2000/svg', 'polyline');
-  p.setAttribute('points', pts.join(' '));
-  p.setAttribute('fill', 'none');
-  p.setAttribute('stroke', colour);
-  p.setAttribute('stroke-width', '1');
-  svg.appendChild(p);
+function drawLive(live) {
+  tracePlot.update(live.trace, live.axes, live.sample_rate_hz);
+  const sim = live.simulated;
+  const axis = $('axis-select').value;
+  const a = Math.max(0, live.axes.indexOf(axis));
+  const run = openRuns[live.sensor];
+  const mesh = run && run.speed_rpm && driverTeeth ? driverTeeth * run.speed_rpm / 60 : null;
+  if (live.psd_frequency_hz.length)
+    psdPlot.update(live.psd_frequency_hz, live.psd[a], sim ? sim.psd[a] : null, mesh);
+  const rows = live.axes.map((ax, k) => `<tr><th>${ax}</th><td class="rms" data-axis="${ax}">${fmt(live.rms[k])}</td>` +
+    `<td class="sim-rms" data-axis="${ax}">${sim ? fmt(sim.rms[ax]) : '–'}</td></tr>`);
+  rows.push(`<tr><th>vector</th><td id="vector-rms">${fmt(live.vector_rms)}</td><td id="sim-vector-rms">${sim ? fmt(sim.rms.vector) : '–'}</td></tr>`);
+  rows.push(`<tr><th>frames</th><td id="live-frames">${live.frames_total}</td><td></td></tr>`);
+  $('rms').tBodies[0].innerHTML = rows.join('');
+  $('sim-note').textContent = live.simulation === undefined ? '' :
+    sim ? `simulated: point ${fmt(sim.speed_rpm)} rpm, ${fmt(sim.filling_rate * 100, 3)} % (run ${sim.run_label})` :
+    'simulated: ' + live.simulation;
 }
 
-function drawLive(live) {
-  const n = live.axes.length, frames = live.trace.length / n;
-  const trace = $('trace'), psd = $('psd');
-  trace.replaceChildren();
-  psd.replaceChildren();
-  let lo = Infinity, hi = -Infinity;
-  for (const v of live.trace) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  const xs = Array.from({ length: frames }, (_, k) => k);
-  for (let a = 0; a < n; a++) {
-    const ys = xs.map(k => live.trace[k * n + a]);
-    polyline(trace, xs, ys, colours[a], 0, frames - 1, lo, hi);
-  }
-  if (live.psd_frequency_hz.length) {
-    let plo = Infinity, phi = -Infinity;
-    const logs = live.psd.map(axis => axis.map(v => Math.log10(Math.max(v, 1e-30))));
-    for (const axis of logs) for (const v of axis) { plo = Math.min(plo, v); phi = Math.max(phi, v); }
-    const f = live.psd_frequency_hz;
-    logs.forEach((axis, a) => polyline(psd, f, axis, colours[a], f[0], f[f.length - 1], plo, phi));
-  }
-  const rows = live.axes.map((ax, a) => `<tr><th>${ax}</th><td class="rms" data-axis="${ax}">${fmt(live.rms[a])}</td></tr>`);
-  rows.push(`<tr><th>vector</th><td id="vector-rms">${fmt(live.vector_rms)}</td></tr>`);
-  rows.push(`<tr><th>frames</th><td id="live-frames">${live.frames_total}</td></tr>`);
-  $('rms').tBodies[0].innerHTML = rows.join('');
+function fill(v) { return v === null || v === undefined ? '–' : fmt(v * 100, 3) + ' %'; }
+function axesText(o, d) { return o ? ['x', 'y', 'z'].map(a => fmt(o[a], d)).join(' / ') : '–'; }
+
+// The study table: rows filling rate, columns speed, cells "measured / simulated".
+function drawStudy(study) {
+  const m = study.measured, s = study.simulated;
+  const speeds = [...new Set([...(m ? m.speeds_rpm : []), ...(s ? s.speeds_rpm : [])])].filter(v => v !== null).sort((a, b) => a - b);
+  const fills = [...new Set([...(m ? m.filling_rates : []), ...(s ? s.filling_rates : [])])].filter(v => v !== null).sort((a, b) => a - b);
+  const cell = (t, rpm, phi) => {
+    if (!t) return null;
+    const c = t.speeds_rpm.indexOf(rpm), r = t.filling_rates.indexOf(phi);
+    return c < 0 || r < 0 ? null : t.cells[r][c];
+  };
+  const best = (t, rpm) => t ? t.best.find(b => b.speed_rpm === rpm) : undefined;
+  $('study').tHead.innerHTML = '<tr><th>filling rate</th>' + speeds.map(v => `<th>${fmt(v)} rpm</th>`).join('') + '</tr>';
+  const rows = fills.map(phi => '<tr><th>' + fill(phi) + '</th>' + speeds.map(rpm => {
+    const bm = best(m, rpm), bs = best(s, rpm);
+    const cls = (bm && bm.filling_rate === phi ? ' best-measured' : '') + (bs && bs.filling_rate === phi ? ' best-simulated' : '');
+    return `<td class="study-cell${cls}">${fmt(cell(m, rpm, phi))} / ${fmt(cell(s, rpm, phi))}</td>`;
+  }).join('') + '</tr>');
+  const line = (title, f) => `<tr><th>${title}</th>` + speeds.map(rpm => `<td>${f(best(m, rpm))} / ${f(best(s, rpm))}</td>`).join('') + '</tr>';
+  rows.push(line('best filling rate', b => b ? fill(b.filling_rate) : '–'));
+  rows.push(line('reduction vs 0 % [dB]', b => b && b.reduction_db !== null ? fmt(b.reduction_db, 3) : '–'));
+  rows.push(line('reduction vs 0 % [%]', b => b && b.reduction_percent !== null ? fmt(b.reduction_percent, 3) : '–'));
+  $('study').tBodies[0].innerHTML = rows.join('');
+}
+
+function drawSim(sim) {
+  $('sim-case').textContent = `case ${sim.case_name} (${sim.case}, digest ${sim.digest}), ${sim.jobs} at once`;
+  $('sim-queue').tBodies[0].innerHTML = sim.points.map(p =>
+    `<tr data-point="${p.label}" class="${p.state}"><th>${fmt(p.speed_rpm)} rpm, ${fill(p.filling_rate)}</th><td class="state">${p.state}</td>` +
+    `<td><progress max="1" value="${p.progress}"></progress> ${fmt(p.progress * 100, 3)} %</td>` +
+    `<td>${p.eta_s === null ? '–' : fmt(p.eta_s, 3)}</td><td>${p.origin}</td><td>${p.error || ''}</td></tr>`).join('');
+  drawStudy(sim.study);
 }
 
 function reportUrl(name) {
@@ -76,6 +98,9 @@ function drawSessions(list) {
 
 function drawStatus(st) {
   $('session').textContent = st.session_file || '(no file)';
+  if (st.rig) driverTeeth = st.rig.driver_teeth;
+  openRuns = {};
+  for (const r of st.runs) if (r.open) openRuns[r.sensor_id] = r;
   if (st.session_file) $('report-link').href = reportUrl(baseName(st.session_file));
   $('recorder').textContent = 'recorder: ' + st.recorder;
   const sel = $('sensor-select');
@@ -93,7 +118,10 @@ function drawStatus(st) {
   $('runs').tBodies[0].innerHTML = st.runs.map(r =>
     `<tr><td>${r.index}</td><th class="run-label">${r.label}</th><td>${r.sensor_id}</td><td>${fmt(r.speed_rpm)}</td>` +
     `<td>${r.filling_rate === null ? '–' : fmt(r.filling_rate * 100, 3) + ' %'}</td><td>${r.first_sample}</td>` +
-    `<td>${r.sample_count}</td><td class="${r.open ? 'open' : ''}">${r.open ? 'open' : 'done'}</td></tr>`).join('');
+    `<td>${r.sample_count}</td><td class="${r.open ? 'open' : ''}">${r.open ? 'open' : 'done'}</td>` +
+    `<td class="run-sim">${r.simulation === undefined ? '–' : r.simulation}</td>` +
+    `<td class="run-rms-error">${r.comparison && !r.comparison.error ? axesText(r.comparison.rms_error_percent, 3) : '–'}</td>` +
+    `<td class="run-correlation">${r.comparison && !r.comparison.error ? axesText(r.comparison.log_spectrum_correlation, 3) : '–'}</td></tr>`).join('');
   const open = st.runs.filter(r => r.open);
   $('current-run').textContent = open.length ? 'open: ' + open.map(r => r.label + ' (' + r.sensor_id + ')').join(', ') : 'no open run';
 }
@@ -106,6 +134,7 @@ function openEvents() {
   source = new EventSource(withToken('/api/events?sensor=' + encodeURIComponent(selected)));
   source.addEventListener('live', e => { lastEvent = Date.now(); drawLive(JSON.parse(e.data)); showTransport(); });
   source.addEventListener('status', e => { lastEvent = Date.now(); drawStatus(JSON.parse(e.data)); });
+  source.addEventListener('sim', e => { lastEvent = Date.now(); drawSim(JSON.parse(e.data)); });
 }
 function showTransport() {
   $('live-transport').textContent = eventsFresh() ? 'live: server-sent events' : 'live: polling';
@@ -132,20 +161,31 @@ async function pollStatus(force = false) {
   if (eventsFresh() && !force) return;
   try { drawStatus(await getJson('/api/status')); } catch (e) { $('recorder').textContent = String(e); }
 }
+async function pollSim() {
+  if (!hasTwin || eventsFresh()) return;
+  try {
+    const r = await fetch('/api/sim', { headers });
+    if (r.status === 404) { hasTwin = false; $('twin').hidden = true; return; }
+    if (r.ok) drawSim(await r.json());
+  } catch (e) { /* next poll */ }
+}
 async function pollSessions() {
   try { drawSessions(await getJson('/api/sessions')); } catch (e) { /* next poll */ }
 }
-async function pollLive() {
+async function pollLive(force = false) {
   showTransport();
-  if (!selected || eventsFresh()) return;
+  if (!selected || (eventsFresh() && !force)) return;
   try { drawLive(await getJson('/api/live?sensor=' + encodeURIComponent(selected))); } catch (e) { /* next poll */ }
 }
 
 $('sensor-select').addEventListener('change', e => { selected = e.target.value; lastEvent = 0; openEvents(); pollLive(); });
+$('axis-select').addEventListener('change', () => pollLive(true));
 $('run-start').addEventListener('click', () => postRun('start'));
 $('run-stop').addEventListener('click', () => postRun('stop'));
 pollStatus();
 pollSessions();
+fetch('/api/sim', { headers }).then(r => { if (r.status === 404) { hasTwin = false; $('twin').hidden = true; } });
+setInterval(pollSim, 2000);
 setInterval(pollStatus, 1000);
 setInterval(pollSessions, 5000);
 setInterval(pollLive, 250);

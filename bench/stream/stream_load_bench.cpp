@@ -5,6 +5,13 @@
 // axes), daemon CPU per sensor and daemon peak memory; then moves the same number of
 // bytes through a raw loopback TCP sink (the peer: read() into a buffer, nothing else)
 // and prints the daemon's rate as a fraction of raw loopback.
+// --with-twin CASE.json runs the daemon with that case as its live twin's simulation
+// (docs/live-twin.md): one point (--point-rpm, --point-fill; default 300 rpm, 88 %) is
+// queued before streaming starts and simulates in a child process beside acquisition,
+// and sensor s0 has a run open at that point; reports, besides the loss and CPU figures
+// (the daemon process alone; the simulator child is another process), whether the
+// point ran during streaming and the latency from the point becoming done in /api/sim
+// to its overlay appearing in /api/live?sensor=s0 (both polled every 20 ms).
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -35,13 +42,18 @@ using clk = std::chrono::steady_clock;
 
 namespace {
 
-nlohmann::json http_get(int port, const std::string& target) {
+nlohmann::json http_get(int port, const std::string& target, const std::string& post_body = "") {
   namespace http = boost::beast::http;
   asio::io_context io;
   boost::beast::tcp_stream s(io);
   s.connect({asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
-  http::request<http::string_body> req(http::verb::get, target, 11);
+  http::request<http::string_body> req(post_body.empty() ? http::verb::get : http::verb::post, target, 11);
   req.set(http::field::host, "127.0.0.1");
+  if (!post_body.empty()) {
+    req.set(http::field::content_type, "application/json");
+    req.body() = post_body;
+    req.prepare_payload();
+  }
   http::write(s, req);
   boost::beast::flat_buffer b;
   http::response<http::string_body> res;
@@ -107,14 +119,20 @@ int main(int argc, char** argv) {
   int sensors = 64;
   double rate = 25600, seconds = 10;
   bool max = false;
+  std::string twin_case;
+  double point_rpm = 300, point_fill = 0.88;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--sensors" && i + 1 < argc) sensors = std::stoi(argv[++i]);
+    if (a == "--with-twin" && i + 1 < argc) twin_case = fs::absolute(argv[++i]).string();
+    else if (a == "--point-rpm" && i + 1 < argc) point_rpm = std::stod(argv[++i]);
+    else if (a == "--point-fill" && i + 1 < argc) point_fill = std::stod(argv[++i]);
+    else if (a == "--sensors" && i + 1 < argc) sensors = std::stoi(argv[++i]);
     else if (a == "--rate" && i + 1 < argc) rate = std::stod(argv[++i]);
     else if (a == "--seconds" && i + 1 < argc) seconds = std::stod(argv[++i]);
     else if (a == "--max") max = true;
     else {
-      std::printf("usage: stream_load_bench [--sensors N] [--rate HZ] [--seconds S] [--max]\n");
+      std::printf("usage: stream_load_bench [--sensors N] [--rate HZ] [--seconds S] [--max]\n"
+                  "                         [--with-twin CASE.json [--point-rpm N] [--point-fill F]]\n");
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
@@ -129,6 +147,9 @@ int main(int argc, char** argv) {
       {"sensors", nlohmann::json::array()}};
   for (int s = 0; s < sensors; ++s)
     cfg["sensors"].push_back({{"id", "s" + std::to_string(s)}, {"sample_rate_hz", rate}, {"axes", {"x", "y", "z"}}});
+  if (!twin_case.empty())
+    cfg["simulation"] = {{"case", twin_case}, {"jobs", 1}, {"threads_per_job", 1}, {"nice", 10},
+                         {"cache_folder", (dir / "sim-cache").string()}};
   std::ofstream(dir / "rig.json") << cfg.dump(2);
   const std::string cmd = std::string("exec ") + PDRIG_BINARY + " serve --config " + (dir / "rig.json").string() +
                           " --port-file " + (dir / "ports.json").string() + " --log-level warn 2>" +
@@ -144,6 +165,32 @@ int main(int argc, char** argv) {
   const std::size_t block = 512;  // frames per message (20 ms at 25.6 kHz)
   const std::uint64_t frames_per_sensor = static_cast<std::uint64_t>(rate * seconds) / block * block;
   std::atomic<std::uint64_t> sent_frames{0}, sent_bytes{0};
+  // Live twin: the point queued and a run open at it on s0, then a poller that stamps
+  // the point's "done" in /api/sim and its overlay in /api/live.
+  std::atomic<bool> poll_stop{false};
+  std::atomic<double> t_running{-1}, t_done{-1}, t_overlay{-1};
+  std::thread twin_poller;
+  const auto tw0 = clk::now();
+  if (!twin_case.empty()) {
+    const std::string pt = "{\"speed_rpm\": " + std::to_string(point_rpm) + ", \"filling_rate\": " + std::to_string(point_fill);
+    http_get(http_port, "/api/sim/points", "{\"points\": [" + pt + "}]}");
+    http_get(http_port, "/api/runs/start", pt + ", \"sensor_id\": \"s0\", \"label\": \"twin-point\"}");
+    twin_poller = std::thread([&] {
+      while (!poll_stop && t_overlay < 0) {
+        const double now = std::chrono::duration<double>(clk::now() - tw0).count();
+        try {
+          for (const auto& p : http_get(http_port, "/api/sim")["points"]) {
+            if (p["state"] == "running" && t_running < 0) t_running = now;
+            if (p["state"] == "done" && t_done < 0) t_done = now;
+          }
+          if (t_done >= 0 && !http_get(http_port, "/api/live?sensor=s0")["simulated"].is_null())
+            t_overlay = std::chrono::duration<double>(clk::now() - tw0).count();
+        } catch (const std::exception&) {
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  }
   const double cpu0 = cpu_s(pid);
   const auto t0 = clk::now();
   std::vector<std::thread> clients;
@@ -197,6 +244,13 @@ int main(int argc, char** argv) {
   const double elapsed = std::chrono::duration<double>(clk::now() - t0).count();
   const double cpu = cpu_s(pid) - cpu0;
   const long rss = peak_rss_kb(pid);
+  const double stream_end_s = std::chrono::duration<double>(clk::now() - tw0).count();
+  if (twin_poller.joinable()) {  // the point may finish after the streams: wait for it (at most 30 min)
+    while (t_overlay < 0 && std::chrono::duration<double>(clk::now() - tw0).count() < 1800)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    poll_stop = true;
+    twin_poller.join();
+  }
   kill(pid, SIGTERM);
   waitpid(pid, nullptr, 0);
   std::uintmax_t file_bytes = 0;
@@ -213,6 +267,14 @@ int main(int argc, char** argv) {
   std::printf("  daemon CPU %.2f s = %.1f %% of one core, %.3f %% per sensor; peak RSS %.1f MB; file %.1f MB\n", cpu,
               100 * cpu / elapsed, 100 * cpu / elapsed / sensors, static_cast<double>(rss) / 1024,
               static_cast<double>(file_bytes) / 1e6);
+  if (!twin_case.empty()) {
+    std::printf("  live twin (%s, point %.0f rpm %.4g %%, nice 10): running from %.2f s, done at %.2f s (streams %.2f-%.2f s: "
+                "%s); overlay in /api/live %.0f ms after done (polled every 20 ms)\n",
+                twin_case.c_str(), point_rpm, point_fill * 100, t_running.load(), t_done.load(),
+                std::chrono::duration<double>(t0 - tw0).count(), stream_end_s,
+                t_running >= 0 && t_running < stream_end_s ? "simulator busy during streaming" : "SIMULATOR NOT BUSY",
+                (t_overlay - t_done) * 1000);
+  }
   const double raw = raw_loopback_bytes_per_s(sent_bytes.load(), std::min(sensors, 8));
   const double raw_samples = raw / 4;  // float32 samples per second through bare loopback
   std::printf("  raw loopback peer: %.3g float32 samples/s (%.3g MB/s)\n", raw_samples, raw / 1e6);

@@ -37,3 +37,7 @@ foreach(_case IN ITEMS "kills;50" "hooks" "truncation" "disk-full")
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/recording_torture.py $<TARGET_FILE:pdrig> ${_case})
   set_tests_properties(RecordingIntegrity.${_name} PROPERTIES LABELS verification TIMEOUT 600)
 endforeach()
+pdrig_test(test_daemon_twin LABEL verification
+  SOURCES test_daemon_twin.cpp
+  LIBS pdrig::daq Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_twin pdrig)

@@ -73,7 +73,7 @@ async function typeInto(id, text) {
 
 const frames1 = Number(await waitFor(`(document.getElementById('live-frames') || {}).textContent`, 'live frames'));
 const rms1 = await waitFor(`(document.getElementById('vector-rms') || {}).textContent`, 'vector RMS');
-const psdPoints = await waitFor(`document.querySelectorAll('#psd polyline').length`, 'PSD plot');
+const psdPoints = await waitFor(`window.pdrigPlots.trace.graph && window.pdrigPlots.trace.graph.numColumns() - 1`, 'trace plot');
 await sleep(1500);
 const frames2 = Number(await evaluate(`document.getElementById('live-frames').textContent`));
 const rms2 = await evaluate(`document.getElementById('vector-rms').textContent`);
@@ -116,7 +116,7 @@ await sleep(1500);
 pollFrames2 = Number(await plain(`(document.getElementById('live-frames') || {}).textContent`));
 pollTransport = await plain(`document.getElementById('live-transport').textContent`);
 const pollHasEventSource = await plain(`'EventSource' in window`);
-console.log(JSON.stringify({ ok: true, frames1, frames2, rms1, rms2, psd_lines: psdPoints, measured_rate: rate, transport,
+console.log(JSON.stringify({ ok: true, frames1, frames2, rms1, rms2, trace_lines: psdPoints, measured_rate: rate, transport,
   report_href: reportHref, report_url: reportUrl, report_title: reportTitle, report_figures: reportFigures,
   poll_frames1: pollFrames1, poll_frames2: pollFrames2, poll_transport: pollTransport,
   poll_has_event_source: pollHasEventSource }));

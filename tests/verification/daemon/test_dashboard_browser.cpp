@@ -13,6 +13,7 @@
 
 using pdrig::test::Daemon;
 using pdrig::test::TempDir;
+namespace fs = std::filesystem;
 
 TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   if (!std::filesystem::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed";
@@ -37,7 +38,7 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   const auto seen = nlohmann::json::parse(out);
   EXPECT_TRUE(seen["ok"].get<bool>());
   EXPECT_GT(seen["frames2"].get<double>(), seen["frames1"].get<double>());
-  EXPECT_GE(seen["psd_lines"].get<int>(), 3);
+  EXPECT_EQ(seen["trace_lines"].get<int>(), 3);  // x, y, z in the dygraph
   // Live data came by server-sent events; without EventSource the page polls instead.
   EXPECT_EQ(seen["transport"], "live: server-sent events") << seen.dump();
   EXPECT_FALSE(seen["poll_has_event_source"].get<bool>());
@@ -60,5 +61,95 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   EXPECT_EQ(seen["report_url"], url + "report?session=" + name);
   EXPECT_NE(seen["report_title"].get<std::string>().find(name), std::string::npos) << seen.dump();
   EXPECT_EQ(seen["report_figures"], nlohmann::json({"fig-spectra-450rpm-particles", "fig-rms-450rpm"})) << seen.dump();
+  EXPECT_EQ(d.stop(), 0);
+}
+
+// The dashboard of a daemon with the live twin (the quick case, shortened): while a run
+// is open at a simulated point, the PSD plot shows the simulated PSD (solid red) over
+// the measured one (dashed blue) on labelled log axes, with the legend; the RMS table,
+// the simulation queue and the study table show the twin's numbers. The screenshot is
+// checked for the overlay's pixels inside the PSD plot, and the page's numbers against
+// the daemon's API (/api/sim/point, /api/sim), not against the page itself.
+TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
+  if (!std::filesystem::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed";
+  TempDir dir;
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  nlohmann::json c = nlohmann::json::parse(in);
+  c["output"]["duration_s"] = 0.16;
+  c["output"]["warmup_revolutions"] = 0.05;
+  std::ofstream(dir / "quick-short.json") << c.dump(1);
+  nlohmann::json cfg = nlohmann::json::parse(pdrig::test::daemon_config(dir / "rec"));
+  cfg["simulation"] = {{"case", "quick-short.json"}, {"jobs", 2}, {"cache_folder", "cache"}};
+  std::ofstream(dir / "rig.json") << cfg.dump(2);
+  Daemon d(dir.path(), dir / "rig.json");
+  ASSERT_TRUE(d.running()) << d.log();
+  ASSERT_EQ(d.http("POST", "/api/sim/points",
+                   R"({"points": [{"speed_rpm": 300, "filling_rate": 0}, {"speed_rpm": 300, "filling_rate": 0.88}]})").status,
+            200);
+  for (int i = 0; i < 6000; ++i) {
+    int done = 0;
+    const auto sim = d.http("GET", "/api/sim").json();
+    for (const auto& p : sim["points"]) done += p["state"] == "done" && p["analysed"] == true;
+    if (done == 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const auto point = d.http("GET", "/api/sim/point?speed_rpm=300&filling_rate=0.88");
+  ASSERT_EQ(point.status, 200) << point.body << d.log();
+  const std::string replay = std::string("exec ") + PDRIG_BINARY + " replay " + PDRIG_SOURCE_DIR +
+                             "/recordings/synthetic-bench-session.h5 --to 127.0.0.1:" +
+                             std::to_string(d.port("binary_tcp_port")) + " --speed 1 --no-runs --quiet";
+  pid_t rp = pdrig::test::spawn_shell(replay);
+  ASSERT_GT(rp, 0);
+  // A finished run at 0 % (for the study's measured cells), then the open run at 88 %.
+  ASSERT_EQ(d.http("POST", "/api/runs/start", R"({"label": "r0", "speed_rpm": 300, "filling_rate": 0})").status, 200);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(d.http("POST", "/api/runs/start", R"({"label": "r88", "speed_rpm": 300, "filling_rate": 0.88})").status, 200);
+  const std::string url = "http://127.0.0.1:" + std::to_string(d.port("http_port")) + "/";
+  const fs::path png = dir / "dashboard.png";
+  int code = 0;
+  const std::string out = pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
+                                                       "/tests/verification/daemon/dashboard_twin_cdp.mjs " + url + " " +
+                                                       (dir / "chromium-profile").string() + " " + png.string() +
+                                                       " 2>/dev/null",
+                                                   &code);
+  kill(rp, SIGKILL);
+  waitpid(rp, nullptr, 0);
+  ASSERT_EQ(code, 0) << out;
+  const auto seen = nlohmann::json::parse(out);
+  EXPECT_EQ(seen["labels"], nlohmann::json({"frequency [Hz]", "measured", "simulated"}));
+  EXPECT_NE(seen["legend"].get<std::string>().find("simulated"), std::string::npos) << seen.dump();
+  EXPECT_NE(seen["legend"].get<std::string>().find("measured"), std::string::npos) << seen.dump();
+  EXPECT_EQ(seen["psd_xlabel"], nlohmann::json({"frequency [Hz]"}));
+  EXPECT_EQ(seen["psd_ylabel"], nlohmann::json({"PSD [(m/s²)²/Hz]"}));
+  EXPECT_EQ(seen["trace_xlabel"], nlohmann::json({"time before now [ms]"}));
+  EXPECT_EQ(seen["trace_ylabel"], nlohmann::json({"acceleration [m/s²]"}));
+  EXPECT_GE(seen["psd_ticks"].get<int>(), 3);
+  EXPECT_GE(seen["psd_yticks"].get<int>(), 2);
+  EXPECT_TRUE(seen["logscale"].get<bool>());
+  EXPECT_NE(seen["measured_dashed"], "null");     // dashed
+  EXPECT_EQ(seen["simulated_pattern"], "null");   // solid
+  // The overlay covers the live grid: nperseg 1024 gives 513 bins, merged by 3 into 171
+  // (/api/live sends at most 256), DC left out: 170, every one with a simulated value.
+  EXPECT_EQ(seen["simulated_points"].get<int>(), 170) << seen.dump();
+  EXPECT_EQ(seen["measured_points"].get<int>(), 170) << seen.dump();
+  // The simulated RMS shown is the point's (4 significant digits on the page).
+  const auto pj = point.json();
+  char x_rms[32];
+  std::snprintf(x_rms, sizeof x_rms, "%.4g", pj["rms"]["x"].get<double>());
+  ASSERT_EQ(seen["sim_rms"].size(), 3u);
+  EXPECT_DOUBLE_EQ(std::stod(seen["sim_rms"][0].get<std::string>()), std::stod(x_rms)) << seen.dump();
+  EXPECT_NE(seen["sim_note"].get<std::string>().find("run r88"), std::string::npos) << seen.dump();
+  int done_rows = 0;
+  for (const auto& q : seen["queue"]) done_rows += q.get<std::string>().find("done") != std::string::npos;
+  EXPECT_EQ(done_rows, 2) << seen.dump();
+  // Screenshot: the simulated series' red and the measured series' blue inside the PSD plot.
+  const auto& box = seen["psd_box"];
+  const auto px = nlohmann::json::parse(pdrig::test::run_command(
+      std::string(PDRIG_PYTHON) + " " + PDRIG_SOURCE_DIR + "/tests/verification/daemon/inspect_dashboard_png.py " +
+      png.string() + " " + std::to_string(box[0].get<double>()) + " " + std::to_string(box[1].get<double>()) + " " +
+      std::to_string(box[2].get<double>()) + " " + std::to_string(box[3].get<double>())));
+  EXPECT_EQ(px["width"], 1400);
+  EXPECT_GT(px["red_in_plot"].get<int>(), 300) << px.dump();
+  EXPECT_GT(px["blue_in_plot"].get<int>(), 150) << px.dump();
   EXPECT_EQ(d.stop(), 0);
 }

@@ -1,0 +1,91 @@
+// Drives Debian's headless chromium over the DevTools protocol (Node 20's built-in
+// WebSocket) against the dashboard of a daemon with a live twin while a run is open at
+// a simulated point: waits until the PSD plot shows the simulated series next to the
+// measured one, the simulation queue lists the points as done and the study table has
+// simulated cells, then takes a screenshot (PNG) and prints one JSON line with what the
+// page shows (legend, axis labels, plot box in CSS pixels, table texts). The pixels of
+// the screenshot are checked by the C++ test (inspect_dashboard_png.py).
+// usage: node --experimental-websocket dashboard_twin_cdp.mjs URL USER_DATA_DIR SCREENSHOT.png
+import { spawn } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+
+const [url, profile, shot] = process.argv.slice(2);
+const chrome = spawn('/usr/bin/chromium', [
+  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+  '--disable-sync', '--no-first-run', '--disable-extensions', '--hide-scrollbars', '--remote-debugging-port=0',
+  '--window-size=1400,1000', '--user-data-dir=' + profile, 'about:blank'], { stdio: ['ignore', 'ignore', 'pipe'] });
+const fail = (msg) => { console.log(JSON.stringify({ ok: false, error: msg })); chrome.kill('SIGKILL'); process.exit(1); };
+setTimeout(() => fail('timeout'), 90000).unref();
+
+const wsUrl = await new Promise((resolve) => {
+  let buf = '';
+  chrome.stderr.on('data', (d) => {
+    buf += d;
+    const m = buf.match(/DevTools listening on (ws:\/\/\S+)/);
+    if (m) resolve(m[1]);
+  });
+});
+const ws = new WebSocket(wsUrl);
+await new Promise((r) => ws.addEventListener('open', r));
+let nextId = 1;
+const pending = new Map();
+ws.addEventListener('message', (ev) => {
+  const msg = JSON.parse(ev.data);
+  if (msg.id && pending.has(msg.id)) {
+    const { resolve, reject } = pending.get(msg.id);
+    pending.delete(msg.id);
+    msg.error ? reject(new Error(JSON.stringify(msg.error))) : resolve(msg.result);
+  }
+});
+const send = (method, params = {}, sessionId) => new Promise((resolve, reject) => {
+  const id = nextId++;
+  pending.set(id, { resolve, reject });
+  ws.send(JSON.stringify({ id, method, params, sessionId }));
+});
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const { targetId } = await send('Target.createTarget', { url: 'about:blank' });
+const { sessionId } = await send('Target.attachToTarget', { targetId, flatten: true });
+const page = (m, p) => send(m, p, sessionId);
+const evaluate = async (expr) => (await page('Runtime.evaluate', { expression: expr, returnByValue: true })).result.value;
+await page('Page.enable');
+await page('Emulation.setDeviceMetricsOverride', { width: 1400, height: 1000, deviceScaleFactor: 1, mobile: false });
+await page('Page.navigate', { url });
+async function waitFor(expr, what, ms = 30000) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    const v = await evaluate(expr);
+    if (v) return v;
+    await sleep(150);
+  }
+  fail('waiting for ' + what);
+}
+
+// The simulated series has values: the overlay is drawn.
+await waitFor(`(() => { const g = window.pdrigPlots.psd.graph; if (!g) return false;
+  let n = 0; for (let r = 0; r < g.numRows(); r++) if (g.getValue(r, 2) > 0) n++; return n > 10; })()`, 'simulated PSD');
+await waitFor(`[...document.querySelectorAll('#sim-queue tbody tr')].filter(r => r.classList.contains('done')).length >= 2`, 'done points');
+await waitFor(`[...document.querySelectorAll('#study td.study-cell')].some(c => /^[0-9.e+-]+ \\/ [0-9.e+-]+$/.test(c.textContent.trim()))`,
+  'a study cell measured / simulated', 45000);
+await sleep(600);
+const seen = await evaluate(`(() => {
+  const g = window.pdrigPlots.psd.graph, box = document.getElementById('psd').getBoundingClientRect();
+  let measured = 0, simulated = 0;
+  for (let r = 0; r < g.numRows(); r++) { if (g.getValue(r, 1) > 0) measured++; if (g.getValue(r, 2) > 0) simulated++; }
+  const text = (sel) => [...document.querySelectorAll(sel)].map(e => e.textContent.trim());
+  return { ok: true, labels: g.getLabels(), measured_points: measured, simulated_points: simulated,
+    legend: document.getElementById('psd-legend').textContent,
+    psd_xlabel: text('#psd .dygraph-xlabel'), psd_ylabel: text('#psd .dygraph-ylabel'),
+    trace_xlabel: text('#trace .dygraph-xlabel'), trace_ylabel: text('#trace .dygraph-ylabel'),
+    psd_ticks: text('#psd .dygraph-axis-label-x').length, psd_yticks: text('#psd .dygraph-axis-label-y').length,
+    logscale: g.getOption('logscale'), measured_dashed: JSON.stringify(g.getOption('strokePattern', 'measured')),
+    simulated_pattern: JSON.stringify(g.getOption('strokePattern', 'simulated')),
+    psd_box: [box.x, box.y, box.width, box.height],
+    sim_rms: text('#rms td.sim-rms'), sim_note: document.getElementById('sim-note').textContent,
+    queue: text('#sim-queue tbody tr'), study: text('#study td.study-cell'),
+    study_head: text('#study thead th'), runs: text('#runs tbody tr') };
+})()`);
+const { data } = await page('Page.captureScreenshot', { format: 'png' });
+writeFileSync(shot, Buffer.from(data, 'base64'));
+console.log(JSON.stringify(seen));
+chrome.kill('SIGKILL');
+process.exit(0);
