@@ -15,7 +15,7 @@ const chrome = spawn('/usr/bin/chromium', [
   '--disable-sync', '--no-first-run', '--disable-extensions', '--hide-scrollbars', '--remote-debugging-port=0',
   '--window-size=1400,1000', '--user-data-dir=' + profile, 'about:blank'], { stdio: ['ignore', 'ignore', 'pipe'] });
 const fail = (msg) => { console.log(JSON.stringify({ ok: false, error: msg })); chrome.kill('SIGKILL'); process.exit(1); };
-setTimeout(() => fail('timeout'), 90000).unref();
+setTimeout(() => fail('timeout'), 170000).unref();
 
 const wsUrl = await new Promise((resolve) => {
   let buf = '';
@@ -57,7 +57,10 @@ async function waitFor(expr, what, ms = 30000) {
     if (v) return v;
     await sleep(150);
   }
-  fail('waiting for ' + what);
+  const page = await evaluate(`JSON.stringify({ runs: [...document.querySelectorAll('#runs tbody tr')].map(r => r.textContent),
+    study: [...document.querySelectorAll('#study td')].map(c => c.textContent),
+    queue: [...document.querySelectorAll('#sim-queue tbody tr')].map(r => r.textContent) })`);
+  fail('waiting for ' + what + ': ' + page);
 }
 
 // The simulated series has values: the overlay is drawn.
@@ -65,7 +68,7 @@ await waitFor(`(() => { const g = window.pdrigPlots.psd.graph; if (!g) return fa
   let n = 0; for (let r = 0; r < g.numRows(); r++) if (g.getValue(r, 2) > 0) n++; return n > 10; })()`, 'simulated PSD');
 await waitFor(`[...document.querySelectorAll('#sim-queue tbody tr')].filter(r => r.classList.contains('done')).length >= 2`, 'done points');
 await waitFor(`[...document.querySelectorAll('#study td.study-cell')].some(c => /^[0-9.e+-]+ \\/ [0-9.e+-]+$/.test(c.textContent.trim()))`,
-  'a study cell measured / simulated', 45000);
+  'a study cell measured / simulated', 90000);
 await sleep(600);
 const seen = await evaluate(`(() => {
   const g = window.pdrigPlots.psd.graph, box = document.getElementById('psd').getBoundingClientRect();

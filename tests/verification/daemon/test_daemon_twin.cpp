@@ -287,6 +287,14 @@ TEST(DaemonTwin, a_killed_simulator_fails_its_point_is_retried_on_request_and_no
   json p = wait_point(d, "300rpm-88%", "running", 10);
   ASSERT_EQ(p["state"], "running") << p.dump();
   const pid_t child = p["pid"].get<pid_t>();
+  {  // the child runs at the configured lower priority (default nice 10): field 19 of /proc/PID/stat
+    std::ifstream in("/proc/" + std::to_string(child) + "/stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), {});
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));
+    std::string f;
+    for (int k = 3; k <= 19; ++k) fields >> f;
+    EXPECT_EQ(f, "10") << stat;
+  }
   const pid_t rp = replay(d, measured_session(dir), "max");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_EQ(kill(child, SIGKILL), 0);

@@ -100,9 +100,12 @@ TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
                              std::to_string(d.port("binary_tcp_port")) + " --speed 1 --no-runs --quiet";
   pid_t rp = pdrig::test::spawn_shell(replay);
   ASSERT_GT(rp, 0);
-  // A finished run at 0 % (for the study's measured cells), then the open run at 88 %.
+  // A finished run at 0 % of at least 1 s of frames (for the study's measured cells),
+  // then the open run at 88 %; frames counted by the daemon, whatever the replay's pace.
+  ASSERT_TRUE(d.wait_recorded(1)) << d.log();
   ASSERT_EQ(d.http("POST", "/api/runs/start", R"({"label": "r0", "speed_rpm": 300, "filling_rate": 0})").status, 200);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto r0_start = d.status()["sensors"][0]["frames_recorded"].get<std::uint64_t>();
+  ASSERT_TRUE(d.wait_recorded(r0_start + 8000)) << d.log();
   ASSERT_EQ(d.http("POST", "/api/runs/start", R"({"label": "r88", "speed_rpm": 300, "filling_rate": 0.88})").status, 200);
   const std::string url = "http://127.0.0.1:" + std::to_string(d.port("http_port")) + "/";
   const fs::path png = dir / "dashboard.png";
