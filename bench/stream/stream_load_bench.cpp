@@ -179,7 +179,8 @@ int main(int argc, char** argv) {
       while (!poll_stop && t_overlay < 0) {
         const double now = std::chrono::duration<double>(clk::now() - tw0).count();
         try {
-          for (const auto& p : http_get(http_port, "/api/sim")["points"]) {
+          const nlohmann::json sim = http_get(http_port, "/api/sim");  // kept: the loop reads into it
+          for (const auto& p : sim["points"]) {
             if (p["state"] == "running" && t_running < 0) t_running = now;
             if (p["state"] == "done" && t_done < 0) t_done = now;
           }
