@@ -13,7 +13,7 @@ add_executable(pdrig
   calibration_fit.cpp
   calibration_output.cpp
   ${PDRIG_COMMAND_SOURCES})
-target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::config Boost::program_options HDF5::HDF5)
+target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::daq_export pdrig::config Boost::program_options HDF5::HDF5)
 # pdrig calibrate: NLopt's bounded global and local optimisers (Debian libnlopt-cxx-dev),
 # Eigen for the curvature.
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)

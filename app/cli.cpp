@@ -14,10 +14,10 @@ using config::ConfigError;
 po::options_description import_options() {
   po::options_description d("Input file options");
   d.add_options()
-    ("format", po::value<std::string>()->default_value("auto"), "auto | csv | mat | wav | hdf5")
+    ("format", po::value<std::string>()->default_value("auto"), "auto | csv | mat | wav | uff58 | tdms | hdf5")
     ("rate", po::value<double>(), "sample rate [Hz]; required without a time column (MAT, headerless CSV); checked against it otherwise")
-    ("channels", po::value<std::string>(), "source channels in axis order: CSV column numbers (1-based) or header names, MAT variables (name or name:col), WAV channel numbers; e.g. 2,3,4")
-    ("axes", po::value<std::string>(), "axis names for the channels (default x,y,z)")
+    ("channels", po::value<std::string>(), "source channels in axis order: CSV column numbers (1-based) or header names, MAT variables (name or name:col), WAV channel numbers; e.g. 2,3,4. Groups of 1-3 separated by '/' become one sensor each: a1,a2/a3,a4. Default: all data channels; more than 3 are split into sensors of up to 3 (4 -> 2+2, 5 -> 3+2, 6 -> 3+3)")
+    ("axes", po::value<std::string>(), "axis names for the channels (default x,y,z); per sensor separated by '/' like --channels, e.g. x,y/x,y")
     ("time-column", po::value<int>(), "CSV time column (1-based), 0 = none; default: detect")
     ("unit", po::value<std::string>(), "raw unit: m/s^2 | mm/s^2 | g | V | mV | counts")
     ("sensitivity", po::value<std::string>(), "sensor sensitivity, e.g. \"100 mV/g\" or \"10.2 mV/(m/s^2)\"")
@@ -28,20 +28,35 @@ po::options_description import_options() {
 daq::ImportOptions import_options_from(const po::variables_map& vm) {
   daq::ImportOptions o;
   o.format = vm["format"].as<std::string>();
-  static const std::vector<std::string> formats{"auto", "csv", "mat", "wav", "hdf5"};
+  static const std::vector<std::string> formats{"auto", "csv", "mat", "wav", "uff58", "tdms", "hdf5"};
   if (std::find(formats.begin(), formats.end(), o.format) == formats.end())
-    throw ConfigError("--format " + o.format + ": expected one of auto, csv, mat, wav, hdf5");
+    throw ConfigError("--format " + o.format + ": expected one of auto, csv, mat, wav, uff58, tdms, hdf5");
   if (vm.count("rate")) {
     o.sample_rate_hz = vm["rate"].as<double>();
     if (!(*o.sample_rate_hz > 0) || !std::isfinite(*o.sample_rate_hz))
       throw ConfigError("--rate " + std::to_string(*o.sample_rate_hz) + ": must be > 0 Hz");
   }
-  if (vm.count("channels")) o.channels = split_list(vm["channels"].as<std::string>(), "--channels");
-  if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
+  if (vm.count("channels")) o.channel_groups = split_groups(vm["channels"].as<std::string>(), "--channels");
+  if (vm.count("axes")) o.axis_groups = split_groups(vm["axes"].as<std::string>(), "--axes");
+  if (o.channel_groups.size() == 1) o.channels = o.channel_groups[0];
+  if (o.axis_groups.size() == 1) o.axes = o.axis_groups[0];
+  if (o.channel_groups.size() <= 1 && o.axis_groups.size() <= 1) {
+    o.channel_groups.clear();
+    o.axis_groups.clear();
+  }
+  if (!o.axis_groups.empty() && !o.channel_groups.empty()) {
+    if (o.axis_groups.size() != o.channel_groups.size())
+      throw ConfigError("--axes has " + std::to_string(o.axis_groups.size()) + " groups for " +
+                        std::to_string(o.channel_groups.size()) + " --channels groups");
+    for (std::size_t g = 0; g < o.axis_groups.size(); ++g)
+      if (o.axis_groups[g].size() != o.channel_groups[g].size())
+        throw ConfigError("--axes group " + std::to_string(g + 1) + " names " +
+                          std::to_string(o.axis_groups[g].size()) + " axes for " +
+                          std::to_string(o.channel_groups[g].size()) + " channels");
+  }
   if (!o.axes.empty() && !o.channels.empty() && o.axes.size() != o.channels.size())
     throw ConfigError("--axes names " + std::to_string(o.axes.size()) + " axes for " +
                       std::to_string(o.channels.size()) + " --channels");
-  if (o.axes.size() > 3) throw ConfigError("--axes: at most 3 axes");
   if (vm.count("time-column")) {
     int t = vm["time-column"].as<int>();
     if (t < 0) throw ConfigError("--time-column " + std::to_string(t) + ": must be >= 0");
@@ -60,7 +75,7 @@ po::options_description run_options() {
     ("fill", po::value<std::string>(), "particle filling rate: fraction 0..1 or percentage, e.g. 0.88 or 88%; 0 = no particles")
     ("material", po::value<std::string>(), "particle material, e.g. tungsten")
     ("particle-diameter-mm", po::value<double>(), "particle diameter [mm] (stored in m)")
-    ("sensor-id", po::value<std::string>()->default_value("sensor-1"), "sensor id in the session")
+    ("sensor-id", po::value<std::string>()->default_value("sensor-1"), "sensor id in the session; one per sensor when a file becomes several (id1,id2); default sensor-1, sensor-2, ...")
     ("location", po::value<std::string>()->default_value(""), "sensor mounting location");
   return d;
 }
@@ -79,7 +94,9 @@ daq::RunDefaults run_defaults_from(const po::variables_map& vm) {
     if (!(d > 0)) throw ConfigError("--particle-diameter-mm: must be > 0");
     r.particle_diameter_m = d * 1e-3;
   }
-  r.sensor_id = vm["sensor-id"].as<std::string>();
+  const auto ids = split_list(vm["sensor-id"].as<std::string>(), "--sensor-id");
+  if (ids.size() == 1) r.sensor_id = ids[0];
+  else r.sensor_ids = ids;
   r.location = vm["location"].as<std::string>();
   return r;
 }
@@ -176,6 +193,25 @@ std::vector<std::string> split_list(const std::string& text, const std::string& 
     out.push_back(item.substr(b, e - b + 1));
   }
   if (out.empty()) throw ConfigError(option + ": empty list");
+  return out;
+}
+
+std::vector<std::vector<std::string>> split_groups(const std::string& text,
+                                                  const std::string& option) {
+  std::vector<std::vector<std::string>> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t slash = text.find('/', start);
+    const std::string part = text.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    std::vector<std::string> group = split_list(part, option);
+    if (group.size() > 3)
+      throw ConfigError(option + " \"" + text + "\": group " + std::to_string(out.size() + 1) +
+                        " has " + std::to_string(group.size()) +
+                        " entries; a sensor has at most 3 axes (separate sensors with '/')");
+    out.push_back(std::move(group));
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
   return out;
 }
 

@@ -41,6 +41,10 @@ std::optional<po::variables_map> parse(int argc, char** argv, const std::string&
 
 /// "a,b,c" -> {"a","b","c"}; empty items rejected.
 std::vector<std::string> split_list(const std::string& text, const std::string& option);
+/// "a,b/c,d" -> {{a,b},{c,d}}: '/' separates groups of 1..3 comma-separated items.
+std::vector<std::vector<std::string>> split_groups(const std::string& text,
+                                                  const std::string& option);
+
 std::vector<double> number_list(const std::string& text, const std::string& option);
 /// "LO:HI" in Hz with 0 <= LO < HI (the comparison band of compare, report, calibrate).
 std::pair<double, double> band_hz(const std::string& text, const std::string& option);

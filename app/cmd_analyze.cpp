@@ -125,11 +125,14 @@ int run_analyze(int argc, char** argv) {
       "every run; then the table metric by filling rate (rows) and speed (columns) and the\n"
       "best filling rate per speed with its reduction against the no-particle run.\n"
       "FILE: a pdrig session (.h5), a session manifest (.json) or recorded files (.csv,\n"
-      ".mat, .wav; one run each, described by the input and run options below).\n"
+      ".mat, .wav: one run each; .uff/.unv (dataset 58/58b): one run per load case;\n"
+      ".tdms: one run per group; described by the input and run options below). A file\n"
+      "with more than 3 channels becomes several sensors of up to 3 axes (--channels).\n"
       "Examples:\n"
       "  pdrig analyze recordings/synthetic-bench-session.h5\n"
       "  pdrig analyze config/examples/adi-cbm-session.json --json\n"
-      "  pdrig analyze ../shared/data/cwru-bearing/IR007_0.mat --rate 12000 --band 500:5000";
+      "  pdrig analyze ../shared/data/cwru-bearing/IR007_0.mat --rate 12000 --band 500:5000\n"
+      "  pdrig analyze ../shared/data/gfd-spectraquest-gearbox/h30hz90.csv --rate 2560";
   po::options_description opts;
   opts.add_options()
     ("input", po::value<std::vector<std::string>>()->multitoken(), "input files")

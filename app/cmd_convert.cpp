@@ -16,7 +16,10 @@ int run_convert(int argc, char** argv) {
       "Converts recorded files into one pdrig session (docs/recording-format.md).\n"
       "INPUT is a session manifest (.json, one file per run with its speed and filling\n"
       "rate, see config/examples/), a pdrig .h5 file, or one or more recorded files\n"
-      "(.csv/.tsv/.txt, .mat, .wav), each becoming one run. Examples:\n"
+      "(.csv/.tsv/.txt, .mat, .wav: one run each; .uff/.unv universal files (dataset 58\n"
+      "and 58b): one run per load case; .tdms: one run per group). More than 3 channels\n"
+      "become several sensors of up to 3 axes: automatically (4 -> 2+2) or by --channels\n"
+      "groups separated by '/' (a1,a2/a3,a4). Examples:\n"
       "  pdrig convert config/examples/adi-cbm-session.json --out adi.h5\n"
       "  pdrig convert run.csv --rate 25600 --channels 2,3,4 --unit mV --sensitivity \"100 mV/g\" \\\n"
       "        --speed-rpm 600 --fill 88% --out session.h5";

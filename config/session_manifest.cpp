@@ -32,7 +32,7 @@ SensorConfig SensorConfig::load(const Params& p) {
   s.unit = p.text_or("unit", "");
   s.sensitivity = p.text_or("sensitivity", "");
   s.offset = p.number_or("offset", 0.0);
-  s.format = p.choice_or("format", {"auto", "csv", "mat", "wav", "hdf5"}, "auto");
+  s.format = p.choice_or("format", {"auto", "csv", "mat", "wav", "uff58", "tdms", "hdf5"}, "auto");
   p.finish();
   return s;
 }
@@ -44,7 +44,18 @@ SessionManifest SessionManifest::load_file(const std::filesystem::path& file) {
   m.description = p.text_or("description", "");
   m.source = p.choice_or("source", {"measured", "simulated"}, "measured");
   if (auto r = p.optional_child("rig")) m.rig = RigConfig::load(*r);
-  if (auto s = p.optional_child("sensor")) m.sensor = SensorConfig::load(*s);
+  if (p.has("sensor") && p.has("sensors")) p.fail("sensors", "give either \"sensor\" or \"sensors\", not both");
+  if (auto s = p.optional_child("sensor")) m.sensors.push_back(SensorConfig::load(*s));
+  if (p.has("sensors")) {
+    for (const Params& s : p.children("sensors")) m.sensors.push_back(SensorConfig::load(s));
+    if (m.sensors.empty()) p.fail("sensors", "must list at least one sensor");
+    for (std::size_t i = 0; i < m.sensors.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (m.sensors[i].id == m.sensors[j].id)
+          p.fail("sensors", "sensor id \"" + m.sensors[i].id + "\" is given twice; give each an \"id\"");
+  }
+  if (m.sensors.empty()) m.sensors.emplace_back();
+  m.sensor = m.sensors.front();
   const auto base = file.parent_path();
   for (const Params& r : p.children("runs")) {
     RunConfig run;

@@ -50,7 +50,11 @@ struct SessionManifest {
   std::string description;
   std::string source = "measured";
   RigConfig rig;
-  SensorConfig sensor;
+  /// "sensor": one object, or "sensors": an array of them (several sensors fed by the
+  /// same files, each with its own channels, e.g. the 4-channel GFD files as two
+  /// sensors); never both. Every run's file feeds every sensor.
+  std::vector<SensorConfig> sensors;
+  SensorConfig sensor;  ///< sensors.front(), kept for callers that read one sensor
   std::vector<RunConfig> runs;
 
   static SessionManifest load_file(const std::filesystem::path& file);

@@ -20,5 +20,6 @@ add_library(pdrig::daq ALIAS pdrig_daq)
 target_link_libraries(pdrig_daq
   PUBLIC pdrig::config pdrig::daq_formats pdrig::daq_analysis pdrig::daq_emulator pdrig::daq_stream
   PRIVATE HDF5::HDF5 Threads::Threads)
-# The live recorder builds on pdrig_daq, so it comes after it.
+# The live recorder and the exporters build on pdrig_daq, so they come after it.
 add_subdirectory(recorder)
+add_subdirectory(export)

@@ -1,5 +1,6 @@
 #include "daq/session_input.hpp"
 
+#include <cctype>
 #include <cmath>
 
 #include "config/version.hpp"
@@ -62,6 +63,170 @@ std::unique_ptr<SampleSource> open_any_source(const fs::path& file, const Import
   return src;
 }
 
+namespace {
+
+/// Adds one run per channel group of `file` (one per sensor). The first file of a
+/// session creates the sensors; later files must feed the same sensors alike.
+void add_file_runs(SessionInput& in, const fs::path& file, const ImportOptions& opts,
+                   const std::string& id, const std::vector<std::string>& ids,
+                   const std::string& location, const RunInfo& run_template, bool may_create) {
+  if (!fs::exists(file)) throw FormatError(file.string() + ": no such file");
+  if (opts.format == "hdf5" || (opts.format == "auto" && is_hdf5_file(file))) {
+    // A single-sensor pdrig file named in a manifest: one run, as before.
+    auto probe = open_any_source(file, opts);
+    if (may_create && in.info.sensors.empty()) {
+      in.info.sensors.push_back(sensor_of(probe->info(), id, location));
+      in.info.gaps.resize(1);
+    } else {
+      check_same_sensor(in.info.sensors.at(0), probe->info());
+    }
+    RunInfo run = run_template;
+    run.sensor_id = in.info.sensors[0].id;
+    run.sample_count = probe->info().frame_count ? static_cast<std::int64_t>(*probe->info().frame_count) : 0;
+    in.add_run(run, [file, opts] { return open_any_source(file, opts); });
+    return;
+  }
+  const std::vector<ChannelGroup> groups = plan_channel_groups(file, opts);
+  const std::vector<std::string> sensor_ids = group_sensor_ids(id, ids, groups.size());
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    auto probe = open_channel_group(file, groups[g]);
+    const SourceInfo& si = probe->info();
+    const SensorInfo* known = nullptr;
+    for (const SensorInfo& s : in.info.sensors)
+      if (s.id == sensor_ids[g]) known = &s;
+    if (known) {
+      check_same_sensor(*known, si);
+    } else if (may_create) {
+      in.info.sensors.push_back(sensor_of(si, sensor_ids[g], location));
+      in.info.gaps.resize(in.info.sensors.size());
+    } else {
+      throw FormatError(file.string() + ": feeds sensor " + sensor_ids[g] +
+                        ", which the session's first file does not; files of one session "
+                        "must have the same channels");
+    }
+    RunInfo run = run_template;
+    run.sensor_id = sensor_ids[g];
+    if (std::isnan(run.speed_rpm) && si.speed_rpm) run.speed_rpm = *si.speed_rpm;
+    run.sample_count = si.frame_count ? static_cast<std::int64_t>(*si.frame_count) : 0;
+    const ChannelGroup group = groups[g];
+    in.add_run(run, [file, group] { return open_channel_group(file, group); });
+  }
+}
+
+std::string lower_extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+bool is_uff_input(const fs::path& file, const ImportOptions& opts) {
+  if (opts.format == "uff58") return true;
+  if (opts.format != "auto" && !opts.format.empty()) return false;
+  const std::string ext = lower_extension(file);
+  return ext == ".uff" || ext == ".unv" || ext == ".uf";
+}
+
+bool is_tdms_input(const fs::path& file, const ImportOptions& opts) {
+  if (opts.format == "tdms") return true;
+  return (opts.format == "auto" || opts.format.empty()) && lower_extension(file) == ".tdms";
+}
+
+/// A TDMS file: one run per group and sensor (tdms_source.hpp); sensors named like
+/// a multi-channel file's.
+void add_tdms_runs(SessionInput& in, const fs::path& file, const ImportOptions& opts,
+                   const RunDefaults& d, bool may_create) {
+  auto t = std::make_shared<const TdmsImport>(plan_tdms_import(file, opts));
+  const std::vector<std::string> ids = group_sensor_ids(d.sensor_id, d.sensor_ids, t->sensors);
+  for (std::size_t i = 0; i < t->runs.size(); ++i) {
+    const TdmsRun& tr = t->runs[i];
+    const SensorInfo* known = nullptr;
+    for (const SensorInfo& s : in.info.sensors)
+      if (s.id == ids[tr.sensor]) known = &s;
+    if (known) {
+      check_same_sensor(*known, tr.info);
+    } else if (may_create) {
+      in.info.sensors.push_back(sensor_of(tr.info, ids[tr.sensor], d.location));
+      in.info.gaps.resize(in.info.sensors.size());
+    } else {
+      throw FormatError(file.string() + ": feeds sensor " + ids[tr.sensor] +
+                        ", which the session's first file does not");
+    }
+    RunInfo run;
+    run.label = tr.label;
+    run.sensor_id = ids[tr.sensor];
+    run.speed_rpm = std::isnan(d.speed_rpm) ? tr.speed_rpm : d.speed_rpm;
+    run.filling_rate = std::isnan(d.filling_rate) ? tr.filling_rate : d.filling_rate;
+    run.particle_material = d.particle_material;
+    run.particle_diameter_m = d.particle_diameter_m;
+    run.sample_count = static_cast<std::int64_t>(*tr.info.frame_count);
+    in.add_run(run, [t, i] { return open_tdms_run(*t, i); });
+  }
+}
+
+/// A universal file: its runs (load case x sensor) as planned by uff58_source.hpp.
+/// Speed and filling rate: the command line's when given, else the file's.
+void add_uff_runs(SessionInput& in, const fs::path& file, const ImportOptions& opts,
+                  const RunDefaults& d) {
+  auto u = std::make_shared<const UffImport>(plan_uff_import(file, opts));
+  for (std::size_t i = 0; i < u->runs.size(); ++i) {
+    const UffRun& ur = u->runs[i];
+    const SensorInfo* known = nullptr;
+    for (const SensorInfo& s : in.info.sensors)
+      if (s.id == ur.sensor_id) known = &s;
+    if (known) {
+      check_same_sensor(*known, ur.info);
+    } else {  // a universal file names its sensors itself: any file may add one
+      in.info.sensors.push_back(sensor_of(ur.info, ur.sensor_id, d.location));
+      in.info.gaps.resize(in.info.sensors.size());
+    }
+    RunInfo run;
+    run.label = ur.label;
+    run.sensor_id = ur.sensor_id;
+    run.speed_rpm = std::isnan(d.speed_rpm) ? ur.speed_rpm : d.speed_rpm;
+    run.filling_rate = std::isnan(d.filling_rate) ? ur.filling_rate : d.filling_rate;
+    run.particle_material = d.particle_material;
+    run.particle_diameter_m = d.particle_diameter_m;
+    run.sample_count = static_cast<std::int64_t>(*ur.info.frame_count);
+    in.add_run(run, [u, i] { return open_uff_run(*u, i); });
+  }
+}
+
+RunInfo run_of(const fs::path& file, const RunDefaults& d) {
+  RunInfo run;
+  run.label = file.stem().string();
+  run.speed_rpm = d.speed_rpm;
+  run.filling_rate = d.filling_rate;
+  run.particle_material = d.particle_material;
+  run.particle_diameter_m = d.particle_diameter_m;
+  return run;
+}
+
+void start_raw_session(SessionInput& in, const fs::path& origin, std::string id) {
+  in.origin = origin;
+  in.info.session_id = std::move(id);
+  in.info.source = "measured";
+  in.info.software_version = config::software_version;
+}
+
+}  // namespace
+
+std::vector<std::string> group_sensor_ids(const std::string& id,
+                                          const std::vector<std::string>& ids,
+                                          std::size_t groups) {
+  if (!ids.empty()) {
+    if (ids.size() != groups)
+      throw config::ConfigError("--sensor-id gives " + std::to_string(ids.size()) +
+                                " ids for " + std::to_string(groups) +
+                                " sensors (channel groups) of the file");
+    return ids;
+  }
+  if (groups == 1) return {id};
+  std::vector<std::string> out;
+  for (std::size_t g = 1; g <= groups; ++g)
+    out.push_back(id == "sensor-1" ? "sensor-" + std::to_string(g) : id + "-" + std::to_string(g));
+  return out;
+}
+
 SessionInput open_session_input(const fs::path& file, const ImportOptions& opts,
                                 const RunDefaults& defaults) {
   if (!fs::exists(file)) throw FormatError(file.string() + ": no such file");
@@ -78,22 +243,17 @@ SessionInput open_session_input(const fs::path& file, const ImportOptions& opts,
   }
   if (file.extension() == ".json") return open_session_manifest(file);
 
-  auto probe = open_any_source(file, opts);
-  const SourceInfo& si = probe->info();
-  in.info.session_id = file.stem().string();
-  in.info.source = "measured";
-  in.info.software_version = config::software_version;
-  in.info.sensors.push_back(sensor_of(si, defaults.sensor_id, defaults.location));
-  in.info.gaps.resize(1);
-  RunInfo run;
-  run.label = file.stem().string();
-  run.sensor_id = defaults.sensor_id;
-  run.speed_rpm = std::isnan(defaults.speed_rpm) && si.speed_rpm ? *si.speed_rpm : defaults.speed_rpm;
-  run.filling_rate = defaults.filling_rate;
-  run.particle_material = defaults.particle_material;
-  run.particle_diameter_m = defaults.particle_diameter_m;
-  run.sample_count = si.frame_count ? static_cast<std::int64_t>(*si.frame_count) : 0;
-  in.add_run(run, [file, opts] { return open_any_source(file, opts); });
+  start_raw_session(in, file, file.stem().string());
+  if (is_uff_input(file, opts)) {
+    add_uff_runs(in, file, opts, defaults);
+    return in;
+  }
+  if (is_tdms_input(file, opts)) {
+    add_tdms_runs(in, file, opts, defaults, true);
+    return in;
+  }
+  add_file_runs(in, file, opts, defaults.sensor_id, defaults.sensor_ids, defaults.location,
+                run_of(file, defaults), true);
   return in;
 }
 
@@ -102,21 +262,19 @@ SessionInput open_session_files(const std::vector<fs::path>& files, const Import
   if (files.empty()) throw FormatError("no input files");
   if (files.size() == 1) return open_session_input(files[0], opts, defaults);
   SessionInput in;
-  in.origin = files[0];
+  start_raw_session(in, files[0], "session");
   for (const auto& f : files) {
+    if (!fs::exists(f)) throw FormatError(f.string() + ": no such file");
     if (is_hdf5_file(f) || f.extension() == ".json")
       throw FormatError(f.string() + ": HDF5 sessions and manifests cannot be merged with other "
                         "files; give them alone");
-    SessionInput one = open_session_input(f, opts, defaults);
-    if (in.info.sensors.empty()) {
-      in.info = one.info;
-      in.info.runs.clear();
-      in.info.session_id = "session";
-    } else {
-      auto probe = one.open_run(0);
-      check_same_sensor(in.info.sensors[0], probe->info());
-    }
-    in.add_run(one.info.runs[0], [f, opts] { return open_any_source(f, opts); });
+    if (is_uff_input(f, opts))
+      add_uff_runs(in, f, opts, defaults);
+    else if (is_tdms_input(f, opts))
+      add_tdms_runs(in, f, opts, defaults, in.info.runs.empty());
+    else
+      add_file_runs(in, f, opts, defaults.sensor_id, defaults.sensor_ids, defaults.location,
+                    run_of(f, defaults), in.info.runs.empty());
   }
   return in;
 }
@@ -136,7 +294,6 @@ ImportOptions import_options_of(const config::SensorConfig& s) {
 
 SessionInput open_session_manifest(const fs::path& manifest) {
   const config::SessionManifest m = config::SessionManifest::load_file(manifest);
-  const ImportOptions opts = import_options_of(m.sensor);
   SessionInput in;
   in.origin = manifest;
   in.info.session_id = m.session_id;
@@ -144,24 +301,17 @@ SessionInput open_session_manifest(const fs::path& manifest) {
   in.info.source = m.source;
   in.info.software_version = config::software_version;
   in.info.rig = {m.rig.name, m.rig.driver_teeth, m.rig.driven_teeth};
-  in.info.gaps.resize(1);
   for (const auto& r : m.runs) {
-    auto probe = open_any_source(r.file, opts);
-    const SourceInfo& si = probe->info();
-    if (in.info.sensors.empty())
-      in.info.sensors.push_back(sensor_of(si, m.sensor.id, m.sensor.location));
-    else
-      check_same_sensor(in.info.sensors[0], si);
     RunInfo run;
     run.label = r.label;
-    run.sensor_id = m.sensor.id;
-    run.speed_rpm = std::isnan(r.speed_rpm) && si.speed_rpm ? *si.speed_rpm : r.speed_rpm;
+    run.speed_rpm = r.speed_rpm;
     run.filling_rate = r.filling_rate;
     run.particle_material = r.particle_material;
     run.particle_diameter_m = r.particle_diameter_m;
-    run.sample_count = si.frame_count ? static_cast<std::int64_t>(*si.frame_count) : 0;
-    fs::path file = r.file;
-    in.add_run(run, [file, opts] { return open_any_source(file, opts); });
+    const bool first_file = in.info.runs.empty();
+    for (const config::SensorConfig& sensor : m.sensors)
+      add_file_runs(in, r.file, import_options_of(sensor), sensor.id, {}, sensor.location, run,
+                    first_file);
   }
   return in;
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/session_manifest.hpp"
+#include "daq/formats/channel_groups.hpp"
 #include "daq/formats/import_options.hpp"
 #include "daq/sample_source.hpp"
 #include "daq/session.hpp"
@@ -23,6 +24,10 @@ struct RunDefaults {
   std::string particle_material;
   double particle_diameter_m = unknown;
   std::string sensor_id = "sensor-1";
+  /// One id per channel group (daq/formats/channel_groups.hpp) when a file becomes
+  /// several sensors; empty: "sensor-1", "sensor-2", ... for the default id, else
+  /// "<sensor_id>-1", "<sensor_id>-2", ...
+  std::vector<std::string> sensor_ids;
   std::string location;
 };
 
@@ -44,7 +49,8 @@ class SessionInput {
 };
 
 /// Dispatches on the file: HDF5 signature -> pdrig session, ".json" -> manifest,
-/// anything else -> a recorded file imported with `opts` as one run.
+/// anything else -> a recorded file imported with `opts`: one run per channel group
+/// (one group, one sensor, unless the file has more than 3 channels or opts groups them).
 SessionInput open_session_input(const std::filesystem::path& file, const ImportOptions& opts,
                                 const RunDefaults& defaults);
 
@@ -62,5 +68,9 @@ std::unique_ptr<SampleSource> open_any_source(const std::filesystem::path& file,
 
 /// Import options from a manifest's sensor block.
 ImportOptions import_options_of(const config::SensorConfig& sensor);
+
+/// Sensor ids for `groups` channel groups (see RunDefaults::sensor_ids).
+std::vector<std::string> group_sensor_ids(const std::string& id,
+                                          const std::vector<std::string>& ids, std::size_t groups);
 
 }  // namespace pdrig::daq

@@ -1,9 +1,14 @@
 # Importers: one file pair per format (text, MAT, WAV), open_file.cpp dispatches.
 add_library(pdrig_daq_formats
+  channel_groups.cpp
   import_common.cpp
   mat_source.cpp
   open_file.cpp
+  tdms.cpp
+  tdms_source.cpp
   text_source.cpp
+  uff58.cpp
+  uff58_source.cpp
   wav_source.cpp)
 add_library(pdrig::daq_formats ALIAS pdrig_daq_formats)
 target_link_libraries(pdrig_daq_formats

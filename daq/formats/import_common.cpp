@@ -29,7 +29,10 @@ void fill_common_info(SourceInfo& info, const std::filesystem::path& file, std::
                       std::size_t n_channels) {
   info.origin = file.string();
   info.format = std::move(format);
-  if (opts.axes.empty()) {
+  if (opts.all_channels && opts.channels.empty()) {
+    info.axes.clear();
+    for (std::size_t c = 1; c <= n_channels; ++c) info.axes.push_back(std::to_string(c));
+  } else if (opts.axes.empty()) {
     static const char* const defaults[] = {"x", "y", "z"};
     info.axes.assign(defaults, defaults + n_channels);
   } else {

@@ -32,6 +32,16 @@ struct ImportOptions {
   std::string sensitivity;
   /// Zero-acceleration offset in the raw unit, subtracted before scaling (ADXL356: ~0.9 V).
   double offset = 0;
+  /// Several sensors from one file: each group is a `channels` list (1..3 entries) that
+  /// becomes its own sensor (daq/channel_groups.hpp). Empty: `channels` is the one group,
+  /// or, when `channels` is empty too, files with more than 3 data channels are split
+  /// into groups automatically.
+  std::vector<std::vector<std::string>> channel_groups;
+  /// Axis names per group (same shape as channel_groups); empty means x, y, z per group.
+  std::vector<std::vector<std::string>> axis_groups;
+  /// Internal (channel grouping's probe): with `channels` empty, deliver every data
+  /// channel, however many, with axes named "1".."N".
+  bool all_channels = false;
 };
 
 }  // namespace pdrig::daq

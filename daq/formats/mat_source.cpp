@@ -306,7 +306,7 @@ std::vector<Channel> MatSource::choose(const ImportOptions& opts) const {
     if (out.empty())
       throw FormatError(name_ + ": no real numeric vector to import; variables: " +
                         variable_list() + ". Name matrix columns with --channels name:col");
-    if (out.size() > detail::max_channels)
+    if (out.size() > detail::max_channels && !opts.all_channels)
       throw FormatError(name_ + ": " + std::to_string(out.size()) + " signal variables (" +
                         join(names) + "): choose 1 to 3 with --channels");
     for (const Channel& c : out)

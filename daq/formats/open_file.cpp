@@ -24,6 +24,8 @@ constexpr FormatRow formats[] = {
     {"text", "", &open_text},
     {"mat", ".mat", &open_mat},
     {"wav", ".wav", &open_wav},
+    {"uff58", ".uff .unv .uf", &open_uff},
+    {"tdms", ".tdms", &open_tdms},
     {"hdf5", ".h5 .hdf5", nullptr},
 };
 
@@ -55,13 +57,13 @@ std::unique_ptr<SampleSource> open_recorded_file(const std::filesystem::path& fi
       if (!ext.empty() && lists(row.extensions, ext))
         return row.open ? row.open(file, opts) : nullptr;
     throw FormatError(file.string() + ": unknown file type \"" + ext +
-                      "\": expected .csv, .tsv, .txt, .dat, .mat, .wav, .h5 or .hdf5, or give "
-                      "--format csv|mat|wav|hdf5");
+                      "\": expected .csv, .tsv, .txt, .dat, .mat, .wav, .uff, .unv, .tdms, .h5 or .hdf5, or give "
+                      "--format csv|mat|wav|uff58|tdms|hdf5");
   }
   for (const FormatRow& row : formats)
     if (row.name == format) return row.open ? row.open(file, opts) : nullptr;
   throw FormatError(file.string() + ": unknown --format \"" + opts.format +
-                    "\": expected auto, csv, text, mat, wav or hdf5");
+                    "\": expected auto, csv, text, mat, wav, uff58, tdms or hdf5");
 }
 
 }  // namespace pdrig::daq

@@ -6,6 +6,9 @@
 //   .csv .tsv .txt .dat -> text (text_source.hpp)
 //   .mat                -> MAT  (mat_source.hpp)
 //   .wav                -> WAV  (wav_source.hpp)
+//   .uff .unv .uf       -> universal file dataset 58/58b (uff58_source.hpp; one run only,
+//                          sessions take several: daq/session_input.hpp)
+//   .tdms               -> NI TDMS (tdms_source.hpp; likewise one run only)
 //   .h5 .hdf5           -> not handled here: nullptr, the caller opens pdrig sessions
 // Anything else is a FormatError naming the file and the accepted choices.
 
@@ -14,7 +17,9 @@
 
 #include "daq/formats/import_options.hpp"
 #include "daq/formats/mat_source.hpp"
+#include "daq/formats/tdms_source.hpp"
 #include "daq/formats/text_source.hpp"
+#include "daq/formats/uff58_source.hpp"
 #include "daq/formats/wav_source.hpp"
 #include "daq/sample_source.hpp"
 

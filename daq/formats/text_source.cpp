@@ -576,7 +576,7 @@ void TextSource::choose_channels(const ImportOptions& opts) {
     if (selected_.empty())
       throw FormatError(name_ + ": no data columns besides the time column (" +
                         describe_columns() + ")");
-    if (selected_.size() > detail::max_channels)
+    if (selected_.size() > detail::max_channels && !opts.all_channels)
       throw FormatError(name_ + ": " + std::to_string(selected_.size()) +
                         " data columns (" + describe_columns() +
                         "): choose 1 to 3 with --channels (column numbers or header names)");

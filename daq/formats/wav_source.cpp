@@ -109,7 +109,7 @@ WavSource::WavSource(const std::filesystem::path& file, const ImportOptions& opt
 
   const std::size_t n_file = static_cast<std::size_t>(sf_.channels);
   if (opts.channels.empty()) {
-    if (n_file > detail::max_channels)
+    if (n_file > detail::max_channels && !opts.all_channels)
       throw FormatError(name_ + ": " + std::to_string(n_file) +
                         " channels: choose 1 to 3 of channels 1.." + std::to_string(n_file) +
                         " with --channels");

@@ -1,0 +1,187 @@
+#include "daq/formats/tdms_source.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "config/params.hpp"
+#include "daq/formats/channel_groups.hpp"
+#include "daq/formats/import_common.hpp"
+
+namespace pdrig::daq {
+
+namespace {
+
+class TdmsRunSource final : public SampleSource {
+ public:
+  TdmsRunSource(std::shared_ptr<const TdmsFile> f, const TdmsRun& run, const config::Calibration& cal)
+      : file_(std::move(f)), channels_(run.channels), info_(run.info), cal_(cal) {}
+  const SourceInfo& info() const override { return info_; }
+  std::size_t read(std::span<float> out) override {
+    const std::size_t n = channels_.size();
+    assert(out.size() % n == 0);
+    const std::size_t length = file_->channels[channels_[0]].values.size();
+    const std::size_t frames = std::min(out.size() / n, length - next_);
+    for (std::size_t f = 0; f < frames; ++f)
+      for (std::size_t a = 0; a < n; ++a)
+        out[f * n + a] = static_cast<float>(cal_.apply(file_->channels[channels_[a]].values[next_ + f]));
+    next_ += frames;
+    return frames;
+  }
+
+ private:
+  std::shared_ptr<const TdmsFile> file_;
+  std::vector<std::size_t> channels_;
+  SourceInfo info_;
+  config::Calibration cal_;
+  std::size_t next_ = 0;
+};
+
+std::string channel_name(const TdmsChannel& c) { return "'" + c.group + "'/'" + c.name + "'"; }
+
+/// The channel groups (sensors) of one TDMS group, as channel indexes.
+std::vector<std::vector<std::size_t>> sensor_channels(const std::filesystem::path& file, const TdmsFile& f,
+                                                      const TdmsGroup& g, const ImportOptions& opts) {
+  std::vector<std::vector<std::string>> wanted = opts.channel_groups;
+  if (wanted.empty() && !opts.channels.empty()) wanted = {opts.channels};
+  std::vector<std::vector<std::size_t>> out;
+  if (wanted.empty()) {
+    std::vector<std::size_t> numeric;
+    for (std::size_t c : g.channels)
+      if (f.channels[c].numeric && !f.channels[c].values.empty()) numeric.push_back(c);
+    if (numeric.empty()) return out;
+    std::size_t next = 0;
+    for (std::size_t size : automatic_group_sizes(numeric.size())) {
+      out.emplace_back(numeric.begin() + static_cast<long>(next), numeric.begin() + static_cast<long>(next + size));
+      next += size;
+    }
+    return out;
+  }
+  for (const auto& names : wanted) {
+    std::vector<std::size_t> idx;
+    for (const std::string& want : names) {
+      std::size_t found = f.channels.size();
+      std::string have;
+      for (std::size_t c : g.channels) {
+        if (!have.empty()) have += ", ";
+        have += f.channels[c].name;
+        if (f.channels[c].name == want) found = c;
+      }
+      if (found == f.channels.size())
+        throw FormatError(file.string() + ": --channels " + want + ": group '" + g.name +
+                          "' has no channel of that name (channels: " + have + ")");
+      if (!f.channels[found].numeric)
+        throw FormatError(file.string() + ": --channels " + want + ": channel " +
+                          channel_name(f.channels[found]) + " is not numeric");
+      idx.push_back(found);
+    }
+    out.push_back(idx);
+  }
+  return out;
+}
+
+void fill_info(TdmsRun& run, const std::filesystem::path& file, const TdmsFile& f, const ImportOptions& opts,
+               std::vector<std::string> axes) {
+  const TdmsChannel& c0 = f.channels[run.channels[0]];
+  double increment = std::numeric_limits<double>::quiet_NaN();
+  std::string unit;
+  for (std::size_t c : run.channels) {
+    const TdmsChannel& ch = f.channels[c];
+    if (ch.values.size() != c0.values.size())
+      throw FormatError(file.string() + ": channel " + channel_name(ch) + " has " + std::to_string(ch.values.size()) +
+                        " values, " + channel_name(c0) + " of the same sensor " + std::to_string(c0.values.size()));
+    const double inc = tdms_number(ch.properties, "wf_increment");
+    if (c == run.channels[0]) increment = inc;
+    else if (!(std::isnan(inc) && std::isnan(increment)) && !(std::abs(inc - increment) <= 1e-9 * std::abs(increment)))
+      throw FormatError(file.string() + ": channel " + channel_name(ch) + " wf_increment = " +
+                        detail::format_number(inc) + " s differs from " + channel_name(c0) + "'s " +
+                        detail::format_number(increment) + " s; channels of one sensor need one rate");
+    std::string u = tdms_text(ch.properties, "unit_string");
+    if (u.empty()) u = tdms_text(ch.properties, "NI_UnitDescription");
+    if (c == run.channels[0]) unit = u;
+    else if (u != unit)
+      throw FormatError(file.string() + ": channel " + channel_name(ch) + " unit \"" + u + "\" differs from " +
+                        channel_name(c0) + "'s \"" + unit + "\"");
+  }
+  double rate = 0;
+  if (!std::isnan(increment)) {
+    if (!(increment > 0))
+      throw FormatError(file.string() + ": channel " + channel_name(c0) + " wf_increment = " +
+                        detail::format_number(increment) + " s: must be > 0");
+    rate = 1.0 / increment;
+    if (opts.sample_rate_hz) {
+      if (!detail::rates_agree(*opts.sample_rate_hz, rate))
+        throw FormatError(file.string() + ": wrong rate: --rate " + detail::format_number(*opts.sample_rate_hz) +
+                          " Hz, but " + channel_name(c0) + "'s wf_increment gives " + detail::format_number(rate) +
+                          " Hz; they must agree within 0.1 %");
+      rate = *opts.sample_rate_hz;
+    }
+  } else if (opts.sample_rate_hz) {
+    rate = *opts.sample_rate_hz;
+  } else {
+    throw FormatError(file.string() + ": channel " + channel_name(c0) +
+                      " has no wf_increment property (no time base): give --rate");
+  }
+  ImportOptions o = opts;
+  o.channels.clear();
+  o.axes = std::move(axes);
+  detail::fill_common_info(run.info, file, "tdms", o, detail::calibration_for(o), run.channels.size());
+  if (opts.unit.empty()) run.info.unit = unit.empty() ? "unknown" : unit;
+  run.info.sample_rate_hz = rate;
+  run.info.frame_count = c0.values.size();
+  for (std::size_t c : run.channels) run.info.channels.push_back(channel_name(f.channels[c]));
+}
+
+}  // namespace
+
+TdmsImport plan_tdms_import(const std::filesystem::path& file, const ImportOptions& opts) {
+  detail::check_rate_option(opts);
+  auto f = std::make_shared<const TdmsFile>(read_tdms_file(file));
+  TdmsImport t;
+  t.opts = opts;
+  for (const TdmsGroup& g : f->groups) {
+    const auto sensors = sensor_channels(file, *f, g, opts);
+    if (sensors.empty()) continue;
+    if (t.runs.empty()) t.sensors = sensors.size();
+    else if (sensors.size() != t.sensors)
+      throw FormatError(file.string() + ": group '" + g.name + "' splits into " + std::to_string(sensors.size()) +
+                        " sensors, the first group into " + std::to_string(t.sensors) +
+                        "; choose channels with --channels");
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+      TdmsRun run;
+      run.label = g.name;
+      run.sensor = s;
+      run.speed_rpm = tdms_number(g.properties, "speed_rpm");
+      run.filling_rate = tdms_number(g.properties, "filling_rate");
+      run.channels = sensors[s];
+      std::vector<std::string> axes;
+      if (!opts.axis_groups.empty()) axes = opts.axis_groups.at(std::min(s, opts.axis_groups.size() - 1));
+      else if (sensors.size() == 1) axes = opts.axes;
+      fill_info(run, file, *f, opts, axes);
+      t.runs.push_back(std::move(run));
+    }
+  }
+  if (t.runs.empty())
+    throw FormatError(file.string() + ": no group holds a numeric channel with data (" +
+                      std::to_string(f->groups.size()) + " groups, " + std::to_string(f->channels.size()) +
+                      " channels, " + std::to_string(f->segments) + " segments)");
+  t.file = std::move(f);
+  return t;
+}
+
+std::unique_ptr<SampleSource> open_tdms_run(const TdmsImport& t, std::size_t i) {
+  ImportOptions o = t.opts;
+  o.channels.clear();
+  o.axes.clear();
+  return std::make_unique<TdmsRunSource>(t.file, t.runs.at(i), detail::calibration_for(o));
+}
+
+std::unique_ptr<SampleSource> open_tdms(const std::filesystem::path& file, const ImportOptions& opts) {
+  TdmsImport t = plan_tdms_import(file, opts);
+  if (t.runs.size() != 1)
+    throw FormatError(file.string() + ": holds " + std::to_string(t.runs.size()) +
+                      " runs (groups x sensors); convert or analyze it as a session");
+  return open_tdms_run(t, 0);
+}
+
+}  // namespace pdrig::daq

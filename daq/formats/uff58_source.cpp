@@ -1,0 +1,223 @@
+#include "daq/formats/uff58_source.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "config/params.hpp"
+#include "daq/formats/channel_groups.hpp"
+#include "daq/formats/import_common.hpp"
+
+namespace pdrig::daq {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+/// "key=value" in a space-separated ID line, or "" when absent.
+std::string id_value(const std::string& line, const std::string& key) {
+  std::size_t p = 0;
+  while ((p = line.find(key + "=", p)) != std::string::npos) {
+    if (p == 0 || line[p - 1] == ' ') {
+      const std::size_t b = p + key.size() + 1;
+      return line.substr(b, line.find(' ', b) - b);
+    }
+    p += key.size();
+  }
+  return "";
+}
+
+double id_number(const std::string& line, const std::string& key) {
+  const std::string v = id_value(line, key);
+  if (v.empty()) return nan;
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  return *end == '\0' ? d : nan;
+}
+
+std::string where(const std::filesystem::path& file, const Uff58Dataset& d) {
+  return file.string() + ": dataset 58 at byte " + std::to_string(d.file_offset);
+}
+
+class UffRunSource final : public SampleSource {
+ public:
+  UffRunSource(std::shared_ptr<const std::vector<Uff58Dataset>> data, const UffRun& run,
+               const config::Calibration& cal)
+      : data_(std::move(data)), sets_(run.datasets), signs_(run.signs), info_(run.info), cal_(cal) {}
+  const SourceInfo& info() const override { return info_; }
+  std::size_t read(std::span<float> out) override {
+    const std::size_t n = sets_.size();
+    assert(out.size() % n == 0);
+    const std::size_t length = (*data_)[sets_[0]].values.size();
+    const std::size_t frames = std::min(out.size() / n, length - next_);
+    for (std::size_t f = 0; f < frames; ++f)
+      for (std::size_t a = 0; a < n; ++a)
+        out[f * n + a] = static_cast<float>(cal_.apply(signs_[a] * (*data_)[sets_[a]].values[next_ + f]));
+    next_ += frames;
+    return frames;
+  }
+
+ private:
+  std::shared_ptr<const std::vector<Uff58Dataset>> data_;
+  std::vector<std::size_t> sets_;
+  std::vector<double> signs_;
+  SourceInfo info_;
+  config::Calibration cal_;
+  std::size_t next_ = 0;
+};
+
+/// Rate of a dataset: the exact ID-line rate of a pdrig export when it agrees with
+/// record 7's increment to E13.5 precision, else 1 / increment.
+double rate_of(const std::filesystem::path& file, const Uff58Dataset& d) {
+  if (!(d.abscissa_increment > 0))
+    throw FormatError(where(file, d) + ": record 7 abscissa increment " +
+                      detail::format_number(d.abscissa_increment) + " s: must be > 0 for a time history");
+  const double from_increment = 1.0 / d.abscissa_increment;
+  const double exact = id_number(d.id_lines[4], "sample_rate_hz");
+  if (std::isfinite(exact) && std::abs(exact * d.abscissa_increment - 1.0) <= 1e-5) return exact;
+  return from_increment;
+}
+
+void fill_run_info(UffRun& run, const std::filesystem::path& file, const std::vector<Uff58Dataset>& sets,
+                   const ImportOptions& opts, const std::vector<std::string>& axes) {
+  const Uff58Dataset& d0 = sets[run.datasets[0]];
+  for (std::size_t i : run.datasets) {
+    const Uff58Dataset& d = sets[i];
+    if (d.values.size() != d0.values.size() || d.abscissa_increment != d0.abscissa_increment)
+      throw FormatError(where(file, d) + ": " + std::to_string(d.values.size()) + " values every " +
+                        detail::format_number(d.abscissa_increment) + " s, but the dataset at byte " +
+                        std::to_string(d0.file_offset) + " of the same load case and sensor has " +
+                        std::to_string(d0.values.size()) + " every " +
+                        detail::format_number(d0.abscissa_increment) + " s");
+  }
+  double rate = rate_of(file, d0);
+  if (opts.sample_rate_hz) {
+    if (!detail::rates_agree(*opts.sample_rate_hz, rate))
+      throw FormatError(where(file, d0) + ": wrong rate: --rate " + detail::format_number(*opts.sample_rate_hz) +
+                        " Hz, but record 7's increment gives " + detail::format_number(rate) +
+                        " Hz; they must agree within 0.1 %");
+    rate = *opts.sample_rate_hz;
+  }
+  std::string file_unit = id_value(d0.id_lines[4], "unit");
+  if (file_unit.empty()) file_unit = d0.ordinate.unit == "NONE" || d0.ordinate.unit.empty() ? "unknown" : d0.ordinate.unit;
+  ImportOptions o = opts;
+  o.axes = axes;
+  o.channels.clear();
+  const config::Calibration cal = detail::calibration_for(o);
+  detail::fill_common_info(run.info, file, "uff58", o, cal, run.datasets.size());
+  if (opts.unit.empty()) run.info.unit = file_unit;
+  run.info.sample_rate_hz = rate;
+  run.info.frame_count = d0.values.size();
+  for (std::size_t i : run.datasets)
+    run.info.channels.push_back("dataset " + std::to_string(sets[i].function_id) + " (" +
+                                sets[i].response_entity + " node " + std::to_string(sets[i].response_node) +
+                                " dir " + std::to_string(sets[i].response_direction) + ")");
+  if (d0.id_lines[1].find("speed_rpm=") != std::string::npos) run.speed_rpm = id_number(d0.id_lines[1], "speed_rpm");
+  if (d0.id_lines[1].find("filling_rate=") != std::string::npos)
+    run.filling_rate = id_number(d0.id_lines[1], "filling_rate");
+}
+
+/// Axis names (and signs) from the directions when they are distinct axes 1..3.
+std::vector<std::string> axes_of(const std::vector<Uff58Dataset>& sets, UffRun& run) {
+  static const char* const xyz[] = {"x", "y", "z"};
+  std::vector<std::string> out;
+  std::set<int> seen;
+  run.signs.clear();
+  for (std::size_t i : run.datasets) {
+    const int d = std::abs(sets[i].response_direction);
+    if (d < 1 || d > 3 || !seen.insert(d).second) {
+      out.assign(xyz, xyz + run.datasets.size());
+      run.signs.assign(run.datasets.size(), 1.0);
+      return out;
+    }
+    out.push_back(xyz[d - 1]);
+    run.signs.push_back(sets[i].response_direction < 0 ? -1.0 : 1.0);
+  }
+  return out;
+}
+
+}  // namespace
+
+UffImport plan_uff_import(const std::filesystem::path& file, const ImportOptions& opts) {
+  detail::check_rate_option(opts);
+  if (!opts.channels.empty() || !opts.channel_groups.empty())
+    throw config::ConfigError("--channels: " + file.string() + " is a universal file; its datasets are "
+                              "grouped into sensors by record 6 (response entity, node, direction)");
+  auto all = std::make_shared<std::vector<Uff58Dataset>>(read_uff58_file(file));
+  UffImport u;
+  u.opts = opts;
+  std::size_t skipped = 0;
+  // load case -> (sensor key -> dataset indexes), both in order of first appearance.
+  std::vector<int> cases;
+  std::map<int, std::vector<std::pair<std::string, std::vector<std::size_t>>>> by_case;
+  for (std::size_t i = 0; i < all->size(); ++i) {
+    const Uff58Dataset& d = (*all)[i];
+    if (d.function_type != 1 || !d.even) {
+      ++skipped;
+      continue;
+    }
+    // pdrig exports name the whole sensor id in ID line 4 (record 6 holds 10 characters).
+    std::string sensor = id_value(d.id_lines[3], "sensor");
+    if (sensor.empty())
+      sensor = d.response_entity.empty() || d.response_entity == "NONE" ? "node-" + std::to_string(d.response_node)
+                                                                        : d.response_entity;
+    auto& sensors = by_case[d.load_case];
+    if (sensors.empty()) cases.push_back(d.load_case);
+    auto it = std::find_if(sensors.begin(), sensors.end(), [&](const auto& s) { return s.first == sensor; });
+    if (it == sensors.end()) sensors.push_back({sensor, {}}), it = sensors.end() - 1;
+    it->second.push_back(i);
+  }
+  if (cases.empty())
+    throw FormatError(file.string() + ": holds " + std::to_string(all->size()) +
+                      " dataset(s) 58 but no time response (function type 1, even spacing) to import");
+  // A load case's label: the ID line 1 all its datasets share, else "load-case-N".
+  std::map<int, std::string> labels;
+  for (int lc : cases) {
+    std::set<std::string> l1;
+    for (const auto& [sensor, idx] : by_case[lc])
+      for (std::size_t i : idx) l1.insert((*all)[i].id_lines[0]);
+    const std::string one = l1.size() == 1 ? *l1.begin() : "";
+    labels[lc] = one.empty() || one == "NONE" ? "load-case-" + std::to_string(lc) : one;
+  }
+  for (int lc : cases)
+    for (const auto& [sensor, idx] : by_case[lc]) {
+      const std::vector<std::size_t> sizes = automatic_group_sizes(idx.size());
+      std::size_t next = 0;
+      for (std::size_t g = 0; g < sizes.size(); ++g) {
+        UffRun run;
+        run.load_case = lc;
+        run.speed_rpm = nan;
+        run.filling_rate = nan;
+        run.sensor_id = sizes.size() == 1 ? sensor : sensor + "-" + std::to_string(g + 1);
+        run.datasets.assign(idx.begin() + static_cast<long>(next), idx.begin() + static_cast<long>(next + sizes[g]));
+        next += sizes[g];
+        run.label = labels[lc];
+        const std::vector<std::string> axes = axes_of(*all, run);
+        fill_run_info(run, file, *all, opts, axes);
+        if (skipped) run.info.notes["skipped_datasets"] = std::to_string(skipped) + " (not time responses)";
+        u.runs.push_back(std::move(run));
+      }
+    }
+  u.datasets = std::move(all);
+  return u;
+}
+
+std::unique_ptr<SampleSource> open_uff_run(const UffImport& u, std::size_t i) {
+  ImportOptions o = u.opts;
+  o.channels.clear();
+  o.axes.clear();
+  return std::make_unique<UffRunSource>(u.datasets, u.runs.at(i), detail::calibration_for(o));
+}
+
+std::unique_ptr<SampleSource> open_uff(const std::filesystem::path& file, const ImportOptions& opts) {
+  UffImport u = plan_uff_import(file, opts);
+  if (u.runs.size() != 1)
+    throw FormatError(file.string() + ": holds " + std::to_string(u.runs.size()) +
+                      " runs (load cases x sensors); convert or analyze it as a session");
+  return open_uff_run(u, 0);
+}
+
+}  // namespace pdrig::daq

@@ -1,0 +1,18 @@
+# Interchange with other tools: multi-channel files, export (UFF58, MAT, WAV, CSV),
+# UFF58 and TDMS import; checked against independent readers (tests/oracle).
+pdrig_test(test_multichannel LABEL verification
+  SOURCES test_multichannel.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_multichannel pdrig)
+pdrig_test(test_export LABEL verification
+  SOURCES test_export.cpp
+  LIBS pdrig::daq PkgConfig::MATIO nlohmann_json::nlohmann_json)
+add_dependencies(test_export pdrig)
+pdrig_test(test_import_uff LABEL verification
+  SOURCES test_import_uff.cpp
+  LIBS pdrig::daq nlohmann_json::nlohmann_json)
+add_dependencies(test_import_uff pdrig)
+pdrig_test(test_import_tdms LABEL verification
+  SOURCES test_import_tdms.cpp
+  LIBS pdrig::daq nlohmann_json::nlohmann_json)
+add_dependencies(test_import_tdms pdrig)
