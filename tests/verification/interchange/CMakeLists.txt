@@ -16,3 +16,7 @@ pdrig_test(test_import_tdms LABEL verification
   SOURCES test_import_tdms.cpp
   LIBS pdrig::daq nlohmann_json::nlohmann_json)
 add_dependencies(test_import_tdms pdrig)
+pdrig_test(test_grafana_metrics LABEL verification
+  SOURCES test_grafana_metrics.cpp
+  LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_grafana_metrics pdrig)
