@@ -65,6 +65,34 @@ std::unique_ptr<SampleSource> open_any_source(const fs::path& file, const Import
 
 namespace {
 
+/// The session's sensor `id` fed by a source like `si`: checked against it when known,
+/// else created (when `may_create`; later files of a session must not add sensors).
+void use_sensor(SessionInput& in, const std::string& id, const SourceInfo& si, const std::string& location,
+                bool may_create, const fs::path& file) {
+  for (const SensorInfo& s : in.info.sensors)
+    if (s.id == id) return check_same_sensor(s, si);
+  if (!may_create)
+    throw FormatError(file.string() + ": feeds sensor " + id +
+                      ", which the session's first file does not; files of one session "
+                      "must have the same channels");
+  in.info.sensors.push_back(sensor_of(si, id, location));
+  in.info.gaps.resize(in.info.sensors.size());
+}
+
+/// A run of a multi-run file: the file's operating point unless the command line gives one.
+RunInfo multi_run(std::string label, std::string sensor_id, double file_speed_rpm, double file_filling_rate,
+                  const RunDefaults& d, const SourceInfo& si) {
+  RunInfo run;
+  run.label = std::move(label);
+  run.sensor_id = std::move(sensor_id);
+  run.speed_rpm = std::isnan(d.speed_rpm) ? file_speed_rpm : d.speed_rpm;
+  run.filling_rate = std::isnan(d.filling_rate) ? file_filling_rate : d.filling_rate;
+  run.particle_material = d.particle_material;
+  run.particle_diameter_m = d.particle_diameter_m;
+  run.sample_count = si.frame_count ? static_cast<std::int64_t>(*si.frame_count) : 0;
+  return run;
+}
+
 /// Adds one run per channel group of `file` (one per sensor). The first file of a
 /// session creates the sensors; later files must feed the same sensors alike.
 void add_file_runs(SessionInput& in, const fs::path& file, const ImportOptions& opts,
@@ -91,19 +119,7 @@ void add_file_runs(SessionInput& in, const fs::path& file, const ImportOptions& 
   for (std::size_t g = 0; g < groups.size(); ++g) {
     auto probe = open_channel_group(file, groups[g]);
     const SourceInfo& si = probe->info();
-    const SensorInfo* known = nullptr;
-    for (const SensorInfo& s : in.info.sensors)
-      if (s.id == sensor_ids[g]) known = &s;
-    if (known) {
-      check_same_sensor(*known, si);
-    } else if (may_create) {
-      in.info.sensors.push_back(sensor_of(si, sensor_ids[g], location));
-      in.info.gaps.resize(in.info.sensors.size());
-    } else {
-      throw FormatError(file.string() + ": feeds sensor " + sensor_ids[g] +
-                        ", which the session's first file does not; files of one session "
-                        "must have the same channels");
-    }
+    use_sensor(in, sensor_ids[g], si, location, may_create, file);
     RunInfo run = run_template;
     run.sensor_id = sensor_ids[g];
     if (std::isnan(run.speed_rpm) && si.speed_rpm) run.speed_rpm = *si.speed_rpm;
@@ -139,27 +155,9 @@ void add_tdms_runs(SessionInput& in, const fs::path& file, const ImportOptions& 
   const std::vector<std::string> ids = group_sensor_ids(d.sensor_id, d.sensor_ids, t->sensors);
   for (std::size_t i = 0; i < t->runs.size(); ++i) {
     const TdmsRun& tr = t->runs[i];
-    const SensorInfo* known = nullptr;
-    for (const SensorInfo& s : in.info.sensors)
-      if (s.id == ids[tr.sensor]) known = &s;
-    if (known) {
-      check_same_sensor(*known, tr.info);
-    } else if (may_create) {
-      in.info.sensors.push_back(sensor_of(tr.info, ids[tr.sensor], d.location));
-      in.info.gaps.resize(in.info.sensors.size());
-    } else {
-      throw FormatError(file.string() + ": feeds sensor " + ids[tr.sensor] +
-                        ", which the session's first file does not");
-    }
-    RunInfo run;
-    run.label = tr.label;
-    run.sensor_id = ids[tr.sensor];
-    run.speed_rpm = std::isnan(d.speed_rpm) ? tr.speed_rpm : d.speed_rpm;
-    run.filling_rate = std::isnan(d.filling_rate) ? tr.filling_rate : d.filling_rate;
-    run.particle_material = d.particle_material;
-    run.particle_diameter_m = d.particle_diameter_m;
-    run.sample_count = static_cast<std::int64_t>(*tr.info.frame_count);
-    in.add_run(run, [t, i] { return open_tdms_run(*t, i); });
+    use_sensor(in, ids[tr.sensor], tr.info, d.location, may_create, file);
+    in.add_run(multi_run(tr.label, ids[tr.sensor], tr.speed_rpm, tr.filling_rate, d, tr.info),
+               [t, i] { return open_tdms_run(*t, i); });
   }
 }
 
@@ -170,24 +168,10 @@ void add_uff_runs(SessionInput& in, const fs::path& file, const ImportOptions& o
   auto u = std::make_shared<const UffImport>(plan_uff_import(file, opts));
   for (std::size_t i = 0; i < u->runs.size(); ++i) {
     const UffRun& ur = u->runs[i];
-    const SensorInfo* known = nullptr;
-    for (const SensorInfo& s : in.info.sensors)
-      if (s.id == ur.sensor_id) known = &s;
-    if (known) {
-      check_same_sensor(*known, ur.info);
-    } else {  // a universal file names its sensors itself: any file may add one
-      in.info.sensors.push_back(sensor_of(ur.info, ur.sensor_id, d.location));
-      in.info.gaps.resize(in.info.sensors.size());
-    }
-    RunInfo run;
-    run.label = ur.label;
-    run.sensor_id = ur.sensor_id;
-    run.speed_rpm = std::isnan(d.speed_rpm) ? ur.speed_rpm : d.speed_rpm;
-    run.filling_rate = std::isnan(d.filling_rate) ? ur.filling_rate : d.filling_rate;
-    run.particle_material = d.particle_material;
-    run.particle_diameter_m = d.particle_diameter_m;
-    run.sample_count = static_cast<std::int64_t>(*ur.info.frame_count);
-    in.add_run(run, [u, i] { return open_uff_run(*u, i); });
+    // A universal file names its sensors itself: any file of a session may add one.
+    use_sensor(in, ur.sensor_id, ur.info, d.location, true, file);
+    in.add_run(multi_run(ur.label, ur.sensor_id, ur.speed_rpm, ur.filling_rate, d, ur.info),
+               [u, i] { return open_uff_run(*u, i); });
   }
 }
 

@@ -1,5 +1,7 @@
 #include "daq/formats/import_common.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -80,6 +82,28 @@ bool is_channel_number(std::string_view s) {
   for (char c : s)
     if (c < '0' || c > '9') return false;
   return true;
+}
+
+ChannelVectorSource::ChannelVectorSource(std::shared_ptr<const void> owner,
+                                         std::vector<const std::vector<double>*> channels,
+                                         std::vector<double> signs, SourceInfo info,
+                                         const config::Calibration& cal)
+    : owner_(std::move(owner)), channels_(std::move(channels)), signs_(std::move(signs)),
+      info_(std::move(info)), cal_(cal) {
+  if (signs_.empty()) signs_.assign(channels_.size(), 1.0);
+  assert(signs_.size() == channels_.size() && !channels_.empty());
+}
+
+std::size_t ChannelVectorSource::read(std::span<float> out) {
+  const std::size_t n = channels_.size();
+  assert(out.size() % n == 0);
+  const std::size_t length = channels_[0]->size();
+  const std::size_t frames = std::min(out.size() / n, length - next_);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t a = 0; a < n; ++a)
+      out[f * n + a] = static_cast<float>(cal_.apply(signs_[a] * (*channels_[a])[next_ + f]));
+  next_ += frames;
+  return frames;
 }
 
 std::string join(const std::vector<std::string>& items, std::string_view separator) {

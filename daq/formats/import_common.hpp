@@ -5,6 +5,8 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -42,6 +44,25 @@ void check_channel_list(const std::vector<std::string>& channels);
 
 /// True for "1", "12", ...: a 1-based channel number rather than a name.
 bool is_channel_number(std::string_view s);
+
+/// Frames from per-channel value vectors held in memory (universal files, TDMS):
+/// channel a's value k times signs[a], calibrated, as float32. `owner` keeps the
+/// vectors alive while sources opened on them exist.
+class ChannelVectorSource final : public SampleSource {
+ public:
+  ChannelVectorSource(std::shared_ptr<const void> owner, std::vector<const std::vector<double>*> channels,
+                      std::vector<double> signs, SourceInfo info, const config::Calibration& cal);
+  const SourceInfo& info() const override { return info_; }
+  std::size_t read(std::span<float> out) override;
+
+ private:
+  std::shared_ptr<const void> owner_;
+  std::vector<const std::vector<double>*> channels_;
+  std::vector<double> signs_;
+  SourceInfo info_;
+  config::Calibration cal_;
+  std::size_t next_ = 0;
+};
 
 /// "a, b, c".
 std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");

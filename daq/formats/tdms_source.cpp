@@ -1,6 +1,5 @@
 #include "daq/formats/tdms_source.hpp"
 
-#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -11,31 +10,6 @@
 namespace pdrig::daq {
 
 namespace {
-
-class TdmsRunSource final : public SampleSource {
- public:
-  TdmsRunSource(std::shared_ptr<const TdmsFile> f, const TdmsRun& run, const config::Calibration& cal)
-      : file_(std::move(f)), channels_(run.channels), info_(run.info), cal_(cal) {}
-  const SourceInfo& info() const override { return info_; }
-  std::size_t read(std::span<float> out) override {
-    const std::size_t n = channels_.size();
-    assert(out.size() % n == 0);
-    const std::size_t length = file_->channels[channels_[0]].values.size();
-    const std::size_t frames = std::min(out.size() / n, length - next_);
-    for (std::size_t f = 0; f < frames; ++f)
-      for (std::size_t a = 0; a < n; ++a)
-        out[f * n + a] = static_cast<float>(cal_.apply(file_->channels[channels_[a]].values[next_ + f]));
-    next_ += frames;
-    return frames;
-  }
-
- private:
-  std::shared_ptr<const TdmsFile> file_;
-  std::vector<std::size_t> channels_;
-  SourceInfo info_;
-  config::Calibration cal_;
-  std::size_t next_ = 0;
-};
 
 std::string channel_name(const TdmsChannel& c) { return "'" + c.group + "'/'" + c.name + "'"; }
 
@@ -173,7 +147,11 @@ std::unique_ptr<SampleSource> open_tdms_run(const TdmsImport& t, std::size_t i) 
   ImportOptions o = t.opts;
   o.channels.clear();
   o.axes.clear();
-  return std::make_unique<TdmsRunSource>(t.file, t.runs.at(i), detail::calibration_for(o));
+  const TdmsRun& run = t.runs.at(i);
+  std::vector<const std::vector<double>*> channels;
+  for (std::size_t c : run.channels) channels.push_back(&t.file->channels[c].values);
+  return std::make_unique<detail::ChannelVectorSource>(t.file, std::move(channels), std::vector<double>{}, run.info,
+                                                       detail::calibration_for(o));
 }
 
 std::unique_ptr<SampleSource> open_tdms(const std::filesystem::path& file, const ImportOptions& opts) {

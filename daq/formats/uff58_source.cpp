@@ -1,6 +1,5 @@
 #include "daq/formats/uff58_source.hpp"
 
-#include <cassert>
 #include <cmath>
 #include <algorithm>
 #include <limits>
@@ -41,33 +40,6 @@ double id_number(const std::string& line, const std::string& key) {
 std::string where(const std::filesystem::path& file, const Uff58Dataset& d) {
   return file.string() + ": dataset 58 at byte " + std::to_string(d.file_offset);
 }
-
-class UffRunSource final : public SampleSource {
- public:
-  UffRunSource(std::shared_ptr<const std::vector<Uff58Dataset>> data, const UffRun& run,
-               const config::Calibration& cal)
-      : data_(std::move(data)), sets_(run.datasets), signs_(run.signs), info_(run.info), cal_(cal) {}
-  const SourceInfo& info() const override { return info_; }
-  std::size_t read(std::span<float> out) override {
-    const std::size_t n = sets_.size();
-    assert(out.size() % n == 0);
-    const std::size_t length = (*data_)[sets_[0]].values.size();
-    const std::size_t frames = std::min(out.size() / n, length - next_);
-    for (std::size_t f = 0; f < frames; ++f)
-      for (std::size_t a = 0; a < n; ++a)
-        out[f * n + a] = static_cast<float>(cal_.apply(signs_[a] * (*data_)[sets_[a]].values[next_ + f]));
-    next_ += frames;
-    return frames;
-  }
-
- private:
-  std::shared_ptr<const std::vector<Uff58Dataset>> data_;
-  std::vector<std::size_t> sets_;
-  std::vector<double> signs_;
-  SourceInfo info_;
-  config::Calibration cal_;
-  std::size_t next_ = 0;
-};
 
 /// Rate of a dataset: the exact ID-line rate of a pdrig export when it agrees with
 /// record 7's increment to E13.5 precision, else 1 / increment.
@@ -209,7 +181,11 @@ std::unique_ptr<SampleSource> open_uff_run(const UffImport& u, std::size_t i) {
   ImportOptions o = u.opts;
   o.channels.clear();
   o.axes.clear();
-  return std::make_unique<UffRunSource>(u.datasets, u.runs.at(i), detail::calibration_for(o));
+  const UffRun& run = u.runs.at(i);
+  std::vector<const std::vector<double>*> channels;
+  for (std::size_t d : run.datasets) channels.push_back(&(*u.datasets)[d].values);
+  return std::make_unique<detail::ChannelVectorSource>(u.datasets, std::move(channels), run.signs, run.info,
+                                                       detail::calibration_for(o));
 }
 
 std::unique_ptr<SampleSource> open_uff(const std::filesystem::path& file, const ImportOptions& opts) {

@@ -21,7 +21,7 @@
 
 #include "daq/formats/uff58.hpp"
 #include "daq/recording_reader.hpp"
-#include "tests/support/temp_dir.hpp"
+#include "tests/verification/interchange/interchange_support.hpp"
 
 using nlohmann::json;
 using pdrig::test::run_command;
@@ -29,23 +29,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string pdrig_exe = PDRIG_BINARY;
-const std::string source_dir = PDRIG_SOURCE_DIR;
-const std::string shared_dir = PDRIG_SHARED_DIR;
-const std::string bench = source_dir + "/recordings/synthetic-bench-session.h5";
-
-json oracle(const std::string& script, const std::string& args) {
-  return json::parse(run_command(std::string(PDRIG_PYTHON) + " " + source_dir + "/tests/oracle/" +
-                                 script + " " + args));
-}
+using namespace pdrig::test::interchange;
 
 std::vector<float> run_samples(const pdrig::daq::RecordingReader& r, std::size_t run) {
-  auto src = r.open_run(run);
-  std::vector<float> all, block(4096 * src->info().axes.size());
-  std::size_t n;
-  while ((n = src->read(block)) > 0)
-    all.insert(all.end(), block.begin(), block.begin() + static_cast<long>(n * src->info().axes.size()));
-  return all;
+  return read_all(*r.open_run(run), 4096);
 }
 
 /// pdrig's reader: every time dataset equals its run's samples exactly.

@@ -15,7 +15,7 @@
 #include "daq/formats/tdms.hpp"
 #include "daq/recording_reader.hpp"
 #include "daq/session_input.hpp"
-#include "tests/support/temp_dir.hpp"
+#include "tests/verification/interchange/interchange_support.hpp"
 
 using nlohmann::json;
 using pdrig::test::run_command;
@@ -23,19 +23,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string pdrig_exe = PDRIG_BINARY;
-const std::string source_dir = PDRIG_SOURCE_DIR;
+using namespace pdrig::test::interchange;
 
 json write_case(const std::string& c, const fs::path& out) {
   return json::parse(run_command(std::string(PDRIG_PYTHON) + " " + source_dir + "/tests/oracle/tdms_writer.py " +
                                  c + " " + out.string()));
-}
-
-std::vector<float> read_all(pdrig::daq::SampleSource& s) {
-  std::vector<float> out, block(32 * s.info().axes.size());
-  std::size_t n;
-  while ((n = s.read(block)) > 0) out.insert(out.end(), block.begin(), block.begin() + static_cast<long>(n * s.info().axes.size()));
-  return out;
 }
 
 /// Every channel of `want` ({group: {channels: {name: values}}}) read back exactly.

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daq/session_input.hpp"
-#include "tests/support/temp_dir.hpp"
+#include "tests/verification/interchange/interchange_support.hpp"
 
 using nlohmann::json;
 using pdrig::test::run_command;
@@ -25,26 +25,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string pdrig_exe = PDRIG_BINARY;
-const std::string source_dir = PDRIG_SOURCE_DIR;
-const std::string shared_dir = PDRIG_SHARED_DIR;
-const std::string bench = source_dir + "/recordings/synthetic-bench-session.h5";
-
-json oracle(const std::string& script, const std::string& args) {
-  return json::parse(run_command(std::string(PDRIG_PYTHON) + " " + source_dir + "/tests/oracle/" +
-                                 script + " " + args));
-}
+using namespace pdrig::test::interchange;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::vector<float> read_all(pdrig::daq::SampleSource& s) {
-  std::vector<float> out, block(64 * s.info().axes.size());
-  std::size_t n;
-  while ((n = s.read(block)) > 0) out.insert(out.end(), block.begin(), block.begin() + static_cast<long>(n * s.info().axes.size()));
-  return out;
 }
 
 }  // namespace

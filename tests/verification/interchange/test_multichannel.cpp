@@ -14,15 +14,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "tests/support/temp_dir.hpp"
+#include "tests/verification/interchange/interchange_support.hpp"
 
 using nlohmann::json;
 using pdrig::test::run_command;
 
 namespace {
 
-const std::string pdrig_exe = PDRIG_BINARY;
-const std::string source_dir = PDRIG_SOURCE_DIR;
+using namespace pdrig::test::interchange;
 const std::string gfd_dir = std::string(PDRIG_SHARED_DIR) + "/data/gfd-spectraquest-gearbox/";
 
 json check(const std::string& session, const std::string& csv, const std::string& groups) {
