@@ -31,7 +31,9 @@ std::string speed_text(double rpm) {
 }
 
 void print_run(std::FILE* out, const daq::RunResult& r) {
-  std::fprintf(out, "\nrun %s: %s, fill %s, %.3g s at %g Hz, unit %s", r.run.label.c_str(),
+  const bool simulated_sensor = r.run.sensor_id.rfind("sim-", 0) == 0;  // two per point: say which
+  std::fprintf(out, "\nrun %s%s%s: %s, fill %s, %.3g s at %g Hz, unit %s", r.run.label.c_str(),
+               simulated_sensor ? " " : "", simulated_sensor ? r.run.sensor_id.c_str() : "",
                speed_text(r.run.speed_rpm).c_str(), fill_text(r.run.filling_rate).c_str(),
                r.duration_s, r.sample_rate_hz, r.unit.c_str());
   if (r.gear) std::fprintf(out, ", mesh %.2f Hz", r.gear->mesh_hz);
@@ -141,6 +143,9 @@ int run_analyze(int argc, char** argv) {
     ("out,o", po::value<std::string>(), "write analysis.txt, analysis.json, analysis.csv and spectra.h5 into this folder")
     ("psd", po::value<std::string>(), "write the spectra to this file (.csv long format, else HDF5)")
     ("teeth", po::value<std::string>(), "driver,driven tooth counts for mesh-line marking (overrides the file's rig)")
+    ("table-sensor", po::value<std::string>(),
+     "sensor whose runs make the table (default: sim-bearing-cap when a session has it, so a simulated "
+     "session's two sensors are not averaged; otherwise every run)")
     ("quiet,q", po::bool_switch(), "no progress output");
   opts.add(analysis_options()).add(import_options()).add(run_options());
   po::positional_options_description pos;
@@ -188,17 +193,31 @@ int run_analyze(int argc, char** argv) {
     throw daq::FormatError(skipped.empty() ? "the inputs hold no runs"
                                            : "no run is long enough to analyse (" + skipped[0].reason + ")");
 
+  // A simulated session carries sim-bearing-cap and sim-gear-centre at every point: the
+  // table takes one sensor's runs (docs/analysis-json.md, "table_sensor").
+  std::string table_sensor = vm->count("table-sensor") ? (*vm)["table-sensor"].as<std::string>() : std::string();
+  if (table_sensor.empty())
+    for (const auto& in : inputs)
+      for (const auto& sensor : in.info.sensors)
+        if (sensor.id == "sim-bearing-cap") table_sensor = sensor.id;
   std::vector<daq::StudyPoint> points;
   for (const auto& r : results)
-    points.push_back({r.run.speed_rpm, r.run.filling_rate, r.metric(cfg.table_metric)});
+    if (table_sensor.empty() || r.run.sensor_id == table_sensor)
+      points.push_back({r.run.speed_rpm, r.run.filling_rate, r.metric(cfg.table_metric)});
+  if (points.empty()) throw config::ConfigError("--table-sensor " + table_sensor + ": no analysed run of that sensor");
   const daq::StudyTable table =
       daq::make_study_table(points, cfg.table_metric, daq::metric_unit(cfg.table_metric, results[0].unit));
 
+  auto document = [&] {
+    auto doc = daq::analysis_document(results, table, cfg, skipped);
+    doc["table_sensor"] = table_sensor.empty() ? nlohmann::json(nullptr) : nlohmann::json(table_sensor);
+    return doc;
+  };
   if (vm->count("out")) {
     std::filesystem::path dir = (*vm)["out"].as<std::string>();
     std::filesystem::create_directories(dir);
     write_text_file(dir / "analysis.txt", results, table);
-    std::ofstream(dir / "analysis.json") << daq::analysis_document(results, table, cfg, skipped).dump(1) << "\n";
+    std::ofstream(dir / "analysis.json") << document().dump(1) << "\n";
     std::ofstream csv(dir / "analysis.csv");
     daq::write_csv(csv, results);
     daq::write_spectra(dir / "spectra.h5", results);
@@ -206,7 +225,7 @@ int run_analyze(int argc, char** argv) {
   if (vm->count("psd")) daq::write_spectra((*vm)["psd"].as<std::string>(), results);
 
   if ((*vm)["json"].as<bool>()) {
-    std::cout << daq::analysis_document(results, table, cfg, skipped).dump(1) << "\n";
+    std::cout << document().dump(1) << "\n";
   } else if ((*vm)["csv"].as<bool>()) {
     daq::write_csv(std::cout, results);
   } else {
@@ -219,6 +238,7 @@ int run_analyze(int argc, char** argv) {
                 p0.noverlap, std::string(daq::average_name(p0.average)).c_str());
     for (const auto& r : results) print_run(stdout, r);
     for (const auto& k : skipped) std::printf("\nskipped: %s\n", k.reason.c_str());
+    if (!table_sensor.empty()) std::printf("\ntable: the runs of sensor %s\n", table_sensor.c_str());
     print_table(stdout, table);
     if (vm->count("out"))
       std::printf("\nwrote analysis.txt, analysis.json, analysis.csv, spectra.h5 to %s\n",

@@ -24,10 +24,11 @@ std::string fill_text(double phi) {
 }
 
 void print_text(const compare::SessionAnalysis& m, const compare::SessionAnalysis& s, const compare::Comparison& c) {
-  std::printf("measured:  %s (session %s, source %s, %zu runs)%s\n", m.path.c_str(), m.info.session_id.c_str(),
-              m.info.source.c_str(), m.runs.size(), m.info.synthetic ? " -- SYNTHETIC (bench emulator)" : "");
-  std::printf("simulated: %s (session %s, source %s, %zu runs)%s\n", s.path.c_str(), s.info.session_id.c_str(),
-              s.info.source.c_str(), s.runs.size(),
+  auto sensor = [](const compare::SessionAnalysis& a) { return a.sensor_id.empty() ? std::string() : ", sensor " + a.sensor_id; };
+  std::printf("measured:  %s (session %s, source %s, %zu runs%s)%s\n", m.path.c_str(), m.info.session_id.c_str(),
+              m.info.source.c_str(), m.runs.size(), sensor(m).c_str(), m.info.synthetic ? " -- SYNTHETIC (bench emulator)" : "");
+  std::printf("simulated: %s (session %s, source %s, %zu runs%s)%s\n", s.path.c_str(), s.info.session_id.c_str(),
+              s.info.source.c_str(), s.runs.size(), sensor(s).c_str(),
               s.info.synthetic ? " -- SYNTHETIC: emulator-made stand-in, not simulator output" : "");
   const auto& o = c.options;
   std::printf("spectral metrics over %g Hz to %s; %d mesh harmonics; pairing: nearest speed, then nearest filling rate%s\n",
@@ -98,6 +99,10 @@ int run_compare(int argc, char** argv) {
     ("harmonics", po::value<int>(), "mesh harmonics compared (default: the analysis' mesh_harmonics, 3)")
     ("peak-search-hz", po::value<double>(), "half-width of the peak search around k f_mesh [Hz] (default automatic)")
     ("exact-only", po::bool_switch(), "only pair runs at the same speed and filling rate")
+    ("sim-sensor", po::value<std::string>(),
+     "sensor of SIM.h5 to compare (default: sim-bearing-cap when present, the bench sensor's place; "
+     "sim-gear-centre: the gear centre, the paper's simulated quantity)")
+    ("measured-sensor", po::value<std::string>(), "sensor of MEASURED.h5 to compare (default: sim-bearing-cap when present, else every run)")
     ("quiet,q", po::bool_switch(), "no progress output");
   opts.add(analysis_options(false));
   po::positional_options_description pos;
@@ -123,8 +128,9 @@ int run_compare(int argc, char** argv) {
       progress.update(std::string("analysing ") + side + " run " + std::to_string(i) + "/" + std::to_string(n) + ": " + label);
     };
   };
-  const compare::SessionAnalysis m = compare::analyze_session(files[0], cfg, report("measured"));
-  const compare::SessionAnalysis s = compare::analyze_session(files[1], cfg, report("simulated"));
+  auto option = [&](const char* name) { return vm->count(name) ? (*vm)[name].as<std::string>() : std::string(); };
+  const compare::SessionAnalysis m = compare::analyze_session(files[0], cfg, report("measured"), option("measured-sensor"));
+  const compare::SessionAnalysis s = compare::analyze_session(files[1], cfg, report("simulated"), option("sim-sensor"));
   progress.done();
   const compare::Comparison c = compare::compare_sessions(m, s, o);
 

@@ -96,6 +96,17 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
       h5::write_attr(rg, "body_mass_kg", r.body_mass_kg);
       h5::write_attr(rg, "body_inertia_kg_m2", r.body_inertia_kg_m2);
     }
+    h5::write_attr(rg, "bearing_cap_run", static_cast<std::int64_t>(i));
+    h5::write_attr(rg, "gear_centre_run", static_cast<std::int64_t>(points.size() + i));
+    if (!r.bearing_force_n.empty()) {
+      write_dataset(rg, "bearing_force_n", r.bearing_force_n, 6, file);
+      h5::Handle bs(H5Dopen2(rg, "bearing_force_n", H5P_DEFAULT), H5Dclose);
+      h5::write_attr(bs, "unit", std::string("N"));
+      h5::write_attr(bs, "axis", std::string("driver.x,driver.y,driver.z,driven.x,driven.y,driven.z"));
+      h5::write_attr(bs, "frame", std::string("model axes: x across, y along the line of action, z axial; force of "
+                                              "each bearing on its housing"));
+      h5::write_attr(bs, "sample_rate_hz", r.sample_rate_hz);
+    }
     if (r.damper_force_n.empty()) continue;
     write_dataset(rg, "damper_force_n", r.damper_force_n, 2, file);
     write_dataset(rg, "damper_torque_n_m", r.damper_torque_n_m, 1, file);
@@ -197,14 +208,24 @@ void write_sim_session(const std::filesystem::path& target, const sim::SimCase& 
   s.software_version = config::software_version;
   s.start_utc_ns = daq::utc_now_ns();
   s.rig = {c.name, c.driver_teeth, c.driven_teeth};
-  daq::SensorInfo sensor;
-  sensor.id = "sim-gear-centre";
-  sensor.location = c.output.location;
-  sensor.sample_rate_hz = rate;
-  sensor.axes = {"x", "y", "z"};
-  sensor.unit = "m/s^2";
-  sensor.axis_mapping = "x=across line of action,y=along line of action,z=axial";
-  sensor.t0_utc_ns = s.start_utc_ns;
+  // Two sensors (docs/sim-case.md, "Sensors"): the bearing-cap accelerometer through the
+  // housing (what the bench measures; pdrig compare pairs it by default) and the gear
+  // centre (the paper's simulated quantity). Runs: every point's bearing-cap run first,
+  // then every point's gear-centre run, in point order.
+  daq::SensorInfo cap;
+  cap.id = "sim-bearing-cap";
+  cap.location = c.bearing_cap_location;
+  cap.sample_rate_hz = rate;
+  cap.axes = {"x", "y", "z"};
+  cap.unit = "m/s^2";
+  const auto& ax = c.housing.at("sensor").at("axes");
+  cap.axis_mapping = "sensor axes as mounted, in model axes (x across, y along the line of action, z axial): x=" +
+                     ax.at("x").dump() + ",y=" + ax.at("y").dump() + ",z=" + ax.at("z").dump();
+  cap.t0_utc_ns = s.start_utc_ns;
+  daq::SensorInfo centre = cap;
+  centre.id = "sim-gear-centre";
+  centre.location = c.output.location;
+  centre.axis_mapping = "x=across line of action,y=along line of action,z=axial";
 
   // The recording writer is atomic by itself; the /simulation group is added before
   // the final rename so that the target never exists without it.
@@ -214,21 +235,26 @@ void write_sim_session(const std::filesystem::path& target, const sim::SimCase& 
   try {
     {
       daq::RecordingWriter w(partial, s);
-      const std::size_t si = w.add_sensor(sensor);
-      for (const auto& p : points) {
+      const std::size_t sc = w.add_sensor(cap), sg = w.add_sensor(centre);
+      for (const auto& p : points)
         if (p.sample_rate_hz != rate)
           throw std::invalid_argument("simulated session " + target.string() + ": points at different sample rates");
-        daq::RunInfo run;
-        run.label = point_label(p.speed_rpm, p.filling_rate);
-        run.sensor_id = sensor.id;
-        run.speed_rpm = p.speed_rpm;
-        run.filling_rate = p.filling_rate;
-        run.first_sample = w.frames(si);
-        w.append(si, p.acceleration_xyz);
-        run.sample_count = w.frames(si) - run.first_sample;
-        run.start_utc_ns = s.start_utc_ns + static_cast<std::int64_t>(run.first_sample / rate * 1e9);
-        w.add_run(run);
-      }
+      auto add_runs = [&](std::size_t si, const daq::SensorInfo& sensor, bool bearing_cap) {
+        for (const auto& p : points) {
+          daq::RunInfo run;
+          run.label = point_label(p.speed_rpm, p.filling_rate);
+          run.sensor_id = sensor.id;
+          run.speed_rpm = p.speed_rpm;
+          run.filling_rate = p.filling_rate;
+          run.first_sample = w.frames(si);
+          w.append(si, bearing_cap ? p.bearing_cap_xyz : p.acceleration_xyz);
+          run.sample_count = w.frames(si) - run.first_sample;
+          run.start_utc_ns = s.start_utc_ns + static_cast<std::int64_t>(run.first_sample / rate * 1e9);
+          w.add_run(run);
+        }
+      };
+      add_runs(sc, cap, true);
+      add_runs(sg, centre, false);
       w.commit();
     }
     write_simulation_group(partial.string(), c, points);
@@ -250,7 +276,10 @@ std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file
   h5::Handle g = h5::open_group(f, "simulation", name);
   if (digest) *digest = h5::has_attr(g, "case_digest") ? h5::read_attr_string(g, "case_digest", name) : std::string();
   std::vector<sim::PointResult> out;
-  for (std::size_t i = 0; i < s.runs.size(); ++i) {
+  // One /simulation/run_NNNN per point (files before the bearing-cap sensor: one run each).
+  std::size_t points = 0;
+  while (h5::exists(g, run_group_name(points))) ++points;
+  for (std::size_t i = 0; i < points; ++i) {
     const std::string gname = run_group_name(i);
     if (!h5::exists(g, gname)) throw config::ConfigError(name + ": /simulation/" + gname + " missing");
     h5::Handle rg = h5::open_group(g, gname, name);
@@ -285,17 +314,24 @@ std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file
     }
     r.damper_force_n = read_dataset(rg, "damper_force_n", name);
     r.damper_torque_n_m = read_dataset(rg, "damper_torque_n_m", name);
-    const auto& run = s.runs[i];
-    r.sample_rate_hz = s.sensors.at(reader.sensor_index(run.sensor_id)).sample_rate_hz;
-    r.acceleration_xyz.resize(static_cast<std::size_t>(run.sample_count) * 3);
-    auto src = reader.open_run(i);
-    std::size_t got = 0;
-    while (got < static_cast<std::size_t>(run.sample_count)) {
-      const std::size_t n = src->read(std::span<float>(r.acceleration_xyz).subspan(got * 3));
-      if (n == 0) break;
-      got += n;
-    }
-    if (got != static_cast<std::size_t>(run.sample_count)) throw config::ConfigError(where + ": run samples truncated");
+    r.bearing_force_n = read_dataset(rg, "bearing_force_n", name);
+    auto read_run = [&](std::size_t ri, std::vector<float>& samples) {
+      if (ri >= s.runs.size()) throw config::ConfigError(where + ": names run " + std::to_string(ri) + ", which is missing");
+      const auto& run = s.runs[ri];
+      r.sample_rate_hz = s.sensors.at(reader.sensor_index(run.sensor_id)).sample_rate_hz;
+      samples.resize(static_cast<std::size_t>(run.sample_count) * 3);
+      auto src = reader.open_run(ri);
+      std::size_t got = 0;
+      while (got < static_cast<std::size_t>(run.sample_count)) {
+        const std::size_t n = src->read(std::span<float>(samples).subspan(got * 3));
+        if (n == 0) break;
+        got += n;
+      }
+      if (got != static_cast<std::size_t>(run.sample_count)) throw config::ConfigError(where + ": run samples truncated");
+    };
+    const bool two = h5::has_attr(rg, "gear_centre_run");
+    read_run(two ? static_cast<std::size_t>(h5::read_attr_int(rg, "gear_centre_run", where)) : i, r.acceleration_xyz);
+    if (two) read_run(static_cast<std::size_t>(h5::read_attr_int(rg, "bearing_cap_run", where)), r.bearing_cap_xyz);
     out.push_back(std::move(r));
   }
   return out;

@@ -62,6 +62,7 @@ json session_json(const SessionAnalysis& s) {
           {"software_version", s.info.software_version},
           {"rig", {{"name", s.info.rig.name}, {"driver_teeth", s.info.rig.driver_teeth}, {"driven_teeth", s.info.rig.driven_teeth}}},
           {"sensors", sensors},
+          {"compared_sensor", s.sensor_id.empty() ? json(nullptr) : json(s.sensor_id)},
           {"runs", s.runs.size()},
           {"metadata", meta}};
 }

@@ -139,18 +139,45 @@ double integral_linear(const std::vector<double>& f, const std::vector<double>& 
 
 std::string match_name(Match m) { return m == Match::exact ? "exact" : "nearest"; }
 
+std::string default_sensor(const daq::SessionInfo& info) {
+  for (const auto& sensor : info.sensors)
+    if (sensor.id == "sim-bearing-cap") return sensor.id;
+  return {};
+}
+
 SessionAnalysis analyze_session(const std::filesystem::path& file, const config::AnalysisConfig& cfg,
-                                const ProgressFn& progress) {
+                                const ProgressFn& progress, const std::string& sensor_id) {
   SessionAnalysis s;
   s.path = file;
   s.analysis = cfg;
   const daq::SessionInput input = daq::open_session_input(file, daq::ImportOptions{}, daq::RunDefaults{});
   s.info = input.info;
-  const std::size_t n = input.info.runs.size();
-  if (n == 0) throw daq::FormatError(file.string() + ": the session holds no runs");
-  daq::analyze_runs(input, cfg, s.runs, s.skipped, [&](std::size_t i) {
-    if (progress) progress(i + 1, n, input.info.runs[i].label);
-  });
+  s.sensor_id = sensor_id.empty() ? default_sensor(input.info) : sensor_id;
+  if (!s.sensor_id.empty()) {
+    std::string ids;
+    bool found = false;
+    for (const auto& sensor : input.info.sensors) {
+      ids += (ids.empty() ? "" : ", ") + sensor.id;
+      found = found || sensor.id == s.sensor_id;
+    }
+    if (!found) throw config::ConfigError(file.string() + ": no sensor \"" + s.sensor_id + "\" (sensors: " + ids + ")");
+  }
+  std::vector<std::size_t> selected;
+  for (std::size_t i = 0; i < input.info.runs.size(); ++i)
+    if (s.sensor_id.empty() || input.info.runs[i].sensor_id == s.sensor_id) selected.push_back(i);
+  const std::size_t n = selected.size();
+  if (n == 0)
+    throw daq::FormatError(file.string() + ": the session holds no runs" +
+                           (s.sensor_id.empty() ? std::string() : " of sensor " + s.sensor_id));
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = selected[k];
+    if (progress) progress(k + 1, n, input.info.runs[i].label);
+    try {
+      s.runs.push_back(daq::analyze_run(input, i, cfg));
+    } catch (const daq::ShortRunError& e) {
+      s.skipped.push_back({input.origin.string(), input.info.runs[i].label, e.what()});
+    }
+  }
   if (s.runs.empty())
     throw daq::FormatError(file.string() + ": no run is long enough to analyse (" + s.skipped[0].reason + ")");
   std::vector<daq::StudyPoint> points;

@@ -52,6 +52,9 @@ struct SessionAnalysis {
   std::vector<daq::SkippedRun> skipped;  ///< runs too short for one Welch segment
   daq::StudyTable table;
   config::AnalysisConfig analysis;
+  /// The sensor whose runs were analysed ("" = every run: a session with one sensor, or a
+  /// measured session; see analyze_session).
+  std::string sensor_id;
   /// Every root attribute of the HDF5 file (and of a /simulation group, if any) as text,
   /// for provenance: whatever the writer recorded (e.g. a simulation case) is shown.
   std::vector<std::pair<std::string, std::string>> metadata;
@@ -61,10 +64,18 @@ struct SessionAnalysis {
 using ProgressFn = std::function<void(std::size_t, std::size_t, const std::string&)>;
 
 /// Opens `file` (pdrig session, manifest or recorded file, as `pdrig analyze` does),
-/// analyses every run with `cfg` and tabulates cfg.table_metric. Throws on bad input
+/// analyses the runs of one sensor with `cfg` and tabulates cfg.table_metric. `sensor_id`
+/// empty: the default sensor, which is `sim-bearing-cap` when the session has it (a
+/// simulated session carries it and `sim-gear-centre`, docs/sim-case.md "Sensors": the
+/// bearing cap is what the bench measures), otherwise every run. A sensor_id the session
+/// does not have is a ConfigError listing its sensors. Throws on bad input
 /// (daq::FormatError, config::ConfigError naming the file).
 SessionAnalysis analyze_session(const std::filesystem::path& file, const config::AnalysisConfig& cfg,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {}, const std::string& sensor_id = "");
+
+/// The sensor pdrig compares and tabulates by default in a session with these sensors:
+/// `sim-bearing-cap` if present, else "" (every run).
+std::string default_sensor(const daq::SessionInfo& info);
 
 struct CompareOptions {
   double band_low_hz = 10;  ///< comparison band for correlation, offset and FRAC [Hz]

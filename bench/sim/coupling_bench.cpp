@@ -3,7 +3,9 @@
 //  - DEM alone: the engine stepped in its steadily co-rotating frame, nothing else;
 //  - coupled: run_coupled with the gear model driving the frame every interval, the
 //    interval loads averaged and handed back (and, when the case has one, the flexible
-//    FE body loaded and integrated).
+//    FE body loaded and integrated; two way, its modes inside the gear model), with the
+//    case's housings in the gear model (--no-housing: bearings on ground, as before
+//    session 4, to measure what the housing costs).
 // Reported: wall time per simulated second of each, the coupled run's split (DEM, FEM
 // body, gear model, the rest = coupling) and the overhead ratio coupled / DEM alone - 1.
 // Absolute times on shared machines are noise; the ratio of the two runs made side by
@@ -36,6 +38,7 @@ int main(int argc, char** argv) {
   std::string config = std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json";
   double fill = 0.88, rpm = 300, seconds = 0.02;
   int repeat = 2;
+  bool housing = true;
   std::vector<std::string> overrides;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> const char* {
@@ -51,9 +54,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(next());
     else if (!std::strcmp(argv[i], "--repeat")) repeat = std::atoi(next());
     else if (!std::strcmp(argv[i], "--set")) overrides.push_back(next());
+    else if (!std::strcmp(argv[i], "--no-housing")) housing = false;
     else {
       std::printf("usage: coupling_bench [--config CASE.json] [--fill 0.88] [--speed-rpm 300] [--seconds 0.02] "
-                  "[--repeat 2] [--set K.P=V ...]\n(threads: OMP_NUM_THREADS)\n");
+                  "[--repeat 2] [--set K.P=V ...] [--no-housing]\n(threads: OMP_NUM_THREADS)\n");
       return std::strcmp(argv[i], "--help") ? 2 : 0;
     }
   }
@@ -62,16 +66,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: the case has no damper\n", config.c_str());
     return 2;
   }
-  const auto gp = gear::load_gear_pair(pdrig::config::Params::from_json(c.gear_pair, c.file), rpm);
-  const gear::GearPairModel model(gp);
+  auto gp = gear::load_gear_pair(pdrig::config::Params::from_json(c.gear_pair, c.file), rpm);
+  if (housing) (void)gear::load_housing(pdrig::config::Params::from_json(c.housing, c.file), gp);
+  gear::GearPairModel model(gp);
   std::shared_ptr<const coupling::FlexibleBodyModel> body;
   if (c.flexible_body) {
     auto t0 = clock_type::now();
-    body = coupling::build_flexible_body_model(coupling::flexible_body_spec_from_params(
-        pdrig::config::Params::from_json(*c.flexible_body, c.file), c.base_dir));
-    std::printf("flexible body: %ld modes, built in %.1f s (once per process, not counted below)\n",
-                static_cast<long>(body->omega_rad_per_s.size()), seconds_since(t0));
+    const auto spec = coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(*c.flexible_body, c.file),
+                                                               c.base_dir);
+    body = coupling::build_flexible_body_model(spec);
+    if (spec.two_way) model.set_flexible_driver(coupling::flexible_driver_modes(body, gp.geometry.working_pressure_angle_rad()));
+    std::printf("flexible body: %ld modes, %s, built in %.1f s (once per process, not counted below)\n",
+                static_cast<long>(body->omega_rad_per_s.size()), spec.two_way ? "two way" : "one way", seconds_since(t0));
   }
+  std::printf("housing: %s\n", housing ? "the case's lumped housings in the gear model" : "none (bearings on ground)");
   auto make = [&] {
     return coupling::make_dem_damper(*c.damper, c.file, c.base_dir, rpm, fill, 1.0 / c.output.sample_rate_hz,
                                      c.dem_steps_per_interval, c.cavity_length_m);

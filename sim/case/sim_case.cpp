@@ -101,9 +101,15 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
   }
   (void)root.optional_child("gear_pair");
   c.gear_pair = j["gear_pair"];
+  if (!root.has("housing"))
+    throw ConfigError(c.file + ": housing: required (the bearing seats between the bearings and ground and the "
+                      "bearing-cap sensor; docs/sim-case.md, \"housing\")");
+  (void)root.optional_child("housing");
+  c.housing = j["housing"];
   check_points(c, c.speeds_rpm, c.filling_rates, c.file + ": runs");
   // Validate the gear pair once, before anything runs.
-  const auto gp = gear::load_gear_pair(root.child("gear_pair"), c.speeds_rpm.at(0));
+  auto gp = gear::load_gear_pair(root.child("gear_pair"), c.speeds_rpm.at(0));
+  c.bearing_cap_location = gear::load_housing(root.child("housing"), gp);
   c.driver_teeth = gp.geometry.driver_teeth;
   c.driven_teeth = gp.geometry.driven_teeth;
   root.finish();
@@ -128,7 +134,8 @@ void check_points(const SimCase& c, const std::vector<double>& speeds, const std
 PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads, const PointProgress& progress) {
   if (threads > 0) omp_set_num_threads(threads);
   const auto wall0 = std::chrono::steady_clock::now();
-  const auto gp = gear::load_gear_pair(config::Params::from_json(c.gear_pair, c.file + ": gear_pair"), rpm);
+  auto gp = gear::load_gear_pair(config::Params::from_json(c.gear_pair, c.file + ": gear_pair"), rpm);
+  (void)gear::load_housing(config::Params::from_json(c.housing, c.file + ": housing"), gp);
   gear::GearPairModel model(gp);
   PointResult r;
   r.speed_rpm = rpm;
@@ -142,7 +149,9 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
     ro.warmup_revolutions = c.output.warmup_revolutions;
     ro.sensor_gear = c.output.sensor_gear;
     auto resp = gear::simulate_gear_response(model, ro, progress);
-    r.acceleration_xyz = std::move(resp.acceleration_xyz);
+    r.acceleration_xyz = std::move(resp.sensors.gear_centre_xyz);
+    r.bearing_cap_xyz = std::move(resp.sensors.bearing_cap_xyz);
+    r.bearing_force_n = std::move(resp.sensors.bearing_force_n);
   } else {
     std::unique_ptr<coupling::DemDamper> dem;
     double interval_s = 1.0 / (c.output.sample_rate_hz * c.flexible_intervals_per_sample);
@@ -179,7 +188,9 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
     co.warmup_s = c.output.warmup_revolutions * 60.0 / rpm;
     co.sensor_gear = c.output.sensor_gear;
     auto cr = coupling::run_coupled(model, *damper, co, progress);
-    r.acceleration_xyz = std::move(cr.acceleration_xyz);
+    r.acceleration_xyz = std::move(cr.sensors.gear_centre_xyz);
+    r.bearing_cap_xyz = std::move(cr.sensors.bearing_cap_xyz);
+    r.bearing_force_n = std::move(cr.sensors.bearing_force_n);
     if (phi > 0) {
       r.damper_force_n = std::move(cr.damper_force_n);
       r.damper_torque_n_m = std::move(cr.damper_torque_n_m);

@@ -39,6 +39,8 @@ struct SimCase {
   std::string text;                   ///< the case file's bytes and the overrides (a sweep's point store keys on them)
   std::vector<std::string> overrides; ///< --set key.path=value, applied in order
   nlohmann::json gear_pair;           ///< re-read per point (Params are not thread-safe)
+  nlohmann::json housing;             ///< bearing seats and the bearing-cap sensor (re-read per point)
+  std::string bearing_cap_location;   ///< housing.sensor.location
   std::optional<nlohmann::json> damper;   ///< DEM scenario of the damper, when the case has one
   /// Finite-element driver body in the loop (docs/flexible-body.md), when the case has one.
   std::optional<nlohmann::json> flexible_body;
@@ -67,7 +69,9 @@ void check_points(const SimCase& c, const std::vector<double>& speeds_rpm,
 struct PointResult {
   double speed_rpm = 0, filling_rate = 0;
   double sample_rate_hz = 0;
-  std::vector<float> acceleration_xyz;        ///< sensor gear centre [m/s^2], x, y, z interleaved
+  std::vector<float> acceleration_xyz;        ///< sensor gear centre [m/s^2], x, y, z interleaved (sim-gear-centre)
+  std::vector<float> bearing_cap_xyz;         ///< bearing-cap sensor [m/s^2], its axes (sim-bearing-cap)
+  std::vector<double> bearing_force_n;        ///< on the housings [N]: driver x, y, z, driven x, y, z per sample
   std::vector<double> damper_force_n;         ///< x, y interleaved, per sample
   std::vector<double> damper_torque_n_m;
   double dissipated_j = 0, work_on_gear_j = 0, stored_change_j = 0;

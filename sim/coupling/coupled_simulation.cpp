@@ -48,7 +48,8 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   DamperLoad load;  // of the previous interval
   gear::DormandPrince dp(
       [&m, &load](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-        m.rhs(t, y, dy, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr);
+        m.rhs(t, y, dy, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr,
+              load.axial_tilt);
       },
       {o.rtol, 1e-15, 0.125 / m.mesh_frequency_hz()});
   Eigen::VectorXd z = m.static_state(), dz(m.state_size());
@@ -60,7 +61,6 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   r.sample_rate_hz = o.sample_rate_hz;
   const long long warm = std::llround(o.warmup_s / dtc);
   const long long total = warm + std::llround(o.duration_s * o.sample_rate_hz) * intervals_per_sample;
-  const int xd = o.sensor_gear == 1 ? gear::x1 : gear::x2, yd = o.sensor_gear == 1 ? gear::y1 : gear::y2;
   using clock = std::chrono::steady_clock;
   double stored0 = 0, dissipated0 = 0;
   const int oe = m.energy_offset();
@@ -83,7 +83,8 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
       a = j;
     }
     dp.advance(a, t1, z);
-    m.rhs(t1, z, dz, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr);
+    m.rhs(t1, z, dz, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr,
+          load.axial_tilt);
     const GearMotion after = motion_of(m, t1, z, dz);
     auto c1 = clock::now();
     const DamperLoad applied = load;
@@ -97,9 +98,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
       const double w = 0.5 * (before.speed_rad_per_s + after.speed_rad_per_s);
       r.work_on_gear_j += (applied.force_n.dot(v) + applied.torque_n_m * w) * dtc;
       if ((i - warm + 1) % intervals_per_sample == 0) {
-        r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + xd]));
-        r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + yd]));
-        r.acceleration_xyz.push_back(0.0f);
+        r.sensors.push(m, o.sensor_gear, t1, z, dz, applied.axial_tilt);
         r.damper_force_n.push_back(load.force_n[0]);
         r.damper_force_n.push_back(load.force_n[1]);
         r.damper_torque_n_m.push_back(load.torque_n_m);

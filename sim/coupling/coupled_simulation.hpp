@@ -11,13 +11,15 @@
 // A two-way flexible driver (GearPairModel::set_flexible_driver) is part of the gear model:
 // its modal states ride in the gear ODE, the damper's modal force (DamperLoad::modal_force)
 // is held over the next interval like its resultant, and the motion handed to the damper
-// carries the modal state (GearMotion::modal_*).
+// carries the modal state (GearMotion::modal_*). The damper's axial force and tilting
+// moments (DamperLoad::axial_tilt) reach the housing the same way.
 
 #include <functional>
 #include <vector>
 
 #include "sim/coupling/damper_subsystem.hpp"
 #include "sim/gear/gear_pair_model.hpp"
+#include "sim/gear/sensor_record.hpp"
 
 namespace pdrig::sim::coupling {
 
@@ -32,7 +34,7 @@ struct CoupledOptions {
 
 struct CoupledResult {
   double sample_rate_hz = 0;
-  std::vector<float> acceleration_xyz;       ///< sensor gear centre, x, y, z (= 0)
+  gear::SensorRecord sensors;                ///< gear centre, bearing cap, bearing forces per sample
   std::vector<double> damper_force_n;        ///< interleaved x, y, per sample (mean of its interval)
   std::vector<double> damper_torque_n_m;
   double work_on_gear_j = 0;                 ///< by the damper load, recorded stretch

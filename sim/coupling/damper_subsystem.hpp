@@ -40,6 +40,10 @@ struct GearMotion {
 struct DamperLoad {
   Eigen::Vector2d force_n = Eigen::Vector2d::Zero();   ///< on the gear centre, (x, y)
   double torque_n_m = 0;                               ///< about the gear axis, in its sense of rotation
+  /// Axial force [N] and tilting moments about the inertial x and y axes [N m], about the
+  /// gear axis origin of the damper's frame (taken as the driver's bearing centre): they
+  /// reach the housing (GearPairModel::rhs, external_axial_tilt).
+  Eigen::Vector3d axial_tilt = Eigen::Vector3d::Zero();
   /// Two-way flexible driver only: the modal force Phi^T F of the damper's nodal loads
   /// (gear-fixed), held over the next interval by the gear model; empty: none.
   Eigen::VectorXd modal_force;

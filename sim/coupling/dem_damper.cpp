@@ -43,6 +43,7 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   engine_->step(n);
   const dem::WallLoads& sums = engine_->wall_load_sums();
   dem::Vec3 force = sums.total_force_n;
+  dem::Vec3 moment = sums.total_moment_nm;
   double torque = sums.total_moment_nm.z();
   if (keep_triangles_) {
     tri_force_.resize(sums.force_n.size());
@@ -55,12 +56,15 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   mean_force_ = force / static_cast<double>(n);
   force *= scale_ / static_cast<double>(n);
   torque *= scale_ / static_cast<double>(n);
+  moment *= scale_ / static_cast<double>(n);
   // Frame axes -> inertial axes at the interval's mid angle.
   const double th = 0.5 * (s.angle_rad + e.angle_rad);
   DamperLoad load;
   load.force_n = {std::cos(th) * force.x() - std::sin(th) * force.y(),
                   std::sin(th) * force.x() + std::cos(th) * force.y()};
   load.torque_n_m = torque;
+  load.axial_tilt = {force.z(), std::cos(th) * moment.x() - std::sin(th) * moment.y(),
+                     std::sin(th) * moment.x() + std::cos(th) * moment.y()};
   return load;
 }
 

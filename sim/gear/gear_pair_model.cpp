@@ -18,6 +18,16 @@ GearPairModel::GearPairModel(GearPairParams p) : p_(std::move(p)) {
       throw std::invalid_argument("bearing stiffness must be > 0 unless bearings are rigid");
   }
   if (p_.backlash_half_m < 0) throw std::invalid_argument("backlash must be >= 0");
+  p_.driver_housing.validate("driver housing");
+  p_.driven_housing.validate("driven housing");
+  if (p_.sensor.housing != 1 && p_.sensor.housing != 2) throw std::invalid_argument("bearing-cap sensor housing must be 1 or 2");
+  if (!(p_.sensor.axes * p_.sensor.axes.transpose()).isIdentity(1e-6))
+    throw std::invalid_argument("bearing-cap sensor axes must be orthonormal");
+  if (!std::isfinite(p_.misalignment_rad) || std::abs(p_.misalignment_rad) > 0.1 || !std::isfinite(p_.load_offset_m))
+    throw std::invalid_argument("misalignment must be finite and below 0.1 rad");
+  const double aw = p_.geometry.working_pressure_angle_rad();
+  pitch1_ = p_.geometry.pitch_radius_m(1) * Eigen::Vector2d(std::cos(aw), std::sin(aw));
+  pitch2_ = -p_.geometry.pitch_radius_m(2) * Eigen::Vector2d(std::cos(aw), std::sin(aw));
 }
 
 double GearPairModel::equivalent_mass_kg() const {
@@ -25,49 +35,116 @@ double GearPairModel::equivalent_mass_kg() const {
   return i1 * i2 / (i1 * rb2_ * rb2_ + i2 * rb1_ * rb1_);
 }
 
-double GearPairModel::dynamic_transmission_error_m(double t, const Eigen::VectorXd& z) const {
+double GearPairModel::rigid_transmission_error_m(double t, const Eigen::VectorXd& z) const {
   return rb1_ * z[th1] - rb2_ * z[th2] + z[y1] - z[y2] -
          transmission_error_m(p_.transmission_error, mesh_frequency_hz(), t);
 }
 
+namespace {
+
+// The flexible driver's mesh modal force per N at the angle of state z (thread-local buffer).
+const Eigen::VectorXd& mesh_modal_force(const FlexibleDriverModes* f, double theta) {
+  thread_local Eigen::VectorXd g;
+  if (!f) {
+    g.resize(0);
+    return g;
+  }
+  g.resize(f->count());
+  f->mesh_modal_force_per_n(theta, g);
+  return g;
+}
+
+}  // namespace
+
+double GearPairModel::dynamic_transmission_error_m(double t, const Eigen::VectorXd& z) const {
+  double d = rigid_transmission_error_m(t, z);
+  if (flex_) d -= mesh_modal_force(flex_.get(), total_angle_rad(t, z)).dot(z.segment(modal_offset(), flex_->count()));
+  return d;
+}
+
 double GearPairModel::mesh_force_n(double t, const Eigen::VectorXd& z) const {
+  return mesh_force_with(t, z, mesh_modal_force(flex_.get(), total_angle_rad(t, z)));
+}
+
+double GearPairModel::mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g) const {
   const double fm = mesh_frequency_hz();
   const double phase = fm > 0 ? t * fm - std::floor(t * fm) : 0.0;
-  const double d = dynamic_transmission_error_m(t, z);
-  const double dd = rb1_ * z[dof_count + th1] - rb2_ * z[dof_count + th2] + z[dof_count + y1] -
-                    z[dof_count + y2] - transmission_error_rate_m_per_s(p_.transmission_error, fm, t);
+  double d = rigid_transmission_error_m(t, z);
+  double dd = rb1_ * z[dof_count + th1] - rb2_ * z[dof_count + th2] + z[dof_count + y1] - z[dof_count + y2] -
+              transmission_error_rate_m_per_s(p_.transmission_error, fm, t);
+  if (g.size()) {  // the rim's elastic displacement along the line of action (top comment)
+    d -= g.dot(z.segment(modal_offset(), g.size()));
+    dd -= g.dot(z.segment(modal_velocity_offset(), g.size()));
+  }
   return p_.stiffness.at_phase(phase) * dead_zone(d, p_.backlash_half_m) + p_.mesh_damping_n_s_per_m * dd;
 }
 
+Eigen::Vector2d GearPairModel::radial_bearing_force(int gear, const Eigen::VectorXd& z) const {
+  const GearBody& b = gear == 1 ? p_.driver : p_.driven;
+  if (b.rigid_bearings) return Eigen::Vector2d::Zero();
+  const int g = gear == 1 ? x1 : x2, h = gear == 1 ? h1 : h2;
+  const double* v = z.data() + dof_count;
+  return {b.bearing_stiffness_n_per_m * (z[g] - z[h]) + b.bearing_damping_n_s_per_m * (v[g] - v[h]),
+          b.bearing_stiffness_n_per_m * (z[g + 1] - z[h + 1]) + b.bearing_damping_n_s_per_m * (v[g + 1] - v[h + 1])};
+}
+
+BearingLoads GearPairModel::bearing_loads_with(const Eigen::VectorXd& z, double w, const Eigen::Vector3d& ext) const {
+  BearingLoads l;
+  const double fz1 = -w * std::tan(p_.misalignment_rad), fz2 = -fz1;
+  const double e = p_.load_offset_m;
+  l.force_n[0] << radial_bearing_force(1, z), fz1 + ext[0];
+  l.force_n[1] << radial_bearing_force(2, z), fz2;
+  l.moment_n_m[0] = Eigen::Vector2d(pitch1_.y() * fz1 + e * w, -pitch1_.x() * fz1) + ext.tail<2>();
+  l.moment_n_m[1] = Eigen::Vector2d(pitch2_.y() * fz2 - e * w, -pitch2_.x() * fz2);
+  return l;
+}
+
+BearingLoads GearPairModel::bearing_loads(double t, const Eigen::VectorXd& z, const Eigen::Vector3d& ext) const {
+  return bearing_loads_with(z, mesh_force_n(t, z), ext);
+}
+
+Eigen::Vector3d GearPairModel::bearing_cap_acceleration(const Eigen::VectorXd& dz) const {
+  const int h = p_.sensor.housing == 1 ? h1 : h2;
+  return p_.sensor.axes * housing_point_acceleration(dz.data() + dof_count + h, p_.sensor.position_m);
+}
+
+Eigen::Vector3d GearPairModel::gear_centre_acceleration(int gear, const Eigen::VectorXd& dz) const {
+  const int g = gear == 1 ? x1 : x2, h = gear == 1 ? h1 : h2;
+  return {dz[dof_count + g], dz[dof_count + g + 1], dz[dof_count + h + 2]};
+}
+
 void GearPairModel::rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
-                        const Eigen::Vector2d& fext, double text, const Eigen::VectorXd* external_modal_force) const {
+                        const Eigen::Vector2d& fext, double text, const Eigen::VectorXd* external_modal_force,
+                        const Eigen::Vector3d& axial_tilt) const {
   if (dz.size() != state_size()) dz.resize(state_size());
   const double fm = mesh_frequency_hz();
   const double phase = fm > 0 ? t * fm - std::floor(t * fm) : 0.0;
-  const double w = mesh_force_n(t, z);
+  const Eigen::VectorXd& g = mesh_modal_force(flex_.get(), total_angle_rad(t, z));
+  const double w = mesh_force_with(t, z, g);
   const double side = phase < p_.pitch_point_phase ? 1.0 : -1.0;
   const double friction = p_.friction_coefficient * side * w;
   const auto* v = z.data() + dof_count;
   for (int i = 0; i < dof_count; ++i) dz[i] = v[i];
 
-  auto lateral = [&](const GearBody& b, int dof, double force) {
+  const BearingLoads bl = bearing_loads_with(z, w, axial_tilt);
+  auto lateral = [&](const GearBody& b, int gear, int axis, double force) {
     if (b.rigid_bearings) return 0.0;
-    return (force - b.bearing_damping_n_s_per_m * v[dof] - b.bearing_stiffness_n_per_m * z[dof]) / b.mass_kg;
+    return (force - bl.force_n[gear - 1][axis]) / b.mass_kg;
   };
-  dz[dof_count + x1] = lateral(p_.driver, x1, -friction + fext[0]);
-  dz[dof_count + y1] = lateral(p_.driver, y1, -w + fext[1]);
-  dz[dof_count + x2] = lateral(p_.driven, x2, friction);
-  dz[dof_count + y2] = lateral(p_.driven, y2, w);
+  dz[dof_count + x1] = lateral(p_.driver, 1, 0, -friction + fext[0]);
+  dz[dof_count + y1] = lateral(p_.driver, 1, 1, -w + fext[1]);
+  dz[dof_count + x2] = lateral(p_.driven, 2, 0, friction);
+  dz[dof_count + y2] = lateral(p_.driven, 2, 1, w);
   const double t1 = rb1_ * p_.load_torque_n_m / rb2_ - p_.motor_stiffness_n_m_per_rad * z[th1] -
                     p_.motor_damping_n_m_s_per_rad * v[th1];
   dz[dof_count + th1] = (t1 - rb1_ * w + text) / p_.driver.inertia_kg_m2;
   dz[dof_count + th2] = (rb2_ * w - p_.load_torque_n_m) / p_.driven.inertia_kg_m2;
+  p_.driver_housing.accelerations(z.data() + h1, v + h1, bl.force_n[0], bl.moment_n_m[0], dz.data() + dof_count + h1);
+  p_.driven_housing.accelerations(z.data() + h2, v + h2, bl.force_n[1], bl.moment_n_m[1], dz.data() + dof_count + h2);
   if (flex_) {
-    const GearBody& b = p_.driver;
-    const Eigen::Vector3d f(
-        -friction + fext[0] - b.bearing_damping_n_s_per_m * v[x1] - b.bearing_stiffness_n_per_m * z[x1],
-        -w + fext[1] - b.bearing_damping_n_s_per_m * v[y1] - b.bearing_stiffness_n_per_m * z[y1], t1 - rb1_ * w + text);
-    flexible_rhs(t, z, dz, w, f, external_modal_force);
+    const Eigen::Vector3d f(-friction + fext[0] - bl.force_n[0][0], -w + fext[1] - bl.force_n[0][1],
+                            t1 - rb1_ * w + text);
+    flexible_rhs(t, z, dz, w, g, f, external_modal_force);
   }
 }
 
@@ -127,16 +204,15 @@ double GearPairModel::driver_energy_j(double t, const Eigen::VectorXd& z) const 
 }
 
 void GearPairModel::flexible_rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz, double w,
-                                 const Eigen::Vector3d& force, const Eigen::VectorXd* pext) const {
+                                 const Eigen::VectorXd& g, const Eigen::Vector3d& force,
+                                 const Eigen::VectorXd* pext) const {
   const FlexibleDriverModes& f = *flex_;
   const int n = f.count(), o = modal_offset(), ov = modal_velocity_offset(), oe = energy_offset();
   const double th = total_angle_rad(t, z), c = std::cos(th), s = std::sin(th);
   const Eigen::Matrix3d tr = to_gear_fixed(th);
   thread_local Eigen::VectorXd p, r;
   thread_local Eigen::Matrix<double, Eigen::Dynamic, 3> li;
-  p.resize(n);
-  f.mesh_modal_force_per_n(th, p);
-  p *= w;
+  p = w * g;
   if (pext) {
     if (pext->size() != n)
       throw std::invalid_argument("flexible driver: external modal force has " + std::to_string(pext->size()) +
@@ -191,14 +267,29 @@ std::vector<double> GearPairModel::stiffness_jumps(double t0, double t1) const {
 }
 
 Eigen::VectorXd GearPairModel::static_state() const {
-  // Static mesh force W0 = T_L / r_b2 shared by the mesh (k_mean) and the bearings.
+  // Static mesh force W0 = T_L / r_b2 shared by the mesh (k_mean), the bearings and the
+  // housings (their springs in series).
   Eigen::VectorXd z = Eigen::VectorXd::Zero(state_size());
   const double w0 = p_.load_torque_n_m / rb2_;
   if (w0 == 0) return z;
   const double kb1 = p_.driver.rigid_bearings ? 0 : p_.driver.bearing_stiffness_n_per_m;
   const double kb2 = p_.driven.rigid_bearings ? 0 : p_.driven.bearing_stiffness_n_per_m;
-  z[y1] = kb1 > 0 ? -w0 / kb1 : 0;
-  z[y2] = kb2 > 0 ? w0 / kb2 : 0;
+  const LumpedHousing* hs[2] = {&p_.driver_housing, &p_.driven_housing};
+  const int hi[2] = {h1, h2};
+  // Housing deflections under the static bearing loads (the flexible body's static
+  // deflection does not change them).
+  Eigen::VectorXd probe = z;
+  const BearingLoads bl = bearing_loads_with(probe, w0, Eigen::Vector3d::Zero());
+  for (int i = 0; i < 2; ++i) {
+    if (!hs[i]->present) continue;
+    const double sign = i == 0 ? -1.0 : 1.0;  // radial: the mesh pushes the driver to -y, the driven to +y
+    if ((i == 0 ? kb1 : kb2) > 0) z[hi[i] + 1] = sign * w0 / hs[i]->stiffness_n_per_m[1];
+    z[hi[i] + 2] = bl.force_n[i][2] / hs[i]->stiffness_n_per_m[2];
+    z[hi[i] + 3] = bl.moment_n_m[i][0] / hs[i]->tilt_stiffness_n_m_per_rad;
+    z[hi[i] + 4] = bl.moment_n_m[i][1] / hs[i]->tilt_stiffness_n_m_per_rad;
+  }
+  z[y1] = (kb1 > 0 ? -w0 / kb1 : 0) + z[h1 + 1];
+  z[y2] = (kb2 > 0 ? w0 / kb2 : 0) + z[h2 + 1];
   // delta needed: W0 = k_mean (delta - b)  ->  put it on the driven gear's twist.
   const double delta = w0 / p_.stiffness.mean_n_per_m() + p_.backlash_half_m;
   z[th2] = -(delta - z[y1] + z[y2]) / rb2_;
@@ -207,6 +298,8 @@ Eigen::VectorXd GearPairModel::static_state() const {
     Eigen::VectorXd g(flex_->count());
     flex_->mesh_modal_force_per_n(total_angle_rad(0, z), g);
     z.segment(modal_offset(), flex_->count()) = (w0 * g.array() / flex_->omega_rad_per_s.array().square()).matrix();
+    // The mesh sees that deflection: twist the driven gear by it too, so W stays W0.
+    z[th2] -= g.dot(z.segment(modal_offset(), flex_->count())) / rb2_;
   }
   return z;
 }

@@ -37,6 +37,28 @@
 // e_damp = int eta'^T 2 zeta omega eta' dt, e_rot = int theta' v^T T'(theta)^T L^T eta' dt
 // (the work of L_i's rotation, O(Omega / omega_1)); d/dt driver_energy_j = e_in' - e_damp' +
 // e_rot' holds exactly for the equations above. Without a flexible driver nothing changes.
+// The mesh sees the body's elastic displacement at the contact: delta gains the rim's
+// elastic displacement along the line of action, -g(theta)^T eta (g = the modal force of a
+// unit mesh force, so by reciprocity -g^T eta is the displacement it works on), and
+// d(delta)/dt gains -g^T eta' (the rim sweep term -theta' (dg/dtheta)^T eta is neglected:
+// it is O(Omega / omega_mesh) of the elastic part). Without this term the mesh held the hub
+// while it pushed the modes (a non-symmetric stiffness): the 27-61 % rise and the lines off
+// the mesh harmonics of the two-way runs before session 4 (docs/flexible-body.md).
+//
+// Housings, axial and tilting loads (PHYSICS.md section 9; sim/gear/housing.hpp): each
+// bearing seat is a lumped housing (5 DOFs h = [u_x, u_y, u_z, phi_x, phi_y] per gear, in
+// q after the gear DOFs). The radial bearing is the spring-dashpot k_b, c_b between the
+// gear centre and its housing: F_b = k_b (x_i - u_x,i) + c_b (x_i' - u_x,i') (same in y),
+// on the housing +F_b, on the gear -F_b. Axial and tilting loads are carried rigidly
+// through the bearings onto the housing (the gear's own axial and tilting DOFs are not
+// modelled): the mesh force's axial component under a misalignment angle gamma (in the
+// plane of action), F_z,1 = -W tan(gamma) on the driver and +W tan(gamma) on the driven
+// gear, acting at the pitch point P_1 = r_w1 (cos a_w, sin a_w), P_2 = -r_w2 (cos a_w,
+// sin a_w) and at the axial offset e_z of the face load's centre (misaligned face load);
+// its moments about each bearing centre r x F: driver M_x = P_1y F_z,1 + e_z W,
+// M_y = -P_1x F_z,1; driven M_x = P_2y F_z,2 - e_z W, M_y = -P_2x F_z,2; plus the external
+// axial force and tilting moment on the driver (the particles'). A gear without housing
+// (LumpedHousing::present = false) sits on ground, its housing DOFs held at zero.
 
 #include <Eigen/Dense>
 #include <functional>
@@ -44,6 +66,7 @@
 #include <vector>
 
 #include "sim/gear/gear_geometry.hpp"
+#include "sim/gear/housing.hpp"
 #include "sim/gear/mesh_stiffness.hpp"
 
 namespace pdrig::sim::gear {
@@ -69,9 +92,20 @@ struct GearPairParams {
   double load_torque_n_m = 0;             ///< T_L on the driven gear
   double motor_stiffness_n_m_per_rad = 0;
   double motor_damping_n_m_s_per_rad = 0;
+  LumpedHousing driver_housing, driven_housing;  ///< bearing seats (housing.hpp); absent = ground
+  double misalignment_rad = 0;            ///< gamma, in the plane of action (top comment)
+  double load_offset_m = 0;               ///< e_z, axial offset of the face load's centre
+  BearingCapSensor sensor;                ///< where the bearing-cap accelerometer sits
 };
 
-enum Dof { x1 = 0, y1, th1, x2, y2, th2, dof_count };
+/// q = [x1, y1, th1, x2, y2, th2, housing of gear 1 (5), housing of gear 2 (5)].
+enum Dof { x1 = 0, y1, th1, x2, y2, th2, h1, h2 = h1 + housing_dofs, dof_count = h2 + housing_dofs };
+
+/// What each bearing passes to its housing at one instant (model axes, about the bearing centre).
+struct BearingLoads {
+  Eigen::Vector3d force_n[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};      ///< gear 1, 2
+  Eigen::Vector2d moment_n_m[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};   ///< tilt x, y
+};
 
 /// Elastic modes of the driver relative to its hub (see the top comment). Gear-fixed axes.
 struct FlexibleDriverModes {
@@ -114,12 +148,26 @@ class GearPairModel {
   /// gear 1 (the damper's resultant): force on its centre (x, y) [N] and torque about its
   /// axis in its sense of rotation [N m]; with a flexible driver, external_modal_force (N
   /// values, gear-fixed nodal loads' Phi^T F, e.g. the particles'; null: none).
+  /// external_axial_tilt: the external axial force [N] and tilting moments (x, y) [N m]
+  /// about the driver's bearing centre, inertial axes (the particles').
   void rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
            const Eigen::Vector2d& external_force_n = Eigen::Vector2d::Zero(),
-           double external_torque_n_m = 0, const Eigen::VectorXd* external_modal_force = nullptr) const;
+           double external_torque_n_m = 0, const Eigen::VectorXd* external_modal_force = nullptr,
+           const Eigen::Vector3d& external_axial_tilt = Eigen::Vector3d::Zero()) const;
 
+  /// With a flexible driver: includes the rim's elastic displacement (top comment).
   double dynamic_transmission_error_m(double t, const Eigen::VectorXd& z) const;
   double mesh_force_n(double t, const Eigen::VectorXd& z) const;
+  /// The loads each bearing passes to its housing (top comment), with the same external
+  /// axial and tilting load as rhs().
+  BearingLoads bearing_loads(double t, const Eigen::VectorXd& z,
+                             const Eigen::Vector3d& external_axial_tilt = Eigen::Vector3d::Zero()) const;
+  /// Acceleration [m/s^2] at the bearing-cap sensor in the sensor's axes (params().sensor),
+  /// from dz = rhs(t, z).
+  Eigen::Vector3d bearing_cap_acceleration(const Eigen::VectorXd& dz) const;
+  /// Acceleration of gear `gear`'s centre (x, y; z = its housing's axial acceleration, the
+  /// gear riding axially on its bearing) [m/s^2], model axes, from dz = rhs(t, z).
+  Eigen::Vector3d gear_centre_acceleration(int gear, const Eigen::VectorXd& dz) const;
   /// Times in (t0, t1) where k(t) jumps (contact changes), ascending.
   std::vector<double> stiffness_jumps(double t0, double t1) const;
   /// Static state under the load torque with the mean stiffness (good initial condition);
@@ -128,11 +176,21 @@ class GearPairModel {
 
  private:
   void flexible_rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz, double mesh_force_n,
-                    const Eigen::Vector3d& driver_force, const Eigen::VectorXd* external_modal_force) const;
+                    const Eigen::VectorXd& mesh_modal_force_per_n, const Eigen::Vector3d& driver_force,
+                    const Eigen::VectorXd* external_modal_force) const;
   double total_angle_rad(double t, const Eigen::VectorXd& z) const;
+  /// Mesh force with the flexible driver's elastic term; g = its mesh modal force per N
+  /// at the current angle (empty without a flexible driver).
+  double mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g) const;
+  double rigid_transmission_error_m(double t, const Eigen::VectorXd& z) const;
+  /// Radial bearing force on the housing of gear i (x, y) [N].
+  Eigen::Vector2d radial_bearing_force(int gear, const Eigen::VectorXd& z) const;
+  BearingLoads bearing_loads_with(const Eigen::VectorXd& z, double mesh_force_n,
+                                  const Eigen::Vector3d& external_axial_tilt) const;
 
   GearPairParams p_;
   double rb1_, rb2_;
+  Eigen::Vector2d pitch1_, pitch2_;  ///< pitch point from each gear centre, model axes [m]
   std::shared_ptr<const FlexibleDriverModes> flex_;
 };
 

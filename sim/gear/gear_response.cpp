@@ -15,7 +15,7 @@ GearResponse simulate_gear_response(const GearPairModel& m, const GearResponseOp
   const double fm = m.mesh_frequency_hz();
   DormandPrince dp([&m](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { m.rhs(t, y, dy); },
                    {opt.rtol, 1e-15, 0.125 / fm});
-  Eigen::VectorXd z = m.static_state(), dz(2 * dof_count);
+  Eigen::VectorXd z = m.static_state(), dz(m.state_size());
   auto advance = [&](double t0, double t1) {
     double a = t0;
     for (double j : m.stiffness_jumps(t0, t1)) {
@@ -30,17 +30,14 @@ GearResponse simulate_gear_response(const GearPairModel& m, const GearResponseOp
   GearResponse r;
   r.sample_rate_hz = opt.sample_rate_hz;
   const auto n = static_cast<std::size_t>(std::llround(opt.duration_s * opt.sample_rate_hz));
-  r.acceleration_xyz.reserve(3 * n);
-  const int xd = opt.sensor_gear == 1 ? x1 : x2, yd = opt.sensor_gear == 1 ? y1 : y2;
+  r.sensors.reserve(n);
   double t = warmup_s;
   for (std::size_t k = 0; k < n; ++k) {
     const double tk = warmup_s + static_cast<double>(k) / opt.sample_rate_hz;
     if (tk > t) advance(t, tk);
     t = tk;
     m.rhs(t, z, dz);
-    r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + xd]));
-    r.acceleration_xyz.push_back(static_cast<float>(dz[dof_count + yd]));
-    r.acceleration_xyz.push_back(0.0f);
+    r.sensors.push(m, opt.sensor_gear, t, z, dz);
     r.mesh_force_n.push_back(m.mesh_force_n(t, z));
     r.transmission_error_m.push_back(m.dynamic_transmission_error_m(t, z));
     if (progress && k % 256 == 0) progress(t - warmup_s, opt.duration_s);

@@ -1,7 +1,8 @@
 #pragma once
 // Steady-state response of the gear pair alone (no particles): integrates the model
 // through a warm-up of whole driver revolutions, then samples the gear-centre
-// accelerations [m/s^2] of the chosen gear at a fixed output rate, together with the
+// accelerations [m/s^2] of the chosen gear, the bearing-cap sensor and the bearing forces
+// at a fixed output rate, together with the
 // mesh force [N] and the dynamic transmission error [m]. Accelerations come from the
 // equations of motion at each sample (not differentiated numerically). This is the
 // no-particle baseline that the coupled simulation extends.
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "sim/gear/gear_pair_model.hpp"
+#include "sim/gear/sensor_record.hpp"
 
 namespace pdrig::sim::gear {
 
@@ -23,7 +25,7 @@ struct GearResponseOptions {
 
 struct GearResponse {
   double sample_rate_hz = 0;
-  std::vector<float> acceleration_xyz;  ///< interleaved x (across LOA), y (along LOA), z (axial, 0)
+  SensorRecord sensors;                 ///< gear centre, bearing cap, bearing forces (sensor_record.hpp)
   std::vector<double> mesh_force_n;
   std::vector<double> transmission_error_m;
   std::size_t steps = 0, rejected = 0;

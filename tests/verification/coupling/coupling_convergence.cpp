@@ -99,42 +99,57 @@ class AbsorberSubsystem final : public coupling::DamperSubsystem {
 };
 
 /// Monolithic reference: gear pair + absorber as one ODE, sampled at the output rate.
+/// With a flexible driver its modal states are part of the gear state (state_size()).
 std::vector<double> monolithic(const gear::GearPairModel& m, Absorber a, double warmup, double duration, double fs) {
-  const int n = gear::dof_count;
+  const int n = gear::dof_count, ns = m.state_size();
   gear::DormandPrince dp(
       [&](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-        Eigen::VectorXd z = y.head(2 * n), dz(2 * n);
+        Eigen::VectorXd z = y.head(ns), dz(ns);
         const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
-        const Eigen::Vector2d ud(y[2 * n], y[2 * n + 1]), vd(y[2 * n + 2], y[2 * n + 3]);
+        const Eigen::Vector2d ud(y[ns], y[ns + 1]), vd(y[ns + 2], y[ns + 3]);
         const Eigen::Vector2d f = a.k * (u - ud) + a.c * (v - vd);
         m.rhs(t, z, dz, -f, 0);
         dy.resize(y.size());
-        dy.head(2 * n) = dz;
-        dy.segment<2>(2 * n) = vd;
-        dy.segment<2>(2 * n + 2) = f / a.m;
+        dy.head(ns) = dz;
+        dy.segment<2>(ns) = vd;
+        dy.segment<2>(ns + 2) = f / a.m;
       },
       {1e-11, 1e-18, 1e-5});
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * n + 4);
-  y.head(2 * n) = m.static_state();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(ns + 4);
+  y.head(ns) = m.static_state();
   dp.advance(0, warmup, y);
   std::vector<double> out;
-  Eigen::VectorXd dz(2 * n);
+  Eigen::VectorXd dz(ns);
   for (int k = 1; k <= std::lround(duration * fs); ++k) {
     const double t0 = warmup + (k - 1) / fs, t1 = warmup + k / fs;
     dp.advance(t0, t1, y);
     const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
-    const Eigen::Vector2d f = a.k * (u - y.segment<2>(2 * n)) + a.c * (v - y.segment<2>(2 * n + 2));
-    Eigen::VectorXd z = y.head(2 * n);
+    const Eigen::Vector2d f = a.k * (u - y.segment<2>(ns)) + a.c * (v - y.segment<2>(ns + 2));
+    Eigen::VectorXd z = y.head(ns);
     m.rhs(t1, z, dz, -f, 0);
     out.push_back(dz[n + gear::y1]);
   }
   return out;
 }
 
-}  // namespace
+/// Two elastic modes of the driver relative to its hub (a torsional one at 2 kHz carrying
+/// 60 % of the inertia, a lateral one at 4.3 kHz), with a constant mesh modal force: the
+/// shape of the paper gear's lowest modes without an FE model.
+std::shared_ptr<gear::FlexibleDriverModes> synthetic_modes(const gear::GearPairParams& p) {
+  auto f = std::make_shared<gear::FlexibleDriverModes>();
+  f->omega_rad_per_s = Eigen::Vector2d(2 * M_PI * 2000, 2 * M_PI * 4300);
+  f->zeta = Eigen::Vector2d(0.02, 0.02);
+  f->hub_participation = Eigen::MatrixXd::Zero(2, 3);
+  f->hub_participation(0, 2) = std::sqrt(0.6 * p.driver.inertia_kg_m2);
+  f->hub_participation(1, 0) = std::sqrt(0.5 * p.driver.mass_kg);
+  const double rb1 = p.geometry.base_radius_m(1);
+  const Eigen::Vector2d g(-rb1 * f->hub_participation(0, 2) / (0.6 * p.driver.inertia_kg_m2), 0.05 / std::sqrt(p.driver.mass_kg));
+  f->mesh_modal_force_per_n = [g](double, Eigen::VectorXd& out) { out = g; };
+  return f;
+}
 
-TEST(Coupling, staggered_loop_converges_at_first_order_to_the_monolithic_solution) {
-  gear::GearPairModel m(pair_params());
+// The staggered loop against the monolithic solution of the same model (docstring above).
+void check_first_order_convergence(const gear::GearPairModel& m, double tolerance_finest) {
   Absorber a;
   a.k = a.m * std::pow(2 * M_PI * 300, 2);  // tuned to the mesh frequency
   a.c = 2 * 0.1 * std::sqrt(a.k * a.m);
@@ -154,15 +169,22 @@ TEST(Coupling, staggered_loop_converges_at_first_order_to_the_monolithic_solutio
     o.duration_s = duration;
     o.rtol = 1e-10;
     auto r = coupling::run_coupled(m, sub, o);
-    ASSERT_EQ(r.acceleration_xyz.size(), 3 * ref.size());
+    ASSERT_EQ(r.sensors.gear_centre_xyz.size(), 3 * ref.size());
     double e2 = 0;
-    for (std::size_t k = 0; k < ref.size(); ++k) e2 += std::pow(r.acceleration_xyz[3 * k + 1] - ref[k], 2);
+    for (std::size_t k = 0; k < ref.size(); ++k) e2 += std::pow(r.sensors.gear_centre_xyz[3 * k + 1] - ref[k], 2);
     err.push_back(std::sqrt(e2 / ref.size()) / ref_rms);
     // Work done on the absorber by the gear = -work on the gear.
     energy_error.push_back(std::abs(-r.work_on_gear_j - r.dissipated_j - r.stored_change_j) / r.dissipated_j);
+    if (m.flexible_driver()) {  // the driver's energy identity holds in every run (GearPairModel top comment)
+      const double lhs = r.driver_energy_change_j,
+                   rhs = r.driver_work_in_j - r.driver_modal_damping_j + r.driver_rotation_work_j;
+      EXPECT_NEAR(lhs, rhs, 1e-6 * (std::abs(r.driver_work_in_j) + r.driver_modal_damping_j));
+    }
   }
+  std::printf("relative RMS errors %.4g %.4g %.4g, energy residuals %.4g %.4g %.4g\n", err[0], err[1], err[2],
+              energy_error[0], energy_error[1], energy_error[2]);
   const double order1 = std::log2(err[0] / err[1]), order2 = std::log2(err[1] / err[2]);
-  EXPECT_LT(err[2], 0.05) << "relative RMS error at the finest interval";
+  EXPECT_LT(err[2], tolerance_finest) << "relative RMS error at the finest interval";
   EXPECT_GT(order1, 0.8);
   EXPECT_LT(order1, 1.3);
   EXPECT_GT(order2, 0.8);
@@ -174,5 +196,24 @@ TEST(Coupling, staggered_loop_converges_at_first_order_to_the_monolithic_solutio
   EXPECT_GT(e_order, 0.8);
   EXPECT_LT(e_order, 1.3);
   EXPECT_LT(std::abs(2 * energy_error[2] - energy_error[1]), 2e-3);
-  RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
+  ::testing::Test::RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
+}
+
+}  // namespace
+
+TEST(Coupling, staggered_loop_converges_at_first_order_to_the_monolithic_solution) {
+  check_first_order_convergence(gear::GearPairModel(pair_params()), 0.05);
+}
+
+// The same with a flexible driver in the gear model (its modes monolithic with the gear
+// ODE, GearPairModel::set_flexible_driver, the mesh seeing the rim's elastic displacement),
+// as the two-way FE body runs; the absorber stays staggered, like the DEM: the loop still
+// converges at first order to the one-ODE solution, and the driver's energy identity
+// holds. Same tolerances (the body's modes are far above the mesh band, so the lag's error
+// is the absorber's as before).
+TEST(Coupling, staggered_loop_with_a_flexible_driver_converges_at_first_order_to_the_monolithic_solution) {
+  const gear::GearPairParams p = pair_params();
+  gear::GearPairModel m(p);
+  m.set_flexible_driver(synthetic_modes(p));
+  check_first_order_convergence(m, 0.05);
 }

@@ -24,24 +24,40 @@ TEST(SimCli, gear_baseline_writes_a_simulated_session_with_mesh_harmonics) {
   run_command(pdrig_exe + " sim --quiet --config " + case_file + " --speed-rpm 300,600 --out " + out);
   pdrig::daq::RecordingReader r(out);
   EXPECT_EQ(r.session().source, "simulated");
-  ASSERT_EQ(r.session().runs.size(), 2u);
+  // Two sensors (docs/sim-case.md, "Sensors"): per point a bearing-cap run, then a
+  // gear-centre run; each sensor with its location.
+  ASSERT_EQ(r.session().runs.size(), 4u);
+  ASSERT_EQ(r.session().sensors.size(), 2u);
+  EXPECT_EQ(r.session().sensors[0].id, "sim-bearing-cap");
+  EXPECT_EQ(r.session().sensors[1].id, "sim-gear-centre");
+  EXPECT_NE(r.session().sensors[0].location.find("bearing cap"), std::string::npos);
+  EXPECT_NE(r.session().sensors[1].location.find("centre"), std::string::npos);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.session().runs[i].sensor_id, i < 2 ? "sim-bearing-cap" : "sim-gear-centre");
   EXPECT_EQ(r.session().rig.driver_teeth, 30);
   json a = json::parse(run_command(pdrig_exe + " analyze --json --quiet " + out));
+  // The table takes the bearing-cap runs only: one value per point, no averaging of sensors.
+  EXPECT_EQ(a["table_sensor"], "sim-bearing-cap");
   for (const json& run : a["runs"]) {
     // The transmission error excites orders 1-3 of the mesh frequency (z1 n / 60): the
-    // y axis (along the line of action) must show peaks labelled as mesh harmonics, at
-    // their frequency within one bin.
+    // axis along the line of action (gear centre: y; bearing cap as mounted: x) must show
+    // peaks labelled as mesh harmonics, at their frequency within one bin. Every axis of
+    // the bearing cap is non-zero (z from the misalignment's axial and tilting loads).
+    const bool cap = run["sensor_id"] == "sim-bearing-cap";
     const double fm = 30 * run["speed_rpm"].get<double>() / 60;
     EXPECT_NEAR(run["gear"]["mesh_hz"].get<double>(), fm, 1e-9);
+    if (cap)
+      for (int ax = 0; ax < 3; ++ax) EXPECT_GT(run["axes"][ax]["rms"].get<double>(), 1e-4) << run["label"] << " axis " << ax;
     int mesh_peaks = 0;
-    for (const json& p : run["axes"][1]["peaks"])
+    for (const json& p : run["axes"][cap ? 0 : 1]["peaks"])
       if (p["line"].is_string() && p["line"].get<std::string>().find("GMF") != std::string::npos &&
           p["line"].get<std::string>().find("f") == std::string::npos) {
         ++mesh_peaks;
         EXPECT_NEAR(p["frequency_hz"].get<double>(), p["line_frequency_hz"].get<double>(),
                     run["welch"]["resolution_hz"].get<double>());
       }
-    EXPECT_GE(mesh_peaks, 2) << run["label"];
+    // The bearing cap's strongest lines are the high mesh harmonics (11-13x at 300 rpm) that
+    // its housing's 1.6 kHz resonance amplifies; at least one of orders 1-3 is among them.
+    EXPECT_GE(mesh_peaks, cap ? 1 : 2) << run["label"] << " " << run["sensor_id"];
   }
 }
 
@@ -89,7 +105,7 @@ TEST(SimCli, quick_case_with_particles_records_the_damper) {
   EXPECT_DOUBLE_EQ(a["stiffness_scale"].get<double>(), 0.001);
   EXPECT_GT(a["dissipated_j"].get<double>(), 0.0);
   pdrig::daq::RecordingReader r(out);
-  ASSERT_EQ(r.session().runs.size(), 1u);
+  ASSERT_EQ(r.session().runs.size(), 2u);  // bearing cap, gear centre
   EXPECT_DOUBLE_EQ(r.session().runs[0].filling_rate, 0.88);
   EXPECT_EQ(r.session().runs[0].sample_count, 128);  // 0.02 s at 6400 Hz
 }

@@ -32,11 +32,14 @@ struct Run {
   std::vector<float> samples;
 };
 
-std::vector<Run> read_runs(const std::string& file) {
+/// The runs of one sensor (default: the bearing cap; a simulated session also holds the
+/// same points' sim-gear-centre runs after them, docs/sim-case.md "Sensors").
+std::vector<Run> read_runs(const std::string& file, const std::string& sensor = "sim-bearing-cap") {
   pdrig::daq::RecordingReader r(file);
   std::vector<Run> out;
   for (std::size_t i = 0; i < r.session().runs.size(); ++i) {
     const auto& info = r.session().runs[i];
+    if (info.sensor_id != sensor) continue;
     Run run{info.label, info.speed_rpm, info.filling_rate, std::vector<float>(info.sample_count * 3)};
     auto src = r.open_run(i);
     std::size_t got = 0;
@@ -78,9 +81,10 @@ TEST(SweepCli, parallel_points_equal_sequential_sim_and_feed_analyze) {
                                       " --speed-rpm 600,300 --fill 50% --out " + par);
   EXPECT_NE(log.find("fill-0 baseline added"), std::string::npos) << log;
   expect_same_runs(read_runs(seq), read_runs(par));
+  expect_same_runs(read_runs(seq, "sim-gear-centre"), read_runs(par, "sim-gear-centre"));
 
   json a = json::parse(run_command(pdrig_exe + " analyze --json --quiet " + par));
-  ASSERT_EQ(a["runs"].size(), 4u);
+  ASSERT_EQ(a["runs"].size(), 8u);  // 4 points x 2 sensors; the table takes the bearing cap's
   ASSERT_EQ(a["table"]["best"].size(), 2u) << a["table"].dump();  // one per speed, from the fill-0.5 runs
 }
 
