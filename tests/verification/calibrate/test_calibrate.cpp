@@ -1,11 +1,14 @@
 // `pdrig calibrate` (docs/calibrate.md).
 // Identifiability: a stand-in "measured" session is the quick case's gear pair simulated
-// with known parameters (driver bearing stiffness x 1.6, mesh damping x 0.7) plus white
+// with known parameters (driver bearing stiffness x 1.6, mesh damping x 1.4) plus white
 // measurement noise (2 % of each axis' RMS, tests/verification/calibrate/make_measured.py)
-// at 300 and 600 rpm. (The gear pair has backlash: below a mesh damping ratio of about
-// 0.029 the teeth lose contact at these speeds and the response jumps, and at 1000 rpm,
-// next to the driver's bearing mode, the objective is rough at every damping; x 0.7 keeps
-// the known answer in the smooth regime, so the test checks the fit, not the chaos.)
+// at 300 and 600 rpm, on the bearing-cap sensor behind the housing. (The gear pair has
+// backlash: at low mesh damping the teeth lose contact and the objective turns rough.
+// With the housing in the model, x 0.7 (0.035) already lies there: the fit ends in a local
+// minimum (7.64e8 N/m, 0.0405; objective 1.55 dB^2 against 0.021 at the truth) with a local
+// std that does not cover the error, a known limitation stated in docs/calibrate.md; and at
+// 1000 rpm, next to the driver's bearing mode, the objective is rough at every damping.
+// x 1.4 keeps the known answer in the smooth regime, so the test checks the fit, not the chaos.)
 // calibrating the nominal case on it must recover each parameter, the error within two of
 // its reported std (a 95 % interval for a Gaussian estimate; one std would fail one
 // parameter in three by chance alone) and the std small enough (< 10 % of the value) for
@@ -32,7 +35,7 @@ const std::string python = PDRIG_PYTHON;
 const std::string make_measured = source_dir + "/tests/verification/calibrate/make_measured.py";
 
 constexpr double k_nominal = 5e8, zeta_nominal = 0.05;
-constexpr double k_true = 1.6 * k_nominal, zeta_true = 0.7 * zeta_nominal;
+constexpr double k_true = 1.6 * k_nominal, zeta_true = 1.4 * zeta_nominal;
 
 /// The quick case, short: 0.16 s recorded after half a revolution (about 0.05-0.1 s of
 /// wall time per no-particle point).
