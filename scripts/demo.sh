@@ -27,8 +27,9 @@ trap 'kill "$serve_pid" 2>/dev/null || true' EXIT
 for _ in $(seq 100); do [ -s "$live/ports.json" ] && break; sleep 0.1; done
 port_of() { grep -o "\"$1\": [0-9]*" "$live/ports.json" | grep -o '[0-9]*$'; }
 http() {  # METHOD PATH [BODY]: the response body
+  local body="${3:-}"
   exec 3<>"/dev/tcp/127.0.0.1/$(port_of http_port)"
-  printf '%s %s HTTP/1.0\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n%s' "$1" "$2" "${#3}" "${3:-}" >&3
+  printf '%s %s HTTP/1.0\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n%s' "$1" "$2" "${#body}" "$body" >&3
   sed '1,/^\r$/d' <&3
   exec 3<&-
 }
