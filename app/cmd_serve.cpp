@@ -1,5 +1,5 @@
 // pdrig serve: the live acquisition daemon. Loads the rig config, opens the sensor
-// listeners (TCP binary, TCP text, UDP) and the HTTP server, records into one live
+// listeners (TCP binary, TCP text, UDP, optionally an MQTT subscriber) and the HTTP server, records into one live
 // session file, and on SIGINT/SIGTERM stops accepting, lets open streams drain,
 // flushes and closes the file cleanly.
 #include <signal.h>
@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "app/cli.hpp"
@@ -38,11 +39,12 @@ int run_serve(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig serve --config RIG.json [options]\n\n"
       "Live acquisition daemon: sensors stream binary frames (TCP or UDP) or text lines\n"
-      "(TCP) as described in docs/stream-protocol.md; runs are started and stopped via\n"
-      "the HTTP API, the dashboard (http://127.0.0.1:<http_port>/) or control messages\n"
-      "in the stream. Everything is recorded into one live HDF5 session file in the\n"
-      "recording folder (flushed at least once a second; complete = 1 after a clean stop),\n"
-      "with a journal from which `pdrig recover` rebuilds a session cut by a crash.\n"
+      "(TCP) as described in docs/stream-protocol.md, or through an MQTT broker\n"
+      "(listen.mqtt: the daemon subscribes to topics carrying either); runs are started\n"
+      "and stopped via the HTTP API, the dashboard (http://127.0.0.1:<http_port>/) or\n"
+      "control messages in the stream. Everything is recorded into one live HDF5 session\n"
+      "file in the recording folder (flushed at least once a second; complete = 1 after a\n"
+      "clean stop), with a journal from which `pdrig recover` rebuilds a session cut by a crash.\n"
       "With a \"simulation\" object in the config, the live twin simulates the session's test\n"
       "points in child processes and overlays them on the live view (docs/live-twin.md).\n"
       "Stop with SIGINT or SIGTERM (running simulations are stopped, finished points kept).";
@@ -89,6 +91,12 @@ int run_serve(int argc, char** argv) {
   lo.max_connections = cfg.max_connections;
   lo.idle_timeout_s = cfg.idle_timeout_s;
   daq::stream::StreamListener listener(stream_io, acq, lo);
+  // MQTT (listen.mqtt): the subscriber's sink calls run on stream_io like the sockets'.
+  std::optional<daq::stream::MqttListener> mqtt;
+  if (cfg.mqtt) {
+    cfg.mqtt->log = [&log](const std::string& m) { log.log(server::Level::info, "mqtt", m); };
+    mqtt.emplace(acq, *cfg.mqtt, &stream_io);
+  }
   server::HttpServer http(http_io, acq, log, cfg.address, cfg.http_port, cfg.token, twin.get());
 
   // Wait briefly for the recorder to name the session file, so the port file has it.
@@ -134,6 +142,7 @@ int run_serve(int argc, char** argv) {
     log.log(server::Level::info, "serve", std::string("signal ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
                                               ": draining open streams, then closing the session file");
     listener.stop_accepting();
+    if (mqtt) mqtt->stop();
     *deadline = std::chrono::steady_clock::now() +
                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(cfg.shutdown_grace_s));
     wait_drained();

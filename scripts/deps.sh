@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libfftw3-dev libhdf5-dev libboost-dev libboost-program-options-dev
-  nlohmann-json3-dev libgtest-dev libmatio-dev libsndfile1-dev
+  nlohmann-json3-dev libgtest-dev libmatio-dev libsndfile1-dev libmosquitto-dev mosquitto
   hdf5-tools python3-numpy python3-scipy python3-h5py python3-yaml
   libgmsh-dev gmsh libspectra-dev libsuitesparse-dev libopenblas0-pthread libopenmpi-dev openmpi-bin libnlopt-cxx-dev
   calculix-ccx liggghts chromium libxml2-utils rsync clang libclang-rt-14-dev python3-vtk9 libjs-dygraphs

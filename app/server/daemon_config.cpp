@@ -12,6 +12,37 @@ bool is_loopback(const std::string& address) {
   return !ec && a.is_loopback();
 }
 
+namespace {
+
+/// listen.mqtt (docs/stream-protocol.md, "MQTT"): broker, topics, QoS, TLS, credentials.
+daq::stream::MqttOptions load_mqtt(const config::Params& m) {
+  daq::stream::MqttOptions o;
+  o.host = m.text("host");
+  o.port = static_cast<int>(m.integer_in("port", 1, 65535));
+  o.client_id = m.text_or("client_id", "pdrig-serve");
+  if (m.has("qos")) o.qos = static_cast<int>(m.integer_in("qos", 0, 2));
+  for (const auto& t : m.children("topics")) {
+    daq::stream::MqttTopic topic;
+    topic.topic = t.text("topic");
+    topic.encoding = t.choice_or("encoding", {"binary", "text"}, "binary");
+    t.finish();
+    o.topics.push_back(std::move(topic));
+  }
+  if (o.topics.empty()) m.fail("topics", "at least one {\"topic\": ..., \"encoding\": \"binary\"|\"text\"}");
+  o.username = m.text_or("username", "");
+  o.password = m.text_or("password", "");
+  o.tls_ca_file = m.text_or("tls_ca_file", "");
+  o.tls_cert_file = m.text_or("tls_cert_file", "");
+  o.tls_key_file = m.text_or("tls_key_file", "");
+  if (m.has("keepalive_s")) o.keepalive_s = static_cast<int>(m.integer_in("keepalive_s", 5, 3600));
+  if (m.has("reconnect_min_s")) o.reconnect_min_s = m.number_in("reconnect_min_s", 1, 3600);
+  if (m.has("reconnect_max_s")) o.reconnect_max_s = m.number_in("reconnect_max_s", o.reconnect_min_s, 3600);
+  m.finish();
+  return o;
+}
+
+}  // namespace
+
 DaemonConfig load_daemon_config(const std::filesystem::path& file) {
   const auto p = config::Params::load_file(file);
   DaemonConfig c;
@@ -45,6 +76,7 @@ DaemonConfig load_daemon_config(const std::filesystem::path& file) {
       l.fail("token", "a token of at least 16 characters: required when listen.address is not loopback");
     c.max_connections = static_cast<std::size_t>(l.integer_in("max_connections", 1, 100000));
     c.idle_timeout_s = l.number_in("idle_timeout_s", 0.1, 86400);
+    if (auto m = l.optional_child("mqtt")) c.mqtt = load_mqtt(*m);
     l.finish();
   }
   if (auto lim = p.optional_child("limits")) {

@@ -4,15 +4,15 @@
 // expected, and unknown keys are rejected.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <optional>
 
 #include "app/server/simulation_config.hpp"
 #include "config/analysis_config.hpp"
 #include "daq/recorder/recorder_config.hpp"
 #include "daq/session.hpp"
+#include "daq/stream/mqtt_listener.hpp"
 
 namespace pdrig::app::server {
 
@@ -43,6 +43,7 @@ struct DaemonConfig {
   std::string schedule_sensor;            ///< first_sample: the sensor whose clock counts
   std::vector<ScheduledRun> schedule;     ///< in time order, not overlapping
   std::optional<SimulationConfig> simulation;  ///< the live twin ("simulation", optional)
+  std::optional<daq::stream::MqttOptions> mqtt;  ///< listen.mqtt: subscribe on a broker
 };
 
 DaemonConfig load_daemon_config(const std::filesystem::path& file);

@@ -20,3 +20,10 @@ pdrig_test(test_grafana_metrics LABEL verification
   SOURCES test_grafana_metrics.cpp
   LIBS Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_grafana_metrics pdrig)
+pdrig_test(test_mqtt_listener LABEL verification
+  SOURCES test_mqtt_listener.cpp
+  LIBS pdrig::daq_stream PkgConfig::MOSQUITTO Threads::Threads)
+pdrig_test(test_mqtt_daemon LABEL verification
+  SOURCES test_mqtt_daemon.cpp
+  LIBS pdrig::daq PkgConfig::MOSQUITTO Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_mqtt_daemon pdrig)
