@@ -83,6 +83,8 @@ PointProcess::PointProcess(const std::vector<std::string>& argv, const std::stri
     ::_exit(127);
   }
   ::setpgid(pid_, pid_);  // also here: no race with a kill before the child ran
+  // Also here: once the supervisor reports the child running, it already runs at `nice`.
+  ::setpriority(PRIO_PROCESS, static_cast<id_t>(pid_), nice);
   ::close(p[1]);
   fd_ = p[0];
   ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) | O_NONBLOCK);
