@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include "config/params.hpp"
@@ -48,203 +50,309 @@ gear::GearPairParams quick_pair(double rpm) {
 
 }  // namespace
 
-// Oracle: the whole FE body (no clamp) on springs at the bore nodes, solved by sim/fem's
-// solve_modes (60 modes). Each of the n bore nodes gets (k / n) I in-plane and (k_a / n) axially,
-// so a rigid hub shift meets k in x and y and a rigid rotation k_th = sum (k / n)|r_i|^2;
-// the bore is held rigid in-plane by a penalty (the reduced model's hub is rigid). The
-// monolithic model, linearised (the mesh out of contact: backlash 1 mm, no transmission
-// error, no load, no mesh damping; undamped), with M_rr = the FE body's R^T M R and the same
-// k, k_th (bearing, motor stiffness), is then exactly the Rayleigh-Ritz reduction of that FE
-// body on the basis {rigid x, y, rot z} + N clamped modes (Phi^T K_spring R = 0: the modes
-// vanish at the bore; R carries no strain), so its frequencies are upper bounds converging
-// as N grows; mode truncation is the only difference. The lowest six in-plane reduced modes
-// (rigid torsion 84 Hz, the lateral pair 307 Hz, the first coupled elastic torsion 6275 Hz
-// and lateral pair 6.43 kHz, which the hub participation L = Phi^T M R lifts far above the
-// clamped 2054 / 4352 Hz) must each match an FE mode (mass-weighted MAC > 0.99 over its
-// degenerate cluster) within 0.5 % at N = 40 (measured: <= 0.19 %, the lateral elastic
-// pair's truncation, 12.5 % at N = 12), lie above it up to 1e-4 (Ritz bound; penalty), and
-// not be worse than at N = 12. A control with L = 0 (hub and modes uncoupled) must miss by
-// more than 10 % (it misses by a factor of 20): the test sees the coupling.
-//
-// With the mesh in contact (second test): the driven gear held (its DOFs are not in the
-// linearisation) and a constant mesh stiffness k_m = 1e9 N/m, the FE body gets the mesh
-// spring k_m w w^T, w^T u = the rim's displacement along the line of action at the pitch
-// point (the rim nodes and weights that carry the mesh force, FlexibleBodyModel::rim_weights).
-// The reduced model's mesh then sees y1 + r_b1 th1 - g^T eta (GearPairModel top comment);
-// the same Ritz argument holds, up to the rim's lever r_rim cos(a) against the model's
-// r_b1 (printed: 3e-4 for this mesh) and the chord of the interpolation (< 1e-3), which the
-// 0.5 % tolerance covers. The stiffness coupling this checks is what the two-way runs before
-// session 4 lacked (the mesh held the hub but pushed the modes).
-static void compare_with_fe_body(double mesh_stiffness_n_per_m) {
-  const auto spec = paper_spec(24, 0.035, "tet10");
-  const fem::Mesh mesh = fem::make_gear_body_mesh(spec.gear);
-  const fem::DofMap all = fem::DofMap::fix_nodes(mesh.node_count(), {});
-  fem::SystemMatrices sys = fem::assemble(mesh, spec.material, all);
-  const auto weights_model = coupling::build_flexible_body_model(mesh, paper_spec(3, 0.035, "tet10"));
-  const double alpha = quick_pair(300).geometry.working_pressure_angle_rad();
-  if (mesh_stiffness_n_per_m > 0) {
-    std::vector<std::pair<int, double>> w;
-    weights_model->rim_weights(alpha, w);
-    std::vector<Eigen::Triplet<double>> trip;
-    double lever = 0;
-    for (const auto& [i, xi] : w) {
-      lever += xi * mesh.nodes_m[weights_model->load_nodes[i]].x();
-      for (const auto& [j, xj] : w) {
-        const int ra = all.free_of_full[3 * weights_model->load_nodes[i] + 1];
-        const int cb = all.free_of_full[3 * weights_model->load_nodes[j] + 1];
-        if (ra >= cb) trip.emplace_back(ra, cb, mesh_stiffness_n_per_m * xi * xj);
-      }
+// What the two checks below compare. Oracle: the whole FE body (no clamp), solved by sim/fem's
+// solve_modes (60 modes), with
+//  - the bore held rigid in-plane by a penalty kappa (I - Q Q^T) on the bore DOFs (Q an
+//    orthonormal basis of the rigid x, y, rot-z motions restricted to them; kappa 1e14 N/m ~
+//    1e4 x the bore's own stiffness E h): the reduced model's hub is rigid and has no axial or
+//    tilt DOF;
+//  - the bearing and the motor as springs on the bore's rigid coordinates a = (x, y, th),
+//    a = P u_bore with P = (R_b^T R_b)^-1 R_b^T (the least-squares rigid fit), energy
+//    1/2 a^T diag(k, k, k_th) a: exactly the lumped model's bearing (k) and motor (k_th),
+//    whatever the (unstructured) spacing of the bore nodes. (Until session 6 the oracle put
+//    k / n on each bore node; their centre lies off the axis on this mesh, which couples
+//    bearing and rotation, -1.7e5 N/rad against the mesh's 1.4e8: that term, not the
+//    reduced model, put the lowest mode with the mesh in contact 0.6 % below the Ritz value.)
+//  - with the mesh in contact, the mesh spring k_m w w^T, w^T u = the rim's displacement
+//    along the line of action at the pitch point (the rim nodes and weights that carry the
+//    mesh force, FlexibleBodyModel::rim_weights); the driven gear is held (its DOFs are not
+//    in the linearisation), k_m constant.
+// The reduced model is the monolithic gear model linearised about rest (no transmission
+// error, load, damping or friction; backlash 1 mm without the mesh, 0 with it) with M_rr =
+// the FE body's R^T M R and the same k, k_th, k_m. It is then the Rayleigh-Ritz reduction of
+// the oracle on the basis B = [R (rigid x, y, rot z), Phi (N clamped modes)]: Phi vanishes
+// on the bore (no penalty or bearing energy), R carries no strain, the mesh's line-of-action
+// displacement is y1 + r_b1 th1 - g^T eta. Three checks follow from that:
+//  1. every reduced frequency equals the explicit Ritz projection's (B^T K B, B^T M B from
+//     the assembled FE matrices, not from the model's L, g or M_rr) to 1e-4: the remaining
+//     difference is the rim lever (interpolated rim nodes against the model's r_b1: 4e-5
+//     for this mesh, printed); a wrong M_rr, L, sign or spring placement shows here;
+//  2. Ritz bound (Poincare separation): the i-th reduced frequency (all modes, in order) is
+//     >= the oracle's i-th, to 1e-6 (the eigensolver's tolerance);
+//  3. the six lowest in-plane reduced modes each match an FE mode (mass-weighted MAC > 0.99
+//     over its degenerate cluster) within 0.5 % at N = 40 and are no worse than at N = 12;
+//     without the mesh: rigid torsion 84 Hz, the lateral pair 307 Hz, the coupled elastic
+//     torsion 6275 Hz and lateral pair 6.43 kHz (the hub participation L = Phi^T M R lifts
+//     them far above the clamped 2054 / 4352 Hz; 12.5 % off at N = 12). With the mesh, one
+//     mode converges slowly: the hub's mesh mode (y and torsion against k_m, 1039 Hz), 7.8 %
+//     high at N = 12 and 5.3 % at N = 40. That is the modal truncation's missing static
+//     compliance at the contact, c_res = c_FE - sum_r g_r^2 / omega_r^2 (c_FE = w^T K_cl^-1 w
+//     of the clamped body by a direct sparse solve): the 8 rim nodes carrying k_m feel a
+//     local flexibility that global modes resolve only slowly. The residual-flexibility
+//     (static correction) form of the same reduced model, k_m in series with c_res, must
+//     then match that FE mode within the same 0.5 %: the 5 % is truncation, not a model error.
+// A control with L = 0 (hub and modes uncoupled) must miss by more than 10 % (it misses by a
+// factor of 20 without the mesh): the check sees the coupling.
+namespace {
+
+struct FeOracle {
+  fem::SystemMatrices sys;
+  std::array<Eigen::VectorXd, 3> rigid_full;  // R: rigid x, y, rot z over all DOFs
+  Eigen::Matrix3d mrr;
+  fem::ModalResult modes;
+};
+
+// Adds the dense symmetric block `blk` on the full DOFs `dof` to the lower-stored matrix.
+void add_dense_lower(fem::SparseMatrix& a, const fem::DofMap& dofs, const std::vector<int>& dof,
+                     const Eigen::MatrixXd& blk) {
+  std::vector<Eigen::Triplet<double>> trip;
+  for (std::size_t i = 0; i < dof.size(); ++i)
+    for (std::size_t j = 0; j < dof.size(); ++j) {
+      const int ra = dofs.free_of_full[dof[i]], cb = dofs.free_of_full[dof[j]];
+      if (ra >= cb && blk(i, j) != 0) trip.emplace_back(ra, cb, blk(i, j));
     }
-    fem::SparseMatrix km(sys.stiffness.rows(), sys.stiffness.cols());
-    km.setFromTriplets(trip.begin(), trip.end());
-    sys.stiffness += km;
+  fem::SparseMatrix b(a.rows(), a.cols());
+  b.setFromTriplets(trip.begin(), trip.end());
+  a += b;
+}
+
+// The rim's line-of-action (y) DOFs and weights at the pitch point (theta = 0).
+std::pair<std::vector<int>, Eigen::VectorXd> mesh_contact(const FlexibleBodyModel& wm, double alpha) {
+  std::vector<std::pair<int, double>> w;
+  wm.rim_weights(alpha, w);
+  std::vector<int> dof;
+  Eigen::VectorXd x(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    dof.push_back(3 * wm.load_nodes[w[i].first] + 1);
+    x[static_cast<Eigen::Index>(i)] = w[i].second;
+  }
+  return {dof, x};
+}
+
+FeOracle fe_oracle(const fem::Mesh& mesh, const FlexibleBodyModel& wm, double alpha, double k, double kth, double km) {
+  FeOracle o;
+  const fem::DofMap all = fem::DofMap::fix_nodes(mesh.node_count(), {});
+  o.sys = fem::assemble(mesh, paper_spec(3, 0.035, "tet10").material, all);
+  if (km > 0) {
+    const auto [dof, w] = mesh_contact(wm, alpha);
+    add_dense_lower(o.sys.stiffness, all, dof, km * w * w.transpose());
+    double lever = 0;
+    for (std::size_t i = 0; i < dof.size(); ++i) lever += w[static_cast<Eigen::Index>(i)] * mesh.nodes_m[dof[i] / 3].x();
     const double rb1 = quick_pair(300).geometry.base_radius_m(1);
-    std::printf("mesh spring %.3g N/m on %zu rim nodes: lever %.6f m against r_b1 %.6f m (%+.2e)\n",
-                mesh_stiffness_n_per_m, w.size(), lever, rb1, lever / rb1 - 1);
+    std::printf("mesh spring %.3g N/m on %zu rim nodes: lever %.6f m against r_b1 %.6f m (%+.2e)\n", km, dof.size(),
+                lever, rb1, lever / rb1 - 1);
   }
   const std::vector<int>& bore = mesh.node_set("bore");
-  const double k = 2e8, ka = 1e9;  // soft bearings: the elastic modes are nearly free-free
-  double kth = 0;
-  std::vector<fem::NodeSpring> springs;
-  for (int v : bore) {
-    const double n = static_cast<double>(bore.size());
-    Eigen::Matrix3d s = (k / n) * Eigen::Matrix3d::Identity();
-    s(2, 2) = ka / n;
-    springs.push_back({v, s});
-    const Eigen::Vector3d& x = mesh.nodes_m[v];
-    kth += (k / n) * (x.x() * x.x() + x.y() * x.y());
-  }
-  fem::add_springs(sys, springs);
-  // The bore held rigid in-plane, as the hub of the reduced model: penalty
-  // kappa (I - Q Q^T) on the bore DOFs, Q an orthonormal basis of the rigid x, y, rot-z
-  // motions restricted to them (kappa 1e14 N/m ~ 1e4 x the bore's own stiffness E h: the
-  // constraint is met to ~1e-4, its frequency effect below 1e-4).
-  {
-    const int nb = static_cast<int>(bore.size());
-    Eigen::MatrixXd q(3 * nb, 3);
-    for (int i = 0; i < nb; ++i)
-      for (int d = 0; d < 3; ++d) q.block<3, 1>(3 * i, d) = rigid(mesh.nodes_m[bore[i]], d);
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(q);
-    const Eigen::MatrixXd qo = qr.householderQ() * Eigen::MatrixXd::Identity(3 * nb, 3);
-    const Eigen::MatrixXd pen = 1e14 * (Eigen::MatrixXd::Identity(3 * nb, 3 * nb) - qo * qo.transpose());
-    std::vector<Eigen::Triplet<double>> trip;
-    for (int a = 0; a < 3 * nb; ++a)
-      for (int b = 0; b < 3 * nb; ++b) {
-        const int ra = all.free_of_full[3 * bore[a / 3] + a % 3], cb = all.free_of_full[3 * bore[b / 3] + b % 3];
-        if (ra >= cb) trip.emplace_back(ra, cb, pen(a, b));
-      }
-    fem::SparseMatrix p(sys.stiffness.rows(), sys.stiffness.cols());
-    p.setFromTriplets(trip.begin(), trip.end());
-    sys.stiffness += p;
-  }
+  const int nb = static_cast<int>(bore.size());
+  std::vector<int> bore_dof;
+  Eigen::MatrixXd rb(3 * nb, 3);
+  for (int i = 0; i < nb; ++i)
+    for (int d = 0; d < 3; ++d) {
+      bore_dof.push_back(3 * bore[i] + d);
+      rb.block<3, 1>(3 * i, d) = rigid(mesh.nodes_m[bore[i]], d);
+    }
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(rb);
+  const Eigen::MatrixXd qo = qr.householderQ() * Eigen::MatrixXd::Identity(3 * nb, 3);
+  const Eigen::MatrixXd p = (rb.transpose() * rb).ldlt().solve(rb.transpose());  // a = P u_bore
+  const Eigen::MatrixXd bearing = p.transpose() * Eigen::Vector3d(k, k, kth).asDiagonal() * p;
+  add_dense_lower(o.sys.stiffness, all, bore_dof,
+                  1e14 * (Eigen::MatrixXd::Identity(3 * nb, 3 * nb) - qo * qo.transpose()) + bearing);
   fem::ModalOptions mo;
   mo.modes = 60;
-  const fem::ModalResult fe = fem::solve_modes(sys, mesh, mo);
-  // R^T M R of the whole body (the reduced model's M_rr).
-  Eigen::Matrix3d mrr;
-  std::array<Eigen::VectorXd, 3> r;
+  o.modes = fem::solve_modes(o.sys, mesh, mo);
   for (int d = 0; d < 3; ++d) {
-    r[d] = Eigen::VectorXd::Zero(3 * mesh.node_count());
-    for (std::size_t v = 0; v < mesh.node_count(); ++v) r[d].segment<3>(3 * v) = rigid(mesh.nodes_m[v], d);
+    o.rigid_full[d] = Eigen::VectorXd::Zero(3 * mesh.node_count());
+    for (std::size_t v = 0; v < mesh.node_count(); ++v) o.rigid_full[d].segment<3>(3 * v) = rigid(mesh.nodes_m[v], d);
   }
   for (int d = 0; d < 3; ++d)
-    for (int e = 0; e < 3; ++e) mrr(d, e) = r[d].dot(fem::symmetric_product(sys.mass, r[e]));
+    for (int e = 0; e < 3; ++e) o.mrr(d, e) = o.rigid_full[d].dot(fem::symmetric_product(o.sys.mass, o.rigid_full[e]));
+  return o;
+}
+
+// Frequencies [rad/s] of the explicit Ritz projection of the oracle on B = [R, Phi], ascending.
+Eigen::VectorXd ritz_frequencies(const FeOracle& o, const FlexibleBodyModel& model) {
+  const Eigen::Index n = model.basis.shapes_full.cols(), nd = 3 + n;
+  Eigen::MatrixXd b(o.rigid_full[0].size(), nd);
+  for (int d = 0; d < 3; ++d) b.col(d) = o.rigid_full[d];
+  b.rightCols(n) = model.basis.shapes_full;
+  Eigen::MatrixXd kb(nd, nd), mb(nd, nd);
+  for (Eigen::Index j = 0; j < nd; ++j) {
+    kb.col(j) = b.transpose() * fem::symmetric_product(o.sys.stiffness, b.col(j));
+    mb.col(j) = b.transpose() * fem::symmetric_product(o.sys.mass, b.col(j));
+  }
+  const Eigen::MatrixXd ks = 0.5 * (kb + kb.transpose()), ms = 0.5 * (mb + mb.transpose());
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> gs(ks, ms);
+  return gs.eigenvalues().cwiseMax(0).cwiseSqrt();
+}
+
+// Static compliance [m/N] of the clamped body at the contact, w^T K_cl^-1 w, by a direct solve.
+double clamped_contact_compliance(const fem::Mesh& mesh, const FlexibleBodyModel& wm, double alpha) {
+  const fem::DofMap dofs = fem::DofMap::fix_nodes(mesh.node_count(), mesh.node_set("bore"));
+  const fem::SystemMatrices sys = fem::assemble(mesh, paper_spec(3, 0.035, "tet10").material, dofs);
+  const auto [dof, w] = mesh_contact(wm, alpha);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dofs.free_count()));
+  for (std::size_t i = 0; i < dof.size(); ++i) f[dofs.free_of_full[dof[i]]] += w[static_cast<Eigen::Index>(i)];
+  const Eigen::SimplicialLDLT<fem::SparseMatrix, Eigen::Lower> ldlt(sys.stiffness);
+  return f.dot(ldlt.solve(f));
+}
+
+struct ReducedModes {
+  Eigen::VectorXd omega_rad_per_s;            // ascending
+  std::vector<Eigen::VectorXd> shapes;        // (x1, y1, th1, eta)
+};
+
+// The monolithic gear model with the flexible driver, linearised about rest (see above).
+ReducedModes reduced_modes(const std::shared_ptr<const FlexibleBodyModel>& model, const Eigen::Matrix3d& mrr, double k,
+                           double kth, double km, bool coupled) {
+  auto gp = quick_pair(300);
+  gp.driver.mass_kg = mrr(0, 0);
+  gp.driver.inertia_kg_m2 = mrr(2, 2);
+  gp.driver.bearing_stiffness_n_per_m = k;
+  gp.driver.bearing_damping_n_s_per_m = 0;
+  gp.motor_stiffness_n_m_per_rad = kth;
+  gp.motor_damping_n_m_s_per_rad = 0;
+  gp.backlash_half_m = km > 0 ? 0 : 1e-3;
+  if (km > 0) gp.stiffness = gear::MeshStiffness::constant(km);
+  gp.transmission_error.clear();
+  gp.mesh_damping_n_s_per_m = 0;
+  gp.friction_coefficient = 0;
+  gp.load_torque_n_m = 0;
+  gear::GearPairModel pair(gp);
+  auto modes_obj = std::make_shared<gear::FlexibleDriverModes>(
+      *coupling::flexible_driver_modes(model, gp.geometry.working_pressure_angle_rad()));
+  modes_obj->zeta.setZero();
+  if (!coupled) modes_obj->hub_participation.setZero();
+  pair.set_flexible_driver(modes_obj);
+  // Jacobian of the accelerations by central differences (the right-hand side is linear
+  // in each state at this equilibrium: exact to round-off).
+  const int n = modes_obj->count(), nd = 3 + n;
+  std::vector<int> disp = {gear::x1, gear::y1, gear::th1},
+                   acc = {gear::dof_count + gear::x1, gear::dof_count + gear::y1, gear::dof_count + gear::th1};
+  for (int i = 0; i < n; ++i) {
+    disp.push_back(pair.modal_offset() + i);
+    acc.push_back(pair.modal_velocity_offset() + i);
+  }
+  const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(pair.state_size());
+  Eigen::MatrixXd a(nd, nd);
+  Eigen::VectorXd dp, dm;
+  for (int j = 0; j < nd; ++j) {
+    const double eps = j < 2 ? 1e-7 : 1e-6;
+    Eigen::VectorXd zp = z0, zm = z0;
+    zp[disp[j]] += eps;
+    zm[disp[j]] -= eps;
+    pair.rhs(0, zp, dp);
+    pair.rhs(0, zm, dm);
+    for (int i = 0; i < nd; ++i) a(i, j) = (dp[acc[i]] - dm[acc[i]]) / (2 * eps);
+  }
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(-a);
+  std::vector<std::pair<double, Eigen::VectorXd>> red;
+  for (int i = 0; i < nd; ++i) red.push_back({std::sqrt(std::max(0.0, es.eigenvalues()[i].real())),
+                                              es.eigenvectors().col(i).real()});
+  std::sort(red.begin(), red.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  ReducedModes out;
+  out.omega_rad_per_s.resize(nd);
+  for (int i = 0; i < nd; ++i) {
+    out.omega_rad_per_s[i] = red[i].first;
+    out.shapes.push_back(red[i].second);
+  }
+  return out;
+}
+
+// Relative errors of the six lowest in-plane reduced modes against their FE partners.
+std::vector<double> in_plane_errors(const ReducedModes& red, const FeOracle& o, const FlexibleBodyModel& model,
+                                    const char* label, bool expect_mac) {
+  const Eigen::Index n = model.basis.shapes_full.cols();
+  std::vector<double> err;
+  for (std::size_t i = 0; i < red.shapes.size() && err.size() < 6; ++i) {
+    // Expand to the FE DOFs: u = R a + Phi eta. Only in-plane modes (the reduced model has
+    // no hub tilt or axial DOF; its out-of-plane clamped modes do not couple to the hub).
+    Eigen::VectorXd u = model.basis.shapes_full * red.shapes[i].tail(n);
+    for (int d = 0; d < 3; ++d) u += red.shapes[i][d] * o.rigid_full[d];
+    double in_plane = 0;
+    for (Eigen::Index v = 0; v < u.size() / 3; ++v) in_plane += u.segment<2>(3 * v).squaredNorm();
+    if (in_plane < 0.9 * u.squaredNorm()) continue;
+    // The FE mode of highest mass-weighted MAC, summed over its (near-)degenerate cluster
+    // (the lateral pair: any rotation of it in x-y is an eigenbasis).
+    const Eigen::VectorXd mu = fem::symmetric_product(o.sys.mass, u);
+    const double uu = u.dot(mu);
+    Eigen::VectorXd c(o.modes.shapes.cols());
+    for (Eigen::Index j = 0; j < c.size(); ++j) c[j] = std::pow(mu.dot(o.modes.shapes.col(j)), 2) / uu;
+    Eigen::Index best_j = 0;
+    c.maxCoeff(&best_j);
+    const double f = red.omega_rad_per_s[static_cast<Eigen::Index>(i)] / (2 * M_PI), f_fe = o.modes.frequencies_hz[best_j];
+    double mac = 0;
+    for (Eigen::Index j = 0; j < c.size(); ++j)
+      if (std::abs(o.modes.frequencies_hz[j] / f_fe - 1) < 2e-3) mac += c[j];
+    err.push_back(f / f_fe - 1);
+    std::printf("  N %2ld %s mode %2zu: reduced %8.1f Hz, FE mode %2ld %8.1f Hz (MAC %.4f), error %+.3f %%\n",
+                static_cast<long>(n), label, i, f, static_cast<long>(best_j), f_fe, mac, 100 * err.back());
+    if (expect_mac) {
+      EXPECT_GT(mac, 0.99) << label << " mode " << i;
+    }
+  }
+  EXPECT_EQ(err.size(), 6u);
+  return err;
+}
+
+// Checks 1 and 2 of the comment above for one basis size; returns the model.
+std::shared_ptr<const FlexibleBodyModel> check_ritz(const fem::Mesh& mesh, const FeOracle& o, int modes, double k,
+                                                    double kth, double km, ReducedModes& red) {
+  auto model = coupling::build_flexible_body_model(mesh, paper_spec(modes, 0.035, "tet10"));
+  red = reduced_modes(model, o.mrr, k, kth, km, true);
+  const Eigen::VectorXd ritz = ritz_frequencies(o, *model);
+  double worst_projection = 0, worst_bound = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < ritz.size(); ++i) {
+    worst_projection = std::max(worst_projection, std::abs(red.omega_rad_per_s[i] / ritz[i] - 1));
+    if (i < o.modes.frequencies_hz.size())
+      worst_bound = std::min(worst_bound, red.omega_rad_per_s[i] / (2 * M_PI * o.modes.frequencies_hz[i]) - 1);
+  }
+  std::printf("N %d: reduced against the explicit Ritz projection: worst %.2e; against the FE body in order: lowest "
+              "margin %+.2e\n", modes, worst_projection, worst_bound);
+  EXPECT_LT(worst_projection, 1e-4) << "the reduced model is not the Ritz projection of the FE body";
+  EXPECT_GT(worst_bound, -1e-6) << "a Ritz frequency fell below the FE body's";
+  return model;
+}
+
+}  // namespace
+
+static void compare_with_fe_body(double km) {
+  const auto spec = paper_spec(24, 0.035, "tet10");
+  const fem::Mesh mesh = fem::make_gear_body_mesh(spec.gear);
+  const auto weights_model = coupling::build_flexible_body_model(mesh, paper_spec(3, 0.035, "tet10"));
+  const double alpha = quick_pair(300).geometry.working_pressure_angle_rad();
+  const double k = 2e8, kth = 1.8e5;  // soft bearings: the elastic modes are nearly free-free
+  const FeOracle o = fe_oracle(mesh, *weights_model, alpha, k, kth, km);
   // The lumped model's M_rr is diagonal: the (unstructured) mesh's centre of mass must lie on
   // the axis to within 1e-5 of the radius of gyration, its x and y masses agree to 1e-6.
-  const double cross = std::hypot(mrr(0, 2), mrr(1, 2)) / std::sqrt(mrr(0, 0) * mrr(2, 2));
+  const double cross = std::hypot(o.mrr(0, 2), o.mrr(1, 2)) / std::sqrt(o.mrr(0, 0) * o.mrr(2, 2));
   ASSERT_LT(cross, 1e-5) << "centre-of-mass offset; M_rr should be diagonal, as the lumped model assumes";
-  ASSERT_LT(std::abs(mrr(0, 1)) + std::abs(mrr(0, 0) - mrr(1, 1)), 1e-6 * mrr(0, 0));
-
-  auto reduced_errors = [&](int modes, bool coupled, std::vector<double>& f_red) {
-    const auto model = coupling::build_flexible_body_model(mesh, paper_spec(modes, 0.035, "tet10"));
-    auto gp = quick_pair(300);
-    gp.driver.mass_kg = mrr(0, 0);
-    gp.driver.inertia_kg_m2 = mrr(2, 2);
-    gp.driver.bearing_stiffness_n_per_m = k;
-    gp.driver.bearing_damping_n_s_per_m = 0;
-    gp.motor_stiffness_n_m_per_rad = kth;
-    gp.motor_damping_n_m_s_per_rad = 0;
-    gp.backlash_half_m = mesh_stiffness_n_per_m > 0 ? 0 : 1e-3;
-    if (mesh_stiffness_n_per_m > 0) gp.stiffness = gear::MeshStiffness::constant(mesh_stiffness_n_per_m);
-    gp.transmission_error.clear();
-    gp.mesh_damping_n_s_per_m = 0;
-    gp.friction_coefficient = 0;
-    gp.load_torque_n_m = 0;
-    gear::GearPairModel pair(gp);
-    auto modes_obj = std::make_shared<gear::FlexibleDriverModes>(
-        *coupling::flexible_driver_modes(model, gp.geometry.working_pressure_angle_rad()));
-    modes_obj->zeta.setZero();
-    if (!coupled) modes_obj->hub_participation.setZero();
-    pair.set_flexible_driver(modes_obj);
-    // Jacobian of the accelerations by central differences (the right-hand side is linear
-    // in each state at this equilibrium: exact to round-off).
-    const int n = modes, nd = 3 + n;
-    std::vector<int> disp = {gear::x1, gear::y1, gear::th1}, acc = {gear::dof_count + gear::x1,
-                                                                    gear::dof_count + gear::y1,
-                                                                    gear::dof_count + gear::th1};
-    for (int i = 0; i < n; ++i) {
-      disp.push_back(pair.modal_offset() + i);
-      acc.push_back(pair.modal_velocity_offset() + i);
-    }
-    const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(pair.state_size());
-    Eigen::MatrixXd a(nd, nd);
-    Eigen::VectorXd dp, dm;
-    for (int j = 0; j < nd; ++j) {
-      const double eps = j < 2 ? 1e-7 : (j == 2 ? 1e-6 : 1e-6);
-      Eigen::VectorXd zp = z0, zm = z0;
-      zp[disp[j]] += eps;
-      zm[disp[j]] -= eps;
-      pair.rhs(0, zp, dp);
-      pair.rhs(0, zm, dm);
-      for (int i = 0; i < nd; ++i) a(i, j) = (dp[acc[i]] - dm[acc[i]]) / (2 * eps);
-    }
-    Eigen::EigenSolver<Eigen::MatrixXd> es(-a);
-    std::vector<std::pair<double, Eigen::VectorXd>> red;
-    for (int i = 0; i < nd; ++i) red.push_back({std::sqrt(es.eigenvalues()[i].real()), es.eigenvectors().col(i).real()});
-    std::sort(red.begin(), red.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    std::vector<double> err;
-    f_red.clear();
-    for (int i = 0; i < nd && static_cast<int>(err.size()) < 6; ++i) {
-      // Expand to the FE DOFs: u = R a + Phi eta. Only in-plane modes (the reduced model has
-      // no hub tilt or axial DOF; its out-of-plane clamped modes do not couple to the hub).
-      Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * mesh.node_count());
-      for (int d = 0; d < 3; ++d) u += red[i].second[d] * r[d];
-      u += model->basis.shapes_full * red[i].second.tail(n);
-      double in_plane = 0;
-      for (std::size_t v = 0; v < mesh.node_count(); ++v) in_plane += u.segment<2>(3 * v).squaredNorm();
-      if (in_plane < 0.9 * u.squaredNorm()) continue;
-      // The FE mode of highest mass-weighted MAC, summed over its (near-)degenerate cluster
-      // (the lateral pair: any rotation of it in x-y is an eigenbasis).
-      const Eigen::VectorXd mu = fem::symmetric_product(sys.mass, u);
-      const double uu = u.dot(mu);
-      Eigen::VectorXd c(fe.shapes.cols());
-      for (int j = 0; j < fe.shapes.cols(); ++j) c[j] = std::pow(mu.dot(fe.shapes.col(j)), 2) / uu;
-      Eigen::Index best_j = 0;
-      c.maxCoeff(&best_j);
-      const double f = red[i].first / (2 * M_PI), f_fe = fe.frequencies_hz[best_j];
-      double mac = 0;
-      for (int j = 0; j < fe.shapes.cols(); ++j)
-        if (std::abs(fe.frequencies_hz[j] / f_fe - 1) < 2e-3) mac += c[j];
-      f_red.push_back(f);
-      err.push_back(f / f_fe - 1);
-      std::printf("  N %2d %s mode %2d: reduced %8.1f Hz, FE mode %2d %8.1f Hz (MAC %.4f), error %+.3f %%\n", modes,
-                  coupled ? "coupled" : "L = 0  ", i, f, static_cast<int>(best_j), f_fe, mac, 100 * err.back());
-      if (coupled && modes == 40) {
-        EXPECT_GT(mac, 0.99) << "mode " << i;
-      }
-    }
-    EXPECT_EQ(err.size(), 6u);
-    return err;
-  };
-  std::vector<double> f12, f40, f0;
-  const auto e12 = reduced_errors(12, true, f12);
-  const auto e40 = reduced_errors(40, true, f40);
-  const auto e0 = reduced_errors(40, false, f0);
-  std::printf("FE body: mass %.3f kg, inertia %.5f kg m^2; k %.3g N/m, k_th %.4g N m/rad\n", mrr(0, 0), mrr(2, 2), k, kth);
+  ASSERT_LT(std::abs(o.mrr(0, 1)) + std::abs(o.mrr(0, 0) - o.mrr(1, 1)), 1e-6 * o.mrr(0, 0));
+  std::printf("FE body: mass %.3f kg, inertia %.5f kg m^2; k %.3g N/m, k_th %.4g N m/rad\n", o.mrr(0, 0), o.mrr(2, 2), k,
+              kth);
+  ReducedModes r12, r40;
+  const auto m12 = check_ritz(mesh, o, 12, k, kth, km, r12);
+  const auto m40 = check_ritz(mesh, o, 40, k, kth, km, r40);
+  const auto e12 = in_plane_errors(r12, o, *m12, "coupled", false);
+  const auto e40 = in_plane_errors(r40, o, *m40, "coupled", true);
+  const auto e0 = in_plane_errors(reduced_modes(m40, o.mrr, k, kth, km, false), o, *m40, "L = 0  ", false);
+  std::vector<double> ec = e40;
+  if (km > 0) {  // the residual-flexibility form (comment above)
+    Eigen::VectorXd g(m40->omega_rad_per_s.size());
+    coupling::flexible_driver_modes(m40, alpha)->mesh_modal_force_per_n(0, g);
+    const double c_fe = clamped_contact_compliance(mesh, *weights_model, alpha);
+    const double c_modal = (g.array() / m40->omega_rad_per_s.array()).square().sum();
+    const double k_series = 1 / (1 / km + c_fe - c_modal);
+    std::printf("contact compliance of the clamped body: FE %.4g m/N, 40 modes %.4g m/N (residual %.1f %% of 1/k_m)\n",
+                c_fe, c_modal, 100 * (c_fe - c_modal) * km);
+    EXPECT_GT(c_fe, c_modal) << "modal truncation can only miss compliance";
+    ec = in_plane_errors(reduced_modes(m40, o.mrr, k, kth, k_series, true), o, *m40, "c_res  ", false);
+  }
   double worst0 = 0;
   for (int i = 0; i < 6; ++i) {
-    EXPECT_LT(std::abs(e40[i]), 0.005) << "mode " << i;
-    EXPECT_GT(e40[i], -1e-4) << "mode " << i << ": a Ritz frequency should not fall below the FE one";
+    EXPECT_LT(std::abs(ec[i]), 0.005) << "mode " << i;
+    if (km == 0) {
+      EXPECT_LT(std::abs(e40[i]), 0.005) << "mode " << i;
+    }
     EXPECT_LE(std::abs(e40[i]), std::abs(e12[i]) + 1e-4) << "mode " << i;
     worst0 = std::max(worst0, std::abs(e0[i]));
   }
@@ -253,10 +361,7 @@ static void compare_with_fe_body(double mesh_stiffness_n_per_m) {
 
 TEST(FlexibleTwoWay, linearised_hub_and_modes_match_the_fe_body_on_bearing_springs) { compare_with_fe_body(0); }
 
-// Not registered yet: with the mesh spring one of the six lowest in-plane modes misses its
-// FE partner by 5 % at N = 40 and another falls 0.4 % below it (a Ritz bound violation);
-// whether the matching or the reduced model is at fault is open (docs/flexible-body.md).
-[[maybe_unused]] static void mesh_in_contact_check() { compare_with_fe_body(1e9); }
+TEST(FlexibleTwoWay, linearised_hub_and_modes_match_the_fe_body_with_the_mesh_in_contact) { compare_with_fe_body(1e9); }
 
 // The quick case's gear pair (config/sim/quick.json gear_pair, 300 rpm, mesh 150 Hz) with
 // the paper gear body (coarse Tet4 30 mm, 12 modes, zeta 0.02) two-way, no particles,
