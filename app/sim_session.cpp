@@ -27,7 +27,7 @@ std::string model_text(const sim::SimCase& c) {
          (elastic_walls ? "cavity walls following the rigid part of the FE body's elastic motion" : "rigid cavity walls") +
          " (sim/coupling)";
   if (c.flexible_body) {
-    if (c.flexible_body->value("coupling", std::string("one_way")) == "two_way")
+    if (c.flexible_body->value("coupling", std::string("two_way")) == "two_way")
       m += " + finite-element driver body clamped at the bore, two-way (its modes in the gear model's equations; "
            "docs/flexible-body.md)";
     else

@@ -86,7 +86,7 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
   if (p.has("feedback"))
     p.fail("feedback", "replaced by \"coupling\": \"two_way\" (modes inside the gear model) or \"one_way\" "
                        "(docs/flexible-body.md); staggered feedback was unstable");
-  s.two_way = p.choice_or("coupling", {"two_way", "one_way"}, "one_way") == "two_way";
+  s.two_way = p.choice_or("coupling", {"two_way", "one_way"}, "two_way") == "two_way";
   s.elastic_walls = p.choice_or("elastic_walls", {"rigid_part", "none"}, "rigid_part") == "rigid_part";
   p.finish();
   return s;

@@ -48,7 +48,7 @@ struct FlexibleBodySpec {
   std::string cavity_set = "cavity_0";  ///< the damper cavity's wall
   std::string rim_set = "rim";        ///< where the mesh force acts
   int axial_stations = 0;             ///< slice replication K; 0: round(load scale)
-  bool two_way = false;               ///< "coupling": "one_way" (default) | "two_way" (FlexibleGearOptions)
+  bool two_way = true;                ///< "coupling": "two_way" (default) | "one_way" (FlexibleGearOptions)
   bool elastic_walls = true;          ///< "elastic_walls": "rigid_part" (default) | "none" (FlexibleGearOptions)
 };
 
@@ -56,7 +56,7 @@ struct FlexibleBodySpec {
 /// object in the format of config/fem/paper-gear.json), "material" {youngs_modulus_pa,
 /// poisson_ratio, density_kg_per_m3}, "modes", "damping_ratio", "sensor_point_m" [x, y, z];
 /// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
-/// "one_way", default "one_way"; the former "feedback" key is rejected with a pointer to it),
+/// "one_way", default "two_way"; the former "feedback" key is rejected with a pointer to it),
 /// "elastic_walls" ("rigid_part" | "none", default "rigid_part").
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);

@@ -110,8 +110,8 @@ struct FlexibleGearOptions {
   int axial_stations = 0;         ///< slice mode K; 0: round(load_scale)
   /// two_way: the gear model integrates the modes (it must have flexible_driver_modes()
   /// attached); one_way: this object integrates them, the gear model is unchanged. (The
-  /// JSON key "coupling" and this struct default to one_way, which needs nothing
-  /// of the gear model.)
+  /// JSON key "coupling" defaults to two_way, and make_flexible_gear and sim_case attach
+  /// the modes; this struct defaults to one_way, which needs nothing of the gear model.)
   FlexibleCoupling coupling = FlexibleCoupling::one_way;
   /// The DEM walls follow the rigid part of the cavity's elastic motion (see the top).
   bool elastic_walls = true;

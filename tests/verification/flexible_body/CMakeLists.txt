@@ -14,3 +14,7 @@ target_include_directories(flexible_body_report PRIVATE ${PROJECT_SOURCE_DIR})
 pdrig_test(verify_elastic_walls LABEL verification
   SOURCES elastic_walls.cpp
   LIBS pdrig::sim_coupling pdrig::sim_fem pdrig::sim_dem pdrig::config)
+# Not a test: the natural frequencies of a case's linearised gear model, rigid driver and two way.
+add_executable(coupled_modes_report coupled_modes_report.cpp)
+target_link_libraries(coupled_modes_report PRIVATE pdrig::sim_case pdrig::sim_coupling)
+target_include_directories(coupled_modes_report PRIVATE ${PROJECT_SOURCE_DIR})

@@ -448,3 +448,19 @@ TEST(FlexibleTwoWay, two_way_without_the_gear_models_modes_is_refused) {
   gear::GearPairModel light(gp);
   EXPECT_THROW(light.set_flexible_driver(coupling::flexible_driver_modes(model, 0.35)), std::invalid_argument);
 }
+
+// The JSON default is two way (docs/flexible-body.md, "coupling"); "one_way" stays available
+// and the former "feedback" key is refused with a pointer to "coupling".
+TEST(FlexibleTwoWay, two_way_is_the_json_default) {
+  auto spec_of = [](const std::string& extra) {
+    const std::string text = R"({"gear": "paper-gear.json", "material": {"youngs_modulus_pa": 2.1e11,
+        "poisson_ratio": 0.3, "density_kg_per_m3": 7850}, "modes": 3, "damping_ratio": 0.02,
+        "sensor_point_m": [0, 0.15, 0.065])" + extra + "}";
+    return coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(nlohmann::json::parse(text), "case"),
+                                                    std::string(PDRIG_SOURCE_DIR) + "/config/fem");
+  };
+  EXPECT_TRUE(spec_of("").two_way);
+  EXPECT_TRUE(spec_of(R"(, "coupling": "two_way")").two_way);
+  EXPECT_FALSE(spec_of(R"(, "coupling": "one_way")").two_way);
+  EXPECT_THROW(spec_of(R"(, "feedback": true)"), pdrig::config::ConfigError);
+}
