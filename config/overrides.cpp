@@ -34,7 +34,11 @@ void apply_override(nlohmann::json& root, const std::string& assignment, const s
     if (!node->is_object())
       throw ConfigError(origin + ": --set " + path + ": " + path.substr(0, start ? start - 1 : 0) + " is not an object");
     if (dot == std::string::npos) {
-      (*node)[key] = value;
+      if (!value.is_null()) {
+        (*node)[key] = value;
+      } else if (node->erase(key) == 0) {  // null removes an existing key
+        throw ConfigError(origin + ": --set " + path + "=null: no key " + here + " to remove in the configuration");
+      }
       return;
     }
     if (!node->contains(key))

@@ -4,7 +4,9 @@
 // taken as a plain string when it is not JSON. Every object on the path must exist, so
 // a misspelt path is an error naming it; the last key may be new (the loader's finish()
 // then rejects it if it is unknown). A path element that meets an array is a 0-based
-// index into it (`gear_pair.transmission_error.0.amplitude_um`) and must exist.
+// index into it (`gear_pair.transmission_error.0.amplitude_um`) and must exist. The value
+// `null` removes the last key of the path, which must exist (`--set flexible_body=null`:
+// the case without its FE body); an array element cannot be removed.
 
 #include <string>
 #include <vector>

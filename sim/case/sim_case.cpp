@@ -90,6 +90,7 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
     config::Params cp = root.child("coupling");
     c.dem_steps_per_interval = static_cast<int>(cp.integer_in("dem_steps_per_interval", 1, 100000));
     c.cavity_length_m = cp.positive("cavity_length_m");
+    c.damper_gear = cp.choice_or("damper_gear", {"driver", "driven"}, "driver") == "driver" ? 1 : 2;
     cp.finish();
   }
   if (root.has("flexible_body")) {
@@ -98,6 +99,10 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
     c.flexible_cache = std::make_shared<FlexibleBodyCache>();
     (void)coupling::flexible_body_spec_from_params(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
                                                    c.base_dir);
+    if (c.damper_gear == 2)
+      throw ConfigError(c.file + ": coupling.damper_gear = \"driven\": the flexible_body is the driver's FE body and "
+                        "carries the damper's cavity; a damper in the driven gear needs a case without it "
+                        "(--set flexible_body=null: rigid cavity walls)");
   }
   (void)root.optional_child("gear_pair");
   c.gear_pair = j["gear_pair"];
@@ -136,6 +141,7 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
   const auto wall0 = std::chrono::steady_clock::now();
   auto gp = gear::load_gear_pair(config::Params::from_json(c.gear_pair, c.file + ": gear_pair"), rpm);
   (void)gear::load_housing(config::Params::from_json(c.housing, c.file + ": housing"), gp);
+  gp.damper_gear = c.damper_gear;
   gear::GearPairModel model(gp);
   PointResult r;
   r.speed_rpm = rpm;
@@ -156,7 +162,11 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
     std::unique_ptr<coupling::DemDamper> dem;
     double interval_s = 1.0 / (c.output.sample_rate_hz * c.flexible_intervals_per_sample);
     if (phi > 0) {
-      auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, rpm, phi, 1.0 / c.output.sample_rate_hz,
+      // The DEM frame starts at the damper gear's nominal speed about +z (the driven gear
+      // turns the other way at rpm z1 / z2).
+      const double frame_rpm =
+          c.damper_gear == 2 ? -rpm * static_cast<double>(gp.geometry.driver_teeth) / gp.geometry.driven_teeth : rpm;
+      auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, frame_rpm, phi, 1.0 / c.output.sample_rate_hz,
                                              c.dem_steps_per_interval, c.cavity_length_m);
       interval_s = setup.coupling_interval_s;
       r.particles = setup.particles;

@@ -48,6 +48,9 @@ struct SimCase {
   int flexible_intervals_per_sample = 8;
   int dem_steps_per_interval = 0;
   double cavity_length_m = 0;
+  /// coupling.damper_gear: the gear whose lightening hole holds the damper, 1 driver
+  /// (default), 2 driven; the DEM runs in that gear's co-rotating frame.
+  int damper_gear = 1;
   CaseOutput output;
   std::vector<double> speeds_rpm, filling_rates;
   int driver_teeth = 0, driven_teeth = 0;

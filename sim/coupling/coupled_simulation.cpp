@@ -12,19 +12,30 @@ using gear::dof_count;
 
 namespace {
 
+// The motion of the damper gear (params().damper_gear). Angles, speeds and torques of the
+// damper side are about +z of the model axes, the driver's sense of rotation; the driven
+// gear of the external pair turns the other way, so its angle, speed and angular
+// acceleration enter with the sign -1 (damper_sense) and its torque leaves with it.
+double damper_sense(const gear::GearPairModel& m) { return m.params().damper_gear == 2 ? -1.0 : 1.0; }
+
 GearMotion motion_of(const gear::GearPairModel& m, double t, const Eigen::VectorXd& z,
                      const Eigen::VectorXd& dz) {
+  const bool driven = m.params().damper_gear == 2;
+  const int x = driven ? gear::x2 : gear::x1, y = driven ? gear::y2 : gear::y1, th = driven ? gear::th2 : gear::th1;
+  const auto& geo = m.params().geometry;
+  const double ratio = driven ? static_cast<double>(geo.driver_teeth) / geo.driven_teeth : 1.0;
+  const double sense = damper_sense(m);
   GearMotion g;
   g.t_s = t;
-  g.centre_m = {z[gear::x1], z[gear::y1]};
-  g.centre_velocity_m_per_s = {z[dof_count + gear::x1], z[dof_count + gear::y1]};
-  g.centre_acceleration_m_per_s2 = {dz[dof_count + gear::x1], dz[dof_count + gear::y1]};
-  const double omega0 = m.params().driver_speed_rpm * 2 * M_PI / 60;
-  g.angle_rad = omega0 * t + z[gear::th1];
-  g.speed_rad_per_s = omega0 + z[dof_count + gear::th1];
-  g.angular_acceleration_rad_per_s2 = dz[dof_count + gear::th1];
+  g.centre_m = {z[x], z[y]};
+  g.centre_velocity_m_per_s = {z[dof_count + x], z[dof_count + y]};
+  g.centre_acceleration_m_per_s2 = {dz[dof_count + x], dz[dof_count + y]};
+  const double omega0 = m.params().driver_speed_rpm * 2 * M_PI / 60 * ratio;
+  g.angle_rad = sense * (omega0 * t + z[th]);
+  g.speed_rad_per_s = sense * (omega0 + z[dof_count + th]);
+  g.angular_acceleration_rad_per_s2 = sense * dz[dof_count + th];
   g.mesh_force_n = m.mesh_force_n(t, z);
-  if (const auto* f = m.flexible_driver()) {
+  if (const auto* f = m.flexible_driver(); f && !driven) {
     g.modal_q = z.segment(m.modal_offset(), f->count());
     g.modal_q_dot = z.segment(m.modal_velocity_offset(), f->count());
     g.modal_q_ddot = dz.segment(m.modal_velocity_offset(), f->count());
@@ -46,15 +57,16 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
     throw std::invalid_argument("coupled simulation: the output period must be a whole number of coupling intervals");
 
   DamperLoad load;  // of the previous interval
+  const double sense = damper_sense(m);  // DamperLoad::torque_n_m is about +z: into the gear's sense
   gear::DormandPrince dp(
-      [&m, &load](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-        m.rhs(t, y, dy, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr,
-              load.axial_tilt);
+      [&m, &load, sense](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+        m.rhs(t, y, dy, load.force_n, sense * load.torque_n_m,
+              load.modal_force.size() ? &load.modal_force : nullptr, load.axial_tilt);
       },
       {o.rtol, 1e-15, 0.125 / m.mesh_frequency_hz()});
   Eigen::VectorXd z = m.static_state(), dz(m.state_size());
   double t = 0;
-  m.rhs(t, z, dz, load.force_n, load.torque_n_m);
+  m.rhs(t, z, dz, load.force_n, sense * load.torque_n_m);
   GearMotion before = motion_of(m, t, z, dz);
 
   CoupledResult r;
@@ -83,7 +95,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
       a = j;
     }
     dp.advance(a, t1, z);
-    m.rhs(t1, z, dz, load.force_n, load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr,
+    m.rhs(t1, z, dz, load.force_n, sense * load.torque_n_m, load.modal_force.size() ? &load.modal_force : nullptr,
           load.axial_tilt);
     const GearMotion after = motion_of(m, t1, z, dz);
     auto c1 = clock::now();

@@ -46,7 +46,10 @@ struct CoupledResult {
   double driver_energy_change_j = 0, driver_work_in_j = 0, driver_modal_damping_j = 0, driver_rotation_work_j = 0;
 };
 
-/// The damper sits in gear 1 (the driver). progress(simulated_s, total_s).
+/// The damper sits in gear model.params().damper_gear (1 the driver, 2 the driven gear: the
+/// motion handed to the damper is that gear's, its load enters that gear's equations; a
+/// flexible driver's modes are handed over only when the driver carries it).
+/// progress(simulated_s, total_s).
 CoupledResult run_coupled(const gear::GearPairModel& model, DamperSubsystem& damper,
                           const CoupledOptions& options,
                           const std::function<void(double, double)>& progress = {});

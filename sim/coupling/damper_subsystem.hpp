@@ -5,7 +5,10 @@
 // advances over the interval following that motion and returns the mean load it put
 // on the gear over the interval and the energy it dissipated. Gear-fixed quantities
 // use the inertial x (across) / y (along the line of action) axes of the gear model.
-// Units: SI.
+// Rotations (angle, speed, angular acceleration, torque) are about +z of the model axes,
+// the driver's sense of rotation: for a damper in the driven gear (GearPairParams::
+// damper_gear = 2), which turns the other way, the angle and speed are negative and the
+// coupling turns the torque into the driven gear's sense. Units: SI.
 
 #include <Eigen/Dense>
 
@@ -17,8 +20,8 @@ struct GearMotion {
   Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();            ///< centre displacement (x, y)
   Eigen::Vector2d centre_velocity_m_per_s = Eigen::Vector2d::Zero();
   Eigen::Vector2d centre_acceleration_m_per_s2 = Eigen::Vector2d::Zero();
-  double angle_rad = 0;                ///< total rotation angle (nominal + vibration)
-  double speed_rad_per_s = 0;          ///< total angular velocity
+  double angle_rad = 0;                ///< total rotation angle (nominal + vibration), about +z
+  double speed_rad_per_s = 0;          ///< total angular velocity, about +z
   double angular_acceleration_rad_per_s2 = 0;
   /// Mesh force W of the lumped model [N] (GearPairModel::mesh_force_n), >= 0 while the
   /// teeth push: the damper gear (the driver) feels -W along +y (the line of action) at
@@ -39,7 +42,7 @@ struct GearMotion {
 /// Mean load on the gear over an interval, from the damper.
 struct DamperLoad {
   Eigen::Vector2d force_n = Eigen::Vector2d::Zero();   ///< on the gear centre, (x, y)
-  double torque_n_m = 0;                               ///< about the gear axis, in its sense of rotation
+  double torque_n_m = 0;                               ///< about the gear axis, +z (the driver's sense of rotation)
   /// Axial force [N] and tilting moments about the inertial x and y axes [N m], about the
   /// gear axis origin of the damper's frame (taken as the driver's bearing centre): they
   /// reach the housing (GearPairModel::rhs, external_axial_tilt).

@@ -68,7 +68,9 @@ struct DemDamperSetup {
 
 /// Builds the damper for one run. The DEM step is the scenario's step shortened (by
 /// less than one part in dem_steps_per_interval * steps-per-sample) so that a whole
-/// number of coupling intervals fills each output period. `origin` names the case in
+/// number of coupling intervals fills each output period. speed_rpm: the damper gear's
+/// nominal speed about +z, where the frame starts (negative for the driven gear, which
+/// turns the other way; GearMotion top comment). `origin` names the case in
 /// errors; relative file names resolve against `base_dir`.
 /// cavity_length_m: the full damper's length; with a periodic slice (periodic_z_m) the
 /// load is scaled by cavity_length_m / slice length, otherwise it must equal the walls'

@@ -92,10 +92,13 @@ BearingLoads GearPairModel::bearing_loads_with(const Eigen::VectorXd& z, double 
   BearingLoads l;
   const double fz1 = -w * std::tan(p_.misalignment_rad), fz2 = -fz1;
   const double e = p_.load_offset_m;
-  l.force_n[0] << radial_bearing_force(1, z), fz1 + ext[0];
+  l.force_n[0] << radial_bearing_force(1, z), fz1;
   l.force_n[1] << radial_bearing_force(2, z), fz2;
-  l.moment_n_m[0] = Eigen::Vector2d(pitch1_.y() * fz1 + e * w, -pitch1_.x() * fz1) + ext.tail<2>();
+  l.moment_n_m[0] = Eigen::Vector2d(pitch1_.y() * fz1 + e * w, -pitch1_.x() * fz1);
   l.moment_n_m[1] = Eigen::Vector2d(pitch2_.y() * fz2 - e * w, -pitch2_.x() * fz2);
+  const int d = p_.damper_gear == 2 ? 1 : 0;  // the external load's bearing
+  l.force_n[d][2] += ext[0];
+  l.moment_n_m[d] += ext.tail<2>();
   return l;
 }
 
@@ -131,19 +134,24 @@ void GearPairModel::rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
     if (b.rigid_bearings) return 0.0;
     return (force - bl.force_n[gear - 1][axis]) / b.mass_kg;
   };
-  dz[dof_count + x1] = lateral(p_.driver, 1, 0, -friction + fext[0]);
-  dz[dof_count + y1] = lateral(p_.driver, 1, 1, -w + fext[1]);
-  dz[dof_count + x2] = lateral(p_.driven, 2, 0, friction);
-  dz[dof_count + y2] = lateral(p_.driven, 2, 1, w);
+  // The external (damper) load on the gear that carries the damper (params().damper_gear).
+  const bool on_driven = p_.damper_gear == 2;
+  const Eigen::Vector2d f1 = on_driven ? Eigen::Vector2d::Zero() : fext;
+  const Eigen::Vector2d f2 = on_driven ? fext : Eigen::Vector2d::Zero();
+  const double text1 = on_driven ? 0.0 : text, text2 = on_driven ? text : 0.0;
+  dz[dof_count + x1] = lateral(p_.driver, 1, 0, -friction + f1[0]);
+  dz[dof_count + y1] = lateral(p_.driver, 1, 1, -w + f1[1]);
+  dz[dof_count + x2] = lateral(p_.driven, 2, 0, friction + f2[0]);
+  dz[dof_count + y2] = lateral(p_.driven, 2, 1, w + f2[1]);
   const double t1 = rb1_ * p_.load_torque_n_m / rb2_ - p_.motor_stiffness_n_m_per_rad * z[th1] -
                     p_.motor_damping_n_m_s_per_rad * v[th1];
-  dz[dof_count + th1] = (t1 - rb1_ * w + text) / p_.driver.inertia_kg_m2;
-  dz[dof_count + th2] = (rb2_ * w - p_.load_torque_n_m) / p_.driven.inertia_kg_m2;
+  dz[dof_count + th1] = (t1 - rb1_ * w + text1) / p_.driver.inertia_kg_m2;
+  dz[dof_count + th2] = (rb2_ * w - p_.load_torque_n_m + text2) / p_.driven.inertia_kg_m2;
   p_.driver_housing.accelerations(z.data() + h1, v + h1, bl.force_n[0], bl.moment_n_m[0], dz.data() + dof_count + h1);
   p_.driven_housing.accelerations(z.data() + h2, v + h2, bl.force_n[1], bl.moment_n_m[1], dz.data() + dof_count + h2);
   if (flex_) {
-    const Eigen::Vector3d f(-friction + fext[0] - bl.force_n[0][0], -w + fext[1] - bl.force_n[0][1],
-                            t1 - rb1_ * w + text);
+    const Eigen::Vector3d f(-friction + f1[0] - bl.force_n[0][0], -w + f1[1] - bl.force_n[0][1],
+                            t1 - rb1_ * w + text1);
     flexible_rhs(t, z, dz, w, g, f, external_modal_force);
   }
 }

@@ -15,7 +15,9 @@
 // the motor holding the input speed (a torsional spring-damper to the ideal speed
 // source; k_mot = c_mot = 0 gives a free driver). F_p is an external force on gear 1's
 // centre (the particle damper's resultant when gear 1 carries the damper; the coupling
-// supplies it, with its torque T_p). The undamped torsional mesh mode of the free pair with rigid bearings
+// supplies it, with its torque T_p). With GearPairParams::damper_gear = 2 the same external
+// load (F_p, T_p in the driven gear's sense of rotation, and the axial force and tilting
+// moments below) acts on the driven gear instead: on x2, y2, th2 and its bearing seat. The undamped torsional mesh mode of the free pair with rigid bearings
 // has omega^2 = k (r_b1^2 / I1 + r_b2^2 / I2) = k / m_eq.
 //
 // Optional flexible driver (set_flexible_driver, docs/flexible-body.md): the driver is an
@@ -96,6 +98,7 @@ struct GearPairParams {
   double misalignment_rad = 0;            ///< gamma, in the plane of action (top comment)
   double load_offset_m = 0;               ///< e_z, axial offset of the face load's centre
   BearingCapSensor sensor;                ///< where the bearing-cap accelerometer sits
+  int damper_gear = 1;                    ///< gear the external (damper) load acts on: 1 driver, 2 driven
 };
 
 /// q = [x1, y1, th1, x2, y2, th2, housing of gear 1 (5), housing of gear 2 (5)].
@@ -145,11 +148,12 @@ class GearPairModel {
   double driver_energy_j(double t, const Eigen::VectorXd& z) const;
 
   /// State z = [q; q'] (12 values; state_size() with a flexible driver). External load on
-  /// gear 1 (the damper's resultant): force on its centre (x, y) [N] and torque about its
-  /// axis in its sense of rotation [N m]; with a flexible driver, external_modal_force (N
-  /// values, gear-fixed nodal loads' Phi^T F, e.g. the particles'; null: none).
+  /// gear params().damper_gear (the damper's resultant): force on its centre (x, y) [N] and
+  /// torque about its axis in its sense of rotation [N m]; with a flexible driver,
+  /// external_modal_force (N values, gear-fixed nodal loads' Phi^T F, e.g. the particles';
+  /// null: none; the driver's, whichever gear carries the damper).
   /// external_axial_tilt: the external axial force [N] and tilting moments (x, y) [N m]
-  /// about the driver's bearing centre, inertial axes (the particles').
+  /// about that gear's bearing centre, inertial axes (the particles').
   void rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
            const Eigen::Vector2d& external_force_n = Eigen::Vector2d::Zero(),
            double external_torque_n_m = 0, const Eigen::VectorXd* external_modal_force = nullptr,

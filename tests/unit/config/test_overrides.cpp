@@ -23,6 +23,19 @@ TEST(Overrides, values_are_json_or_plain_strings) {
   EXPECT_EQ(j["damper"]["new_key"], true);
 }
 
+TEST(Overrides, null_removes_an_existing_key) {
+  json j = sample();
+  apply_override(j, "damper.walls=null", "case.json");
+  EXPECT_FALSE(j["damper"].contains("walls"));
+  EXPECT_EQ(j["damper"]["stiffness_scale"], 1);
+  try {
+    apply_override(j, "damper.walls=null", "case.json");
+    FAIL() << "removing a missing key accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "case.json: --set damper.walls=null: no key damper.walls to remove in the configuration");
+  }
+}
+
 TEST(Overrides, bad_paths_name_what_is_wrong) {
   json j = sample();
   auto message = [&](const std::string& a) {

@@ -4,3 +4,6 @@ pdrig_test(test_coupling LABEL verification
 pdrig_test(test_prescribed_frame LABEL verification
   SOURCES prescribed_frame.cpp
   LIBS pdrig::sim_dem nlohmann_json::nlohmann_json)
+pdrig_test(test_driven_gear_damper LABEL verification
+  SOURCES driven_gear_damper.cpp
+  LIBS pdrig::sim_coupling pdrig::sim_gear pdrig::config)

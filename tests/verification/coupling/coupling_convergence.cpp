@@ -21,6 +21,10 @@ namespace {
 
 struct Absorber {
   double m = 2.0, k = 0, c = 0;
+  /// Optional torsional absorber (j > 0): an inertia on a torsional spring-dashpot to the
+  /// gear's total rotation angle, so that the angle, speed and torque exchanged with the
+  /// damper gear are checked too (their sense of rotation for the driven gear).
+  double j = 0, kt = 0, ct = 0;
 };
 
 gear::GearPairParams pair_params() {
@@ -50,6 +54,7 @@ class AbsorberSubsystem final : public coupling::DamperSubsystem {
   coupling::DamperLoad advance(const coupling::GearMotion& s, const coupling::GearMotion& e) override {
     const int n = 8;
     const double h = (e.t_s - s.t_s) / n;
+    const double torque = a_.j > 0 ? advance_torsion(s, e, n) : 0.0;
     Eigen::Vector2d fsum = Eigen::Vector2d::Zero();
     double diss = 0;
     auto gear_at = [&](double f, Eigen::Vector2d& u, Eigen::Vector2d& v) {
@@ -81,53 +86,109 @@ class AbsorberSubsystem final : public coupling::DamperSubsystem {
     }
     coupling::DamperLoad l;
     l.force_n = fsum / n;
+    l.torque_n_m = torque;
     dissipated_ += diss;
     last_gear_u_ = e.centre_m;
     last_gear_v_ = e.centre_velocity_m_per_s;
     return l;
   }
   double stored_energy_j() const override {
-    return 0.5 * a_.m * y_.tail<2>().squaredNorm() + 0.5 * a_.k * (last_gear_u_ - y_.head<2>()).squaredNorm();
+    return 0.5 * a_.m * y_.tail<2>().squaredNorm() + 0.5 * a_.k * (last_gear_u_ - y_.head<2>()).squaredNorm() +
+           0.5 * a_.j * phi_[1] * phi_[1] + 0.5 * a_.kt * std::pow(last_gear_angle_ - phi_[0], 2);
   }
   double dissipated_j() const override { return dissipated_; }
   Eigen::Vector4d y_ = Eigen::Vector4d::Zero();
 
  private:
+  // The torsional absorber [angle about +z, its rate], RK4 like the lateral one, following
+  // the gear angle and speed (about +z) interpolated linearly; returns the interval's mean
+  // torque on the gear about +z and adds the dashpot's dissipation.
+  double advance_torsion(const coupling::GearMotion& s, const coupling::GearMotion& e, int n) {
+    if (!started_) phi_ = {s.angle_rad, s.speed_rad_per_s};  // at rest on the gear
+    started_ = true;
+    const double h = (e.t_s - s.t_s) / n;
+    auto gear_at = [&](double f) {
+      return Eigen::Vector2d(s.angle_rad + f * (e.angle_rad - s.angle_rad),
+                             s.speed_rad_per_s + f * (e.speed_rad_per_s - s.speed_rad_per_s));
+    };
+    auto deriv = [&](double f, const Eigen::Vector2d& y) {
+      const Eigen::Vector2d g = gear_at(f);
+      return Eigen::Vector2d(y[1], (a_.kt * (g[0] - y[0]) + a_.ct * (g[1] - y[1])) / a_.j);
+    };
+    double tsum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double f0 = double(i) / n, f1 = double(i + 1) / n, fm = 0.5 * (f0 + f1);
+      const Eigen::Vector2d k1 = deriv(f0, phi_);
+      const Eigen::Vector2d k2 = deriv(fm, phi_ + 0.5 * h * k1);
+      const Eigen::Vector2d k3 = deriv(fm, phi_ + 0.5 * h * k2);
+      const Eigen::Vector2d k4 = deriv(f1, phi_ + h * k3);
+      const Eigen::Vector2d mid = phi_ + 0.5 * h * k1;
+      phi_ += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      const Eigen::Vector2d g = gear_at(fm);
+      const double rel_w = g[1] - 0.5 * (mid[1] + phi_[1]);
+      tsum -= a_.kt * (g[0] - 0.5 * (mid[0] + phi_[0])) + a_.ct * rel_w;  // reaction on the gear
+      dissipated_ += a_.ct * rel_w * rel_w * h;
+    }
+    last_gear_angle_ = e.angle_rad;
+    return tsum / n;
+  }
+
   Absorber a_;
+  bool started_ = false;
+  Eigen::Vector2d phi_ = Eigen::Vector2d::Zero();
+  double last_gear_angle_ = 0;
   double dissipated_ = 0;
   Eigen::Vector2d last_gear_u_ = Eigen::Vector2d::Zero(), last_gear_v_ = Eigen::Vector2d::Zero();
 };
 
-/// Monolithic reference: gear pair + absorber as one ODE, sampled at the output rate.
-/// With a flexible driver its modal states are part of the gear state (state_size()).
+/// Monolithic reference: gear pair + absorber as one ODE, sampled at the output rate: the
+/// y acceleration of the gear that carries the absorber (params().damper_gear). With a
+/// flexible driver its modal states are part of the gear state (state_size()). The
+/// torsional absorber works here in that gear's own sense of rotation (psi, the gear's total
+/// angle omega_g t + th_g), as the gear model's equations are written.
 std::vector<double> monolithic(const gear::GearPairModel& m, Absorber a, double warmup, double duration, double fs) {
   const int n = gear::dof_count, ns = m.state_size();
+  const bool driven = m.params().damper_gear == 2;
+  const int gx = driven ? gear::x2 : gear::x1, gy = driven ? gear::y2 : gear::y1, gth = driven ? gear::th2 : gear::th1;
+  const auto& geo = m.params().geometry;
+  const double omega = m.params().driver_speed_rpm * 2 * M_PI / 60 *
+                       (driven ? static_cast<double>(geo.driver_teeth) / geo.driven_teeth : 1.0);
+  auto loads = [&](double t, const Eigen::VectorXd& y, Eigen::Vector2d& f, double& torque) {
+    const Eigen::Vector2d u(y[gx], y[gy]), v(y[n + gx], y[n + gy]);
+    f = a.k * (u - y.segment<2>(ns)) + a.c * (v - y.segment<2>(ns + 2));
+    torque = a.j > 0 ? a.kt * (y[ns + 4] - (omega * t + y[gth])) + a.ct * (y[ns + 5] - (omega + y[n + gth])) : 0.0;
+  };
   gear::DormandPrince dp(
       [&](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
         Eigen::VectorXd z = y.head(ns), dz(ns);
-        const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
-        const Eigen::Vector2d ud(y[ns], y[ns + 1]), vd(y[ns + 2], y[ns + 3]);
-        const Eigen::Vector2d f = a.k * (u - ud) + a.c * (v - vd);
-        m.rhs(t, z, dz, -f, 0);
+        Eigen::Vector2d f;
+        double torque = 0;
+        loads(t, y, f, torque);
+        m.rhs(t, z, dz, -f, torque);
         dy.resize(y.size());
         dy.head(ns) = dz;
-        dy.segment<2>(ns) = vd;
+        dy.segment<2>(ns) = y.segment<2>(ns + 2);
         dy.segment<2>(ns + 2) = f / a.m;
+        dy[ns + 4] = y[ns + 5];
+        dy[ns + 5] = a.j > 0 ? -torque / a.j : 0.0;
       },
       {1e-11, 1e-18, 1e-5});
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(ns + 4);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(ns + 6);
   y.head(ns) = m.static_state();
+  y[ns + 4] = y[gth];  // the torsional absorber at rest on the gear
+  y[ns + 5] = omega + y[n + gth];
   dp.advance(0, warmup, y);
   std::vector<double> out;
   Eigen::VectorXd dz(ns);
   for (int k = 1; k <= std::lround(duration * fs); ++k) {
     const double t0 = warmup + (k - 1) / fs, t1 = warmup + k / fs;
     dp.advance(t0, t1, y);
-    const Eigen::Vector2d u(y[gear::x1], y[gear::y1]), v(y[n + gear::x1], y[n + gear::y1]);
-    const Eigen::Vector2d f = a.k * (u - y.segment<2>(ns)) + a.c * (v - y.segment<2>(ns + 2));
+    Eigen::Vector2d f;
+    double torque = 0;
+    loads(t1, y, f, torque);
     Eigen::VectorXd z = y.head(ns);
-    m.rhs(t1, z, dz, -f, 0);
-    out.push_back(dz[n + gear::y1]);
+    m.rhs(t1, z, dz, -f, torque);
+    out.push_back(dz[n + gy]);
   }
   return out;
 }
@@ -149,10 +210,15 @@ std::shared_ptr<gear::FlexibleDriverModes> synthetic_modes(const gear::GearPairP
 }
 
 // The staggered loop against the monolithic solution of the same model (docstring above).
-void check_first_order_convergence(const gear::GearPairModel& m, double tolerance_finest) {
+void check_first_order_convergence(const gear::GearPairModel& m, double tolerance_finest, bool torsion = false) {
   Absorber a;
   a.k = a.m * std::pow(2 * M_PI * 300, 2);  // tuned to the mesh frequency
   a.c = 2 * 0.1 * std::sqrt(a.k * a.m);
+  if (torsion) {  // a tenth of the driven gear's inertia, tuned to the mesh frequency too
+    a.j = 0.02;
+    a.kt = a.j * std::pow(2 * M_PI * 300, 2);
+    a.ct = 2 * 0.1 * std::sqrt(a.kt * a.j);
+  }
   const double fs = 6400, warmup = 0.05, duration = 0.05;
   const auto ref = monolithic(m, a, warmup, duration, fs);
   double ref_rms = 0;
@@ -168,6 +234,7 @@ void check_first_order_convergence(const gear::GearPairModel& m, double toleranc
     o.warmup_s = warmup;
     o.duration_s = duration;
     o.rtol = 1e-10;
+    o.sensor_gear = m.params().damper_gear;
     auto r = coupling::run_coupled(m, sub, o);
     ASSERT_EQ(r.sensors.gear_centre_xyz.size(), 3 * ref.size());
     double e2 = 0;
@@ -195,7 +262,13 @@ void check_first_order_convergence(const gear::GearPairModel& m, double toleranc
   const double e_order = std::log2(energy_error[1] / energy_error[2]);
   EXPECT_GT(e_order, 0.8);
   EXPECT_LT(e_order, 1.3);
-  EXPECT_LT(std::abs(2 * energy_error[2] - energy_error[1]), 2e-3);
+  // With the torsional absorber the torque works at the gear's whole speed: its lag moves
+  // about 1e3 times the dissipated power back and forth, so the residual relative to the
+  // dissipation is 1e3 times larger (still first order, checked above) and this closure
+  // does not apply.
+  if (!torsion) {
+    EXPECT_LT(std::abs(2 * energy_error[2] - energy_error[1]), 2e-3);
+  }
   ::testing::Test::RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]) + " " + std::to_string(err[2]));
 }
 
@@ -216,4 +289,21 @@ TEST(Coupling, staggered_loop_with_a_flexible_driver_converges_at_first_order_to
   gear::GearPairModel m(p);
   m.set_flexible_driver(synthetic_modes(p));
   check_first_order_convergence(m, 0.05);
+}
+
+// The absorber in the driven gear (GearPairParams::damper_gear = 2, the case's
+// coupling.damper_gear = "driven"), with a torsional part: the loop hands the absorber the
+// driven gear's centre motion and its rotation about +z (the driven gear turns the other
+// way: angle and speed negative), and puts the absorber's force and torque into the driven
+// gear's equations in its own sense of rotation. The monolithic reference writes the same
+// absorber directly in the driven gear's equations, so a wrong gear, or a torque whose sign
+// does not match the sense of the motion handed over, leaves an O(1) difference instead of
+// first-order convergence. A sense of rotation flipped in both the motion and the torque is
+// invisible here (this linear absorber behaves the same in either sense);
+// driven_gear_damper.cpp checks the sense itself (the bed's load turns at -omega_2).
+// Same tolerances as above.
+TEST(Coupling, absorber_in_the_driven_gear_converges_at_first_order_to_the_monolithic_solution) {
+  gear::GearPairParams p = pair_params();
+  p.damper_gear = 2;
+  check_first_order_convergence(gear::GearPairModel(p), 0.05, true);
 }
