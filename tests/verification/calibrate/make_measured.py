@@ -1,7 +1,8 @@
 """Turns a simulated pdrig session into a stand-in "measured" one for the calibration
 tests, with h5py only (docs/recording-format.md): keeps one sensor (the first whose id
 contains "bearing-cap", else the first) and its runs, adds white Gaussian measurement
-noise of `noise` times each axis' RMS (per run, fixed seed), marks the file
+noise of `noise` times each axis' RMS (per run, fixed seed), sets /runs' `count` to the
+runs kept, marks the file
 source = "measured", and can overwrite run attributes (to build bad input).
 Usage: /usr/bin/python3 make_measured.py IN.h5 OUT.h5 [--noise 0.02] [--seed 1]
                                           [--set-run INDEX NAME VALUE ...]
@@ -33,6 +34,8 @@ def main():
             sid = f["runs"][name].attrs["sensor_id"]
             if (sid.decode() if isinstance(sid, bytes) else sid) != keep:
                 del f["runs"][name]
+        # /runs carries the number of runs (docs/recording-format.md): the ones kept.
+        f["runs"].attrs["count"] = np.int64(len(f["runs"].keys()))
         ds = f["sensors"][keep]["acceleration"]
         data = ds[...].astype(np.float64)
         for name in sorted(f["runs"].keys()):
