@@ -1,5 +1,6 @@
 #include "app/calibration_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -11,8 +12,9 @@ namespace pdrig::app {
 using config::ConfigError;
 
 double CalibrationParameter::value_at(double u) const {
-  if (log_scale) return lower * std::pow(upper / lower, u);
-  return lower + u * (upper - lower);
+  if (u == initial_u) return initial;
+  const double v = log_scale ? lower * std::pow(upper / lower, u) : lower + u * (upper - lower);
+  return std::clamp(v, lower, upper);
 }
 
 double CalibrationParameter::u_of(double value) const {
@@ -25,7 +27,7 @@ double CalibrationParameter::slope_at(double u) const {
   return upper - lower;
 }
 
-double number_at_key(const nlohmann::json& j, const std::string& key, const std::string& origin) {
+double number_at_key(const nlohmann::json& j, const std::string& key, const std::string& label) {
   const nlohmann::json* node = &j;
   std::size_t start = 0;
   for (;;) {
@@ -35,21 +37,42 @@ double number_at_key(const nlohmann::json& j, const std::string& key, const std:
     if (node->is_array()) {
       const bool digits = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos && part.size() < 10;
       if (!digits || std::stoul(part) >= node->size())
-        throw ConfigError(origin + ": --parameter " + key + ": " + here + ": expected a 0-based index below " +
-                          std::to_string(node->size()));
+        throw ConfigError(label + ": " + here + ": expected a 0-based index below " + std::to_string(node->size()));
       node = &(*node)[std::stoul(part)];
     } else if (node->is_object() && !part.empty() && node->contains(part)) {
       node = &(*node)[part];
     } else {
-      throw ConfigError(origin + ": --parameter " + key + ": no key " + here + " in the case");
+      throw ConfigError(label + ": no key " + here + " in the case");
     }
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
   if (!node->is_number())
-    throw ConfigError(origin + ": --parameter " + key + ": the case's value " + node->dump() +
+    throw ConfigError(label + ": the case's value " + node->dump() +
                       " is not a number (only numeric values can be fitted)");
   return node->get<double>();
+}
+
+CalibrationParameter calibration_parameter(const std::string& key, double lower, double upper,
+                                           const nlohmann::json& case_json, const std::string& label) {
+  CalibrationParameter p;
+  p.key = key;
+  p.lower = lower;
+  p.upper = upper;
+  char text[200];
+  if (!(p.lower < p.upper)) {
+    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g are inverted or empty (expected LO < HI)", p.lower, p.upper);
+    throw ConfigError(label + text);
+  }
+  p.initial = number_at_key(case_json, p.key, label);
+  if (!(p.initial >= p.lower && p.initial <= p.upper)) {
+    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g do not contain the case's value %.6g", p.lower, p.upper,
+                  p.initial);
+    throw ConfigError(label + text);
+  }
+  p.log_scale = p.lower > 0 && p.upper / p.lower >= 10;
+  p.initial_u = p.u_of(p.initial);
+  return p;
 }
 
 CalibrationParameter parse_calibration_parameter(const std::string& spec, const nlohmann::json& case_json,
@@ -58,29 +81,36 @@ CalibrationParameter parse_calibration_parameter(const std::string& spec, const 
   if (eq == std::string::npos || eq == 0)
     throw ConfigError("--parameter " + spec + ": expected KEY.PATH=LO:HI, e.g. "
                       "gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9");
-  CalibrationParameter p;
-  p.key = spec.substr(0, eq);
+  const std::string key = spec.substr(0, eq);
   const std::string range = spec.substr(eq + 1);
   const auto colon = range.find(':');
   const auto v = colon == std::string::npos ? std::vector<double>{}
                                             : number_list(range.substr(0, colon) + "," + range.substr(colon + 1),
-                                                          "--parameter " + p.key);
+                                                          "--parameter " + key);
   if (v.size() != 2) throw ConfigError("--parameter " + spec + ": expected bounds LO:HI after '='");
-  p.lower = v[0];
-  p.upper = v[1];
-  p.initial = number_at_key(case_json, p.key, origin);
-  char text[200];
-  if (!(p.lower < p.upper)) {
-    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g are inverted or empty (expected LO < HI)", p.lower, p.upper);
-    throw ConfigError("--parameter " + p.key + text);
+  return calibration_parameter(key, v[0], v[1], case_json, origin + ": --parameter " + key);
+}
+
+std::vector<CalibrationParameter> calibration_parameters(const std::vector<sim::CalibrationBound>& from_case,
+                                                         const std::vector<std::string>& specs,
+                                                         const nlohmann::json& case_json, const std::string& origin) {
+  std::vector<CalibrationParameter> out;
+  for (const auto& b : from_case)
+    out.push_back(calibration_parameter(b.key, b.lower, b.upper, case_json, b.where + " (" + b.key + ")"));
+  const std::size_t listed = out.size();
+  for (const auto& spec : specs) {
+    CalibrationParameter p = parse_calibration_parameter(spec, case_json, origin);
+    auto same = [&](const CalibrationParameter& q) { return q.key == p.key; };
+    const auto in_case = std::find_if(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(listed), same);
+    if (std::find_if(out.begin() + static_cast<std::ptrdiff_t>(listed), out.end(), same) != out.end())
+      throw ConfigError("--parameter " + p.key + ": given twice");
+    if (in_case != out.begin() + static_cast<std::ptrdiff_t>(listed)) *in_case = std::move(p);  // override
+    else out.push_back(std::move(p));                                                            // extend
   }
-  if (!(p.initial >= p.lower && p.initial <= p.upper)) {
-    std::snprintf(text, sizeof text, ": bounds %.6g:%.6g do not contain the case's value %.6g", p.lower, p.upper,
-                  p.initial);
-    throw ConfigError("--parameter " + p.key + text + " (" + origin + ")");
-  }
-  p.log_scale = p.lower > 0 && p.upper / p.lower >= 10;
-  return p;
+  if (out.empty())
+    throw ConfigError(origin + ": nothing to fit: give --parameter KEY.PATH=LO:HI or a \"calibration\" object in the "
+                      "case (docs/calibrate.md)");
+  return out;
 }
 
 std::string override_of(const std::string& key, double value) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -33,6 +34,37 @@ std::shared_ptr<const coupling::FlexibleBodyModel> flexible_model(const SimCase&
     c.flexible_cache->model = coupling::build_flexible_body_model(spec);
   });
   return c.flexible_cache->model;
+}
+
+std::string g6(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+/// `calibration`: {"description"?: text, "parameters": [{"key", "lower", "upper"}, ...]}.
+std::vector<CalibrationBound> load_calibration(const config::Params& cal) {
+  (void)cal.text_or("description", "");
+  std::vector<CalibrationBound> out;
+  for (const config::Params& p : cal.children("parameters")) {
+    CalibrationBound b;
+    b.key = p.text("key");
+    b.where = p.where("key");
+    b.where.resize(b.where.size() - 4);  // "...parameters[i].key" -> "...parameters[i]"
+    if (b.key.empty()) throw ConfigError(p.where("key") + " = \"\": expected a key path, e.g. gear_pair.mesh_damping_ratio");
+    b.lower = p.number("lower");
+    b.upper = p.number("upper");
+    if (!(b.lower < b.upper))
+      throw ConfigError(b.where + " (" + b.key + "): lower " + g6(b.lower) + " >= upper " +
+                        g6(b.upper) + ": bounds inverted or empty (expected lower < upper)");
+    for (const auto& o : out)
+      if (o.key == b.key) throw ConfigError(b.where + ": key " + b.key + " is listed twice (also " + o.where + ")");
+    p.finish();
+    out.push_back(std::move(b));
+  }
+  if (out.empty()) throw ConfigError(cal.where("parameters") + ": empty (list the parameters to fit, or drop calibration)");
+  cal.finish();
+  return out;
 }
 
 }  // namespace
@@ -111,6 +143,7 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
                       "bearing-cap sensor; docs/sim-case.md, \"housing\")");
   (void)root.optional_child("housing");
   c.housing = j["housing"];
+  if (auto cal = root.optional_child("calibration")) c.calibration = load_calibration(*cal);
   check_points(c, c.speeds_rpm, c.filling_rates, c.file + ": runs");
   // Validate the gear pair once, before anything runs.
   auto gp = gear::load_gear_pair(root.child("gear_pair"), c.speeds_rpm.at(0));

@@ -32,6 +32,15 @@ struct CaseOutput {
   double duration_at(double speed_rpm) const;
 };
 
+/// One entry of the case's optional `calibration.parameters` list (docs/calibrate.md):
+/// a number of the case to fit by `pdrig calibrate`, at a `--set` key path, with bounds in
+/// the key's own unit. The simulator ignores it; `where` names the entry in errors.
+struct CalibrationBound {
+  std::string key;
+  double lower = 0, upper = 0;
+  std::string where;  ///< e.g. "case.json: calibration.parameters[1]"
+};
+
 struct SimCase {
   std::string file;                   ///< as given (names the case in errors and metadata)
   std::filesystem::path base_dir;     ///< relative files in the case resolve here
@@ -54,6 +63,9 @@ struct SimCase {
   CaseOutput output;
   std::vector<double> speeds_rpm, filling_rates;
   int driver_teeth = 0, driven_teeth = 0;
+  /// `calibration.parameters` (structure checked here: key text, lower < upper; that the
+  /// key holds a number and the bounds contain it is checked by pdrig calibrate).
+  std::vector<CalibrationBound> calibration;
   /// The body's modal model, built on first use and shared by every point (and thread).
   std::shared_ptr<struct FlexibleBodyCache> flexible_cache;
 };
