@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace pdrig::app {
 
@@ -20,19 +21,55 @@ struct Search {
   std::vector<double> best_u;
   double best = std::numeric_limits<double>::infinity();
   std::size_t failed = 0;
+  std::vector<std::pair<double, std::vector<double>>> history;  ///< every candidate scored: (F, u)
+  std::vector<double> run_best_u;  ///< best of the current NLopt run
+  double run_best = std::numeric_limits<double>::infinity();
+  std::optional<Evaluation> run_best_evaluation;  ///< its evaluation (not simulated again)
 
-  double score(const std::vector<double>& u) {
-    auto e = evaluator.evaluate({u});
-    const double f = e[0].failed ? failed_objective : e[0].objective.value;
-    if (e[0].failed) ++failed;
+  void record(double f, const std::vector<double>& u) {
+    history.emplace_back(f, u);
+    if (f < run_best) {
+      run_best = f;
+      run_best_u = u;
+    }
     if (f < best) {
       best = f;
       best_u = u;
     }
     if (progress) progress(stage, evaluator.evaluations(), best);
+  }
+
+  double score(const std::vector<double>& u) {
+    auto e = evaluator.evaluate({u});
+    const double f = e[0].failed ? failed_objective : e[0].objective.value;
+    if (e[0].failed) ++failed;
+    const bool improves = !e[0].failed && f < run_best;
+    record(f, u);
+    if (improves) run_best_evaluation = std::move(e[0]);
     return f;
   }
 };
+
+/// Up to `count` starting points for the local stage: the best candidates scored so far,
+/// each at least `separation` (max norm in u) from those already taken, so that the
+/// starts lie in different wells of a rough objective rather than on one slope.
+std::vector<std::vector<double>> distinct_starts(std::vector<std::pair<double, std::vector<double>>> history,
+                                                 std::size_t count, double separation) {
+  std::stable_sort(history.begin(), history.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::vector<double>> starts;
+  for (const auto& [f, u] : history) {
+    if (starts.size() >= count || f >= failed_objective) break;
+    bool distinct = true;
+    for (const auto& v : starts) {
+      double d = 0;
+      for (std::size_t j = 0; j < u.size(); ++j) d = std::max(d, std::abs(u[j] - v[j]));
+      distinct = distinct && d >= separation;
+    }
+    if (distinct) starts.push_back(u);
+  }
+  return starts;
+}
 
 double nlopt_objective(unsigned n, const double* x, double*, void* data) {
   return static_cast<Search*>(data)->score(std::vector<double>(x, x + n));
@@ -48,10 +85,13 @@ void run_stage(Search& s, nlopt::algorithm algorithm, const std::string& name, i
   opt.set_maxeval(evaluations);
   nlopt::srand(1);  // CRS2 and ISRES draw random points: the same fit every time
   if (algorithm == nlopt::LN_BOBYQA) {
-    opt.set_xtol_abs(1e-6);
+    opt.set_xtol_abs(1e-4);  // the Levenberg-Marquardt refinement converges the rest
     opt.set_initial_step(0.05);
   }
   s.stage = name;
+  s.run_best = std::numeric_limits<double>::infinity();
+  s.run_best_u = start;
+  s.run_best_evaluation.reset();
   std::vector<double> x = start;
   double f = 0;
   try {
@@ -100,7 +140,6 @@ Eigen::MatrixXd jacobian(CalibrationEvaluator& ev, const std::vector<double>& u,
 /// Jacobian at `at`.
 void refine(CalibrationEvaluator& ev, Search& s, Evaluation& at, Eigen::MatrixXd& J, double h, std::size_t& failed,
             int iterations) {
-  s.stage = "refinement (Levenberg-Marquardt)";
   double lambda = 1e-3;
   J = jacobian(ev, at.u, at, h, failed);
   for (int it = 0; it < iterations && J.allFinite(); ++it) {
@@ -126,11 +165,7 @@ void refine(CalibrationEvaluator& ev, Search& s, Evaluation& at, Eigen::MatrixXd
         ++failed;
         continue;
       }
-      if (e.objective.value < s.best) {
-        s.best = e.objective.value;
-        s.best_u = u;
-      }
-      if (s.progress) s.progress(s.stage, ev.evaluations(), s.best);
+      s.record(e.objective.value, u);
       if (e.objective.value < at.objective.value) {
         const double gain = 1 - e.objective.value / at.objective.value;
         at = std::move(e);
@@ -181,14 +216,25 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
       keep.push_back(static_cast<Eigen::Index>(j));
     }
   }
-  const auto m = static_cast<double>(at.objective.residuals.size());
-  double ss = 0;
-  for (double x : at.objective.residuals) ss += x * x;
+  for (std::size_t j = 0; j < n; ++j)
+    if (std::find(keep.begin(), keep.end(), static_cast<Eigen::Index>(j)) == keep.end())
+      r.parameters[j].std = r.parameters[j].std_u = std::numeric_limits<double>::quiet_NaN();
+  if (keep.empty()) return;  // nothing the data constrain
+  Eigen::MatrixXd Jk(J.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t k = 0; k < keep.size(); ++k) Jk.col(static_cast<Eigen::Index>(k)) = J.col(keep[k]);
+  // Residuals that carry information: a bin floored on both sides is exactly 0 and stays
+  // 0 under every parameter change (a zero row of J); counting it would shrink s^2.
+  double m = 0, ss = 0;
+  for (Eigen::Index i = 0; i < Jk.rows(); ++i) {
+    const double x = at.objective.residuals[static_cast<std::size_t>(i)];
+    if (x != 0 || Jk.row(i).cwiseAbs().maxCoeff() > 0) {
+      m += 1;
+      ss += x * x;
+    }
+  }
   r.residual_variance = ss / std::max(1.0, m - static_cast<double>(keep.size()));
   const double rho = lag1_correlation(at.objective);
   r.inflation = rho > 0 ? (1 + rho) / std::max(1e-6, 1 - rho) : 1.0;
-  Eigen::MatrixXd Jk(J.rows(), static_cast<Eigen::Index>(keep.size()));
-  for (std::size_t k = 0; k < keep.size(); ++k) Jk.col(static_cast<Eigen::Index>(k)) = J.col(keep[k]);
   const Eigen::MatrixXd JtJ = Jk.transpose() * Jk;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
   const Eigen::VectorXd lambda = eig.eigenvalues();
@@ -212,9 +258,6 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
                "another parameter)";
     }
   }
-  for (std::size_t j = 0; j < n; ++j)
-    if (std::find(keep.begin(), keep.end(), static_cast<Eigen::Index>(j)) == keep.end())
-      r.parameters[j].std = r.parameters[j].std_u = std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -229,24 +272,45 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
   r.initial = std::move(ev.evaluate({u0})[0]);
   if (r.initial.failed) throw config::ConfigError("the case at its initial values: " + r.initial.error);
 
-  Search s{ev, progress, "initial", u0, r.initial.objective.value};
+  Search s{ev, progress, "initial", u0, r.initial.objective.value, 0, {}, {}, std::numeric_limits<double>::infinity(), {}};
+  s.history.emplace_back(r.initial.objective.value, u0);
   const int global = o.global_evaluations == 0 ? static_cast<int>(15 * (n + 1)) : o.global_evaluations;
-  const int local = o.local_evaluations == 0 ? static_cast<int>(40 * (n + 1)) : o.local_evaluations;
+  const int local = o.local_evaluations == 0 ? static_cast<int>(15 * (n + 1)) : o.local_evaluations;
   if (global > 0) {
     if (o.global_algorithm == "direct-l") run_stage(s, nlopt::GN_DIRECT_L, "global (DIRECT-L)", global, u0);
     else if (o.global_algorithm == "crs2") run_stage(s, nlopt::GN_CRS2_LM, "global (CRS2)", global, u0);
     else if (o.global_algorithm == "isres") run_stage(s, nlopt::GN_ISRES, "global (ISRES)", global, u0);
     else throw config::ConfigError("global algorithm " + o.global_algorithm + ": expected direct-l, crs2 or isres");
   }
-  if (local > 0) run_stage(s, nlopt::LN_BOBYQA, "local (BOBYQA)", local, s.best_u);
-  r.failed = s.failed;
-
-  Evaluation at = std::move(ev.evaluate({s.best_u})[0]);
-  if (at.failed) throw config::ConfigError("the case at the best values found: " + at.error);
+  // Local stage and refinement from each distinct start; the lowest objective wins.
+  const auto starts = distinct_starts(s.history, static_cast<std::size_t>(std::max(1, o.starts)), o.start_separation);
+  std::optional<Evaluation> at;
   Eigen::MatrixXd J;
-  refine(ev, s, at, J, o.fd_step, r.failed, o.refine_iterations);
-  const std::vector<double> u = at.u;
-  uncertainty(r, params, u, J, at);
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const std::string tag = starts.size() > 1 ? " " + std::to_string(k + 1) + "/" + std::to_string(starts.size()) : "";
+    std::optional<Evaluation> best_here;
+    if (local > 0) {
+      run_stage(s, nlopt::LN_BOBYQA, "local (BOBYQA)" + tag, local, starts[k]);
+      best_here = std::move(s.run_best_evaluation);
+    }
+    Evaluation here = best_here ? std::move(*best_here) : std::move(ev.evaluate({starts[k]})[0]);
+    if (here.failed) {
+      ++r.failed;
+      continue;
+    }
+    Eigen::MatrixXd Jk;
+    s.stage = "refinement (Levenberg-Marquardt)" + tag;
+    refine(ev, s, here, Jk, o.fd_step, r.failed, o.refine_iterations);
+    r.local_minima.push_back({here.objective.value, here.u});
+    if (!at || here.objective.value < at->objective.value) {
+      at = std::move(here);
+      J = std::move(Jk);
+    }
+  }
+  r.failed += s.failed;
+  if (!at) throw config::ConfigError("the case at every local start failed to simulate");
+  const std::vector<double> u = at->u;
+  uncertainty(r, params, u, J, *at);
 
   std::vector<double> written = u;
   bool reset = false;
@@ -259,7 +323,7 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
     }
     r.parameters[j].fitted = keep_initial ? params[j].initial : r.parameters[j].optimum;
   }
-  r.final = reset ? std::move(ev.evaluate({written})[0]) : std::move(at);
+  r.final = reset ? std::move(ev.evaluate({written})[0]) : std::move(*at);
   if (r.final.failed) throw config::ConfigError("the case at the fitted values: " + r.final.error);
   r.evaluations = ev.evaluations();
   return r;

@@ -33,9 +33,11 @@ namespace pdrig::app {
 struct FitOptions {
   int global_evaluations = 0;  ///< 0: 15 (n + 1); -1: no global stage
   std::string global_algorithm = "direct-l";  ///< direct-l (GN_DIRECT_L), crs2 (GN_CRS2_LM), isres (GN_ISRES)
-  int local_evaluations = 0;   ///< 0: 40 (n + 1); -1: no local stage
+  int local_evaluations = 0;   ///< per start; 0: 15 (n + 1); -1: no local stage
   double fd_step = 0.01;       ///< finite-difference step in u
   int refine_iterations = 8;   ///< Levenberg-Marquardt iterations after the local stage
+  int starts = 3;              ///< local stages from this many distinct best candidates
+  double start_separation = 0.1;  ///< in u (max norm) between starts
 };
 
 struct ParameterFit {
@@ -54,6 +56,8 @@ struct FitResult {
   std::size_t evaluations = 0;
   std::size_t failed = 0;       ///< candidates whose simulation failed (scored as very bad)
   double residual_variance = 0, inflation = 1;
+  /// Where each local start ended: (F, u), in start order.
+  std::vector<std::pair<double, std::vector<double>>> local_minima;
 };
 
 /// progress(stage, evaluations so far, best objective so far)

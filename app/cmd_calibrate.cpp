@@ -23,16 +23,19 @@ namespace pdrig::app {
 namespace {
 
 const char* usage_text =
-    "usage: pdrig calibrate MEASURED.h5 --config CASE.json --parameter KEY.PATH=LO:HI [...] --out CALIBRATED.json\n"
+    "usage: pdrig calibrate MEASURED.h5 --config CASE.json [--parameter KEY.PATH=LO:HI ...] --out CALIBRATED.json\n"
     "                       [--set K.P=V ...] [--json] [--band LO:HI] [--axes x,y,z] [--jobs N] [options]\n\n"
     "Fits the listed parameters of a simulation case (the --set key paths, array elements by\n"
     "index) within their bounds to the measured session's no-particle runs (filling rate 0) at\n"
     "every speed, on the simulated sensor that pdrig compare pairs with the measured one.\n"
+    "The parameters: the case's \"calibration\" object ({\"parameters\": [{\"key\", \"lower\",\n"
+    "\"upper\"}, ...]}), then each --parameter (one with a key the case lists replaces its bounds).\n"
     "Objective: per run and axis, the mean squared log-spectral distance of the amplitude\n"
     "spectra over the band plus the squared RMS level error, both in dB (docs/calibrate.md).\n"
-    "Optimiser (NLopt): a bounded global stage (DIRECT-L), then a local one (BOBYQA), in\n"
-    "normalised coordinates (logarithmic where the bounds span a decade or more), then a\n"
-    "Levenberg-Marquardt refinement on the residuals; each candidate's speeds are simulated\n"
+    "Optimiser (NLopt): a bounded global stage (DIRECT-L), then from each of --starts distinct\n"
+    "best candidates a local stage (BOBYQA) and a Levenberg-Marquardt refinement on the\n"
+    "residuals, in normalised coordinates (logarithmic where the bounds span a decade or more);\n"
+    "the lowest objective wins. Each candidate's speeds are simulated\n"
     "in parallel, a Jacobian's candidates all at once. Then the std of each fitted value from the\n"
     "Gauss-Newton curvature scaled by the residual variance; a parameter with near-zero\n"
     "sensitivity is reported as not identifiable and keeps its value. Writes the case with the\n"
@@ -83,6 +86,7 @@ compare::ObjectiveOptions objective_options(const po::variables_map& vm) {
   o.rms_weight = vm["rms-weight"].as<double>();
   o.dynamic_range_db = vm["dynamic-range-db"].as<double>();
   o.noise_margin_db = vm["noise-margin-db"].as<double>();
+  o.add_noise_floor = !vm["no-noise-floor"].as<bool>();
   if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
   return o;
 }
@@ -106,7 +110,7 @@ po::options_description calibrate_options() {
     ("measured", po::value<std::vector<std::string>>()->multitoken(), "MEASURED.h5 (the measured session)")
     ("config", po::value<std::string>(), "simulation case (JSON, docs/sim-case.md)")
     ("parameter,p", po::value<std::vector<std::string>>()->composing(),
-     "KEY.PATH=LO:HI, a case value to fit within [LO, HI] (repeatable)")
+     "KEY.PATH=LO:HI, a case value to fit within [LO, HI] (repeatable; with the case's \"calibration\" list)")
     ("set", po::value<std::vector<std::string>>()->composing(), "override a case value first, KEY.PATH=JSON (repeatable)")
     ("out,o", po::value<std::string>(), "calibrated case to write (JSON)")
     ("json", po::bool_switch(), "print the result as JSON (docs/calibrate.md)")
@@ -117,9 +121,16 @@ po::options_description calibrate_options() {
     ("dynamic-range-db", po::value<double>()->default_value(60.0), "spectra floored this far below the measured peak [dB]")
     ("noise-margin-db", po::value<double>()->default_value(10.0),
      "and this far above the measured noise floor (lowest decile of the band) [dB]")
+    ("no-noise-floor", po::bool_switch(),
+     "compare the simulated PSD as it is, not plus the measured noise floor (the lowest decile of the band)")
     ("global-evaluations", po::value<int>()->default_value(0), "global stage budget (0: 15 (n+1); -1: skip)")
-    ("local-evaluations", po::value<int>()->default_value(0), "local stage budget (0: 40 (n+1); -1: skip)")
+    ("local-evaluations", po::value<int>()->default_value(0), "local stage budget per start (0: 15 (n+1); -1: skip)")
     ("refine-iterations", po::value<int>()->default_value(8), "Levenberg-Marquardt iterations after the local stage")
+    ("fd-step", po::value<double>()->default_value(0.01),
+     "finite-difference step of the Jacobian in normalised coordinates (fraction of each bound range)")
+    ("starts", po::value<int>()->default_value(3),
+     "local stage and refinement from this many best candidates scored so far (initial and global stage), "
+     "each at least 0.1 from the others in normalised coordinates (max norm)")
     ("global-algorithm", po::value<std::string>()->default_value("direct-l"),
      "NLopt global stage: direct-l (GN_DIRECT_L) | crs2 (GN_CRS2_LM) | isres (GN_ISRES)")
     ("jobs,j", po::value<int>(), "simulation threads (default: the cores)")
@@ -134,6 +145,11 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   fo.local_evaluations = vm["local-evaluations"].as<int>();
   fo.global_algorithm = vm["global-algorithm"].as<std::string>();
   fo.refine_iterations = vm["refine-iterations"].as<int>();
+  fo.starts = vm["starts"].as<int>();
+  fo.fd_step = vm["fd-step"].as<double>();
+  if (!(fo.fd_step > 0 && fo.fd_step <= 0.1))
+    throw config::ConfigError("--fd-step " + std::to_string(fo.fd_step) + ": expected in (0, 0.1]");
+  if (fo.starts < 1) throw config::ConfigError("--starts " + std::to_string(fo.starts) + ": expected >= 1");
   if (fo.global_evaluations < -1 || fo.local_evaluations < -1 || fo.refine_iterations < 0)
     throw config::ConfigError("--global-evaluations / --local-evaluations / --refine-iterations: expected >= 0 "
                               "(-1 skips the global or local stage)");
@@ -150,7 +166,6 @@ int run_calibrate(int argc, char** argv) {
     throw config::ConfigError("expected one MEASURED.h5 (see pdrig calibrate --help)");
   if (!vm->count("config")) throw config::ConfigError("--config CASE.json is required");
   if (!vm->count("out")) throw config::ConfigError("--out CALIBRATED.json is required");
-  if (!vm->count("parameter")) throw config::ConfigError("give at least one --parameter KEY.PATH=LO:HI");
   const bool quiet = (*vm)["quiet"].as<bool>();
 
   CalibrationProblem p;
@@ -158,13 +173,11 @@ int run_calibrate(int argc, char** argv) {
   if (vm->count("set")) p.overrides = (*vm)["set"].as<std::vector<std::string>>();
   nlohmann::json case_json = config::load_json_file(p.case_file);
   config::apply_overrides(case_json, p.overrides, p.case_file.string());
-  for (const auto& spec : (*vm)["parameter"].as<std::vector<std::string>>())
-    p.parameters.push_back(parse_calibration_parameter(spec, case_json, p.case_file.string()));
-  for (std::size_t a = 0; a < p.parameters.size(); ++a)
-    for (std::size_t b = 0; b < a; ++b)
-      if (p.parameters[a].key == p.parameters[b].key)
-        throw config::ConfigError("--parameter " + p.parameters[a].key + ": given twice");
   const sim::SimCase reference = sim::load_sim_case(p.case_file, p.overrides);
+  p.parameters = calibration_parameters(
+      reference.calibration,
+      vm->count("parameter") ? (*vm)["parameter"].as<std::vector<std::string>>() : std::vector<std::string>{},
+      case_json, p.case_file.string());
   p.objective = objective_options(*vm);
   if (vm->count("analysis")) {
     config::Params a = config::Params::load_file((*vm)["analysis"].as<std::string>());
@@ -209,6 +222,15 @@ int run_calibrate(int argc, char** argv) {
     progress.update(line);
   });
   progress.done();
+  {
+    std::string ends;
+    for (const auto& [f, u] : r.local_minima) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%s%.4g", ends.empty() ? "" : ", ", f);
+      ends += b;
+    }
+    say("local starts ended at objective " + ends + " dB^2; the lowest is kept");
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   const std::filesystem::path out = (*vm)["out"].as<std::string>();

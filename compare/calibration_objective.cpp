@@ -71,18 +71,22 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
       // noise_margin_db above it carry noise, not the rig's response.
       std::vector<double> sorted;
       for (std::size_t k : bins) sorted.push_back(pm[k]);
-      double noise = 0;
+      double noise = 0, noise_psd = 0;
       if (!sorted.empty()) {
         const std::size_t q = (sorted.size() - 1) / 10;
         std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(q), sorted.end());
+        noise_psd = sorted[q];
         noise = sorted[q] * std::pow(10.0, o.noise_margin_db / 10);
       }
+      // The measurement is the response plus its noise (independent: the PSDs add), so the
+      // simulated response is compared with it as P_s + N.
+      const double added = o.add_noise_floor ? noise_psd : 0.0;
       const double floor =
           peak > 0 ? std::max(peak * floor_ratio, std::min(noise, peak)) : std::numeric_limits<double>::min();
       const double scale = bins.empty() ? 0 : std::sqrt(o.spectrum_weight / static_cast<double>(bins.size()));
       double sum = 0;
       for (std::size_t k : bins) {
-        const double d = 10 * std::log10(std::max(ps[k], floor) / std::max(pm[k], floor));
+        const double d = 10 * std::log10(std::max(ps[k] + added, floor) / std::max(pm[k], floor));
         sum += d * d;
         out.residuals.push_back(scale * d);
       }

@@ -39,6 +39,7 @@ struct ObjectiveOptions {
   double dynamic_range_db = 60; ///< spectra floored this far below the measured peak in the band
   double noise_margin_db = 10;  ///< and this far above the measured noise floor (lowest decile); -inf: off
   std::vector<std::string> axes;  ///< axes used; empty = every axis both runs have
+  bool add_noise_floor = true;    ///< compare P_s + N (N: the measured noise floor) with P_m
 };
 
 /// One pair and axis.

@@ -1,20 +1,22 @@
 // `pdrig calibrate` (docs/calibrate.md).
-// Identifiability: a stand-in "measured" session is the quick case's gear pair simulated
-// with known parameters (driver bearing stiffness x 1.6, mesh damping x 1.4) plus white
-// measurement noise (2 % of each axis' RMS, tests/verification/calibrate/make_measured.py)
-// at 300 and 600 rpm, on the bearing-cap sensor behind the housing. (The gear pair has
-// backlash: at low mesh damping the teeth lose contact and the objective turns rough.
-// With the housing in the model, x 0.7 (0.035) already lies there: the fit ends in a local
-// minimum (7.64e8 N/m, 0.0405; objective 1.55 dB^2 against 0.021 at the truth) with a local
-// std that does not cover the error, a known limitation stated in docs/calibrate.md; and at
-// 1000 rpm, next to the driver's bearing mode, the objective is rough at every damping.
-// x 1.4 keeps the known answer in the smooth regime, so the test checks the fit, not the chaos.)
-// calibrating the nominal case on it must recover each parameter, the error within two of
-// its reported std (a 95 % interval for a Gaussian estimate; one std would fail one
-// parameter in three by chance alone) and the std small enough (< 10 % of the value) for
-// the check to mean something. A parameter with no effect on the no-particle runs (the
-// damper's stiffness scale: the DEM runs only with particles) must be reported as not
-// identifiable, with a near-zero sensitivity and no std, and keep its value.
+// Identifiability (issue 14): a stand-in "measured" session is the quick case's gear pair
+// simulated with known parameters, driver bearing stiffness x 1.6 (8e8 N/m), mesh damping
+// x 0.6 (0.03) and the driver housing seat's resonance along the line of action moved up
+// 15 % (f = sqrt(k / m) / (2 pi): stiffness x 1.15^2, 4e9 -> 5.29e9 N/m, 1.59 -> 1.83 kHz),
+// plus white measurement noise (2 % of each axis' RMS, make_measured.py) at 300 and 600 rpm
+// on the bearing-cap sensor behind the housing. Calibrating the nominal case on it (the
+// three listed in the case's "calibration" object, a fourth by --parameter) must recover
+// each, the error within two of its reported std (a 95 % interval for a Gaussian estimate;
+// one std would fail one parameter in three by chance alone), the std small enough
+// (< 10 % of the value) for the check to mean something. The case sets every value the
+// test depends on (the three nominal values, the load, no FE body) rather than take them
+// from config/sim/quick.json. Its load is 1200 N m (quick.json: 600): at 600 N m and mesh
+// damping 0.03 the teeth lose contact (backlash) and the response is chaotic: a change of
+// the damping by 3e-7 relative moves the objective from 0.014 to 2.1 dB^2, so no fit can
+// pin it (docs/calibrate.md, "Backlash"); at 1200 N m the pair stays in contact and the
+// objective is a smooth well around the truth. A parameter with no effect on the
+// no-particle runs (the damper's stiffness scale: the DEM runs only with particles) must be
+// reported as not identifiable, with a near-zero sensitivity and no std, and keep its value.
 // Bad input: each case exits 1 naming the run or key, and writes no output.
 #include <gtest/gtest.h>
 
@@ -34,11 +36,14 @@ const std::string source_dir = PDRIG_SOURCE_DIR;
 const std::string python = PDRIG_PYTHON;
 const std::string make_measured = source_dir + "/tests/verification/calibrate/make_measured.py";
 
-constexpr double k_nominal = 5e8, zeta_nominal = 0.05;
-constexpr double k_true = 1.6 * k_nominal, zeta_true = 1.4 * zeta_nominal;
+constexpr double k_nominal = 5e8, zeta_nominal = 0.05, housing_k_nominal = 4e9;
+constexpr double k_true = 1.6 * k_nominal, zeta_true = 0.6 * zeta_nominal,
+                 housing_k_true = 1.15 * 1.15 * housing_k_nominal;
+const std::string k_key = "gear_pair.driver.bearing_stiffness_n_per_m", zeta_key = "gear_pair.mesh_damping_ratio",
+                  housing_key = "housing.driver.stiffness_n_per_m.1";
 
 /// The quick case, short: 0.16 s recorded after half a revolution (about 0.05-0.1 s of
-/// wall time per no-particle point).
+/// wall time per no-particle point), at the nominal values above, 1200 N m, no FE body.
 json short_case() {
   std::ifstream in(source_dir + "/config/sim/quick.json");
   json c = json::parse(in);
@@ -46,6 +51,13 @@ json short_case() {
   c["output"]["warmup_revolutions"] = 0.5;
   c["runs"]["speeds_rpm"] = json::array({300, 600});
   c["runs"]["filling_rates"] = json::array({0});
+  c["gear_pair"]["load_torque_n_m"] = 1200;
+  c["gear_pair"]["driver"]["bearing_stiffness_n_per_m"] = k_nominal;
+  c["gear_pair"]["mesh_damping_ratio"] = zeta_nominal;
+  c["housing"]["driver"]["mass_kg"] = 40;
+  c["housing"]["driver"]["stiffness_n_per_m"][1] = housing_k_nominal;
+  c["housing"]["sensor"]["housing"] = "driver";
+  c.erase("flexible_body");
   return c;
 }
 
@@ -76,20 +88,31 @@ TEST(Calibrate, recovers_known_parameters_with_covering_std_and_flags_the_one_wi
   json truth = short_case();
   truth["gear_pair"]["driver"]["bearing_stiffness_n_per_m"] = k_true;
   truth["gear_pair"]["mesh_damping_ratio"] = zeta_true;
+  truth["housing"]["driver"]["stiffness_n_per_m"][1] = housing_k_true;
   const std::string measured = measured_session(dir, truth);
-  const std::string nominal = write(dir, "nominal.json", short_case());
+  json nominal_case = short_case();
+  nominal_case["calibration"] = {
+      {"description", "the rig's uncertain values (issue 14's identifiability test)"},
+      {"parameters", json::array({{{"key", k_key}, {"lower", 1e8}, {"upper", 5e9}},
+                                  {{"key", zeta_key}, {"lower", 0.01}, {"upper", 0.2}},
+                                  {{"key", housing_key}, {"lower", 1e9}, {"upper", 2e10}}})}};
+  const std::string nominal = write(dir, "nominal.json", nominal_case);
   const std::string out = (dir / "calibrated.json").string();
-  const json r = json::parse(run_command(
-      pdrig_exe + " calibrate --quiet --json " + measured + " --config " + nominal + " --out " + out +
-      " --parameter gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9"
-      " --parameter gear_pair.mesh_damping_ratio=0.01:0.2 --parameter damper.stiffness_scale=1e-4:1e-2"));
-  ASSERT_EQ(r["parameters"].size(), 3u) << r.dump(1);
+  const json r = json::parse(run_command(pdrig_exe + " calibrate --quiet --json " + measured +
+                                         " --config " + nominal + " --out " + out +
+                                         " --parameter damper.stiffness_scale=1e-4:1e-2"));
+  ASSERT_EQ(r["parameters"].size(), 4u) << r.dump(1);
+  // The case's list in its order, then the --parameter.
+  EXPECT_EQ(r["parameters"][0]["key"], k_key);
+  EXPECT_EQ(r["parameters"][2]["key"], housing_key);
+  EXPECT_EQ(r["parameters"][3]["key"], "damper.stiffness_scale");
   EXPECT_LT(r["objective"]["final"].get<double>(), r["objective"]["initial"].get<double>());
   EXPECT_GT(r["evaluations"].get<int>(), 10);
 
   const json written = json::parse(std::ifstream(out));
-  for (auto [key, truth_value] : {std::pair<std::string, double>{"gear_pair.driver.bearing_stiffness_n_per_m", k_true},
-                                  {"gear_pair.mesh_damping_ratio", zeta_true}}) {
+  for (auto [key, truth_value] : {std::pair<std::string, double>{k_key, k_true},
+                                  {zeta_key, zeta_true},
+                                  {housing_key, housing_k_true}}) {
     const json* p = find_parameter(r, key);
     ASSERT_TRUE(p) << key;
     const double fitted = (*p)["fitted"].get<double>();
@@ -102,9 +125,13 @@ TEST(Calibrate, recovers_known_parameters_with_covering_std_and_flags_the_one_wi
     EXPECT_LT(std::abs(fitted / truth_value - 1), 0.1) << key << ": fitted " << fitted << " true " << truth_value;
   }
   EXPECT_DOUBLE_EQ(written["gear_pair"]["driver"]["bearing_stiffness_n_per_m"].get<double>(),
-                   (*find_parameter(r, "gear_pair.driver.bearing_stiffness_n_per_m"))["fitted"].get<double>());
+                   (*find_parameter(r, k_key))["fitted"].get<double>());
   EXPECT_DOUBLE_EQ(written["gear_pair"]["mesh_damping_ratio"].get<double>(),
-                   (*find_parameter(r, "gear_pair.mesh_damping_ratio"))["fitted"].get<double>());
+                   (*find_parameter(r, zeta_key))["fitted"].get<double>());
+  EXPECT_DOUBLE_EQ(written["housing"]["driver"]["stiffness_n_per_m"][1].get<double>(),
+                   (*find_parameter(r, housing_key))["fitted"].get<double>());
+  // The written case keeps its calibration list (it can be calibrated again).
+  EXPECT_EQ(written["calibration"], nominal_case["calibration"]);
 
   const json* none = find_parameter(r, "damper.stiffness_scale");
   ASSERT_TRUE(none);
@@ -176,6 +203,11 @@ TEST(Calibrate, bad_input_names_the_run_or_key_and_writes_nothing) {
     return out;
   };
   const std::string good = variant("good.h5", "");
+  // make_measured.py keeps the bearing-cap sensor's runs (of the two sensors' four) and
+  // /runs' count says so (docs/recording-format.md).
+  EXPECT_EQ(run_command(python + " -c \"import h5py; f = h5py.File('" + good +
+                        "', 'r'); print(int(f['runs'].attrs['count']), len(f['runs']))\""),
+            "2 2\n");
 
   // Exit 1, every expected text in the message, no output file.
   auto refused = [&](const std::string& measured, const std::string& parameters,
@@ -202,4 +234,60 @@ TEST(Calibrate, bad_input_names_the_run_or_key_and_writes_nothing) {
           {"--parameter gear_pair.mesh_damping_ratio: bounds 0.1:0.2 do not contain the case's value 0.05"});
   refused(good, "--parameter gear_pair.driver.bearing_stiffness_n_per_m=5e9:1e8",
           {"--parameter gear_pair.driver.bearing_stiffness_n_per_m: bounds 5e+09:1e+08 are inverted"});
+  // A key given twice.
+  refused(good, ok + ok, {"--parameter gear_pair.mesh_damping_ratio: given twice"});
+}
+
+// The case's "calibration" object (docs/calibrate.md): pdrig sim ignores it; each bad
+// entry is refused by pdrig calibrate naming the entry and key, before anything is
+// simulated, and nothing is written; without it and without --parameter there is nothing to fit.
+TEST(Calibrate, case_calibration_object_bad_entries_are_named_and_write_nothing) {
+  pdrig::test::TempDir dir;
+  json c = short_case();
+  c["runs"]["speeds_rpm"] = json::array({300});
+  c["calibration"] = {{"description", "bounds from the bearing maker's catalogue"},
+                      {"parameters", json::array({{{"key", "gear_pair.driver.bearing_stiffness_n_per_m"},
+                                                   {"lower", 1e8}, {"upper", 5e9}}})}};
+  const std::string cfg = write(dir, "case.json", c);
+  const std::string sim = (dir / "sim.h5").string();
+  run_command(pdrig_exe + " sim --quiet --config " + cfg + " --out " + sim + " > /dev/null");
+  const std::string measured = (dir / "measured.h5").string();
+  run_command(python + " " + make_measured + " " + sim + " " + measured + " --noise 0.01");
+
+  auto refused = [&](const json& calibration, const std::string& parameters, const std::vector<std::string>& texts) {
+    json bad = c;
+    if (calibration.is_null()) bad.erase("calibration");
+    else bad["calibration"] = calibration;
+    const Failure f = calibrate_fails(dir, measured, write(dir, "bad.json", bad), parameters);
+    EXPECT_EQ(f.code, 1) << f.message;
+    for (const auto& t : texts) EXPECT_NE(f.message.find(t), std::string::npos) << t << "\n" << f.message;
+    EXPECT_FALSE(f.wrote) << calibration.dump();
+  };
+  auto entry = [](const std::string& key, double lower, double upper) {
+    return json{{"key", key}, {"lower", lower}, {"upper", upper}};
+  };
+  const json k = entry("gear_pair.driver.bearing_stiffness_n_per_m", 1e8, 5e9);
+  refused({{"parameters", {k, entry("gear_pair.mesh_damping_ratio", 0.2, 0.01)}}}, "",
+          {"calibration.parameters[1] (gear_pair.mesh_damping_ratio): lower 0.2 >= upper 0.01: bounds inverted"});
+  refused({{"parameters", {k, entry("gear_pair.mesh_damping_ratio", 0.1, 0.2)}}}, "",
+          {"calibration.parameters[1] (gear_pair.mesh_damping_ratio): bounds 0.1:0.2 do not contain the case's value "
+           "0.05"});
+  refused({{"parameters", {entry("gear_pair.mesh_stiffness.model", 1, 2)}}}, "",
+          {"calibration.parameters[0] (gear_pair.mesh_stiffness.model): the case's value \"iso6336\" is not a number"});
+  refused({{"parameters", {entry("gear_pair.driver.bearing_stifness_n_per_m", 1e8, 5e9)}}}, "",
+          {"calibration.parameters[0] (gear_pair.driver.bearing_stifness_n_per_m): no key "
+           "gear_pair.driver.bearing_stifness_n_per_m in the case"});
+  refused({{"parameters", {k, k}}}, "",
+          {"calibration.parameters[1]: key gear_pair.driver.bearing_stiffness_n_per_m is listed twice"});
+  refused({{"parameters", {{{"key", "gear_pair.mesh_damping_ratio"}, {"lower", 0.01}}}}}, "",
+          {"calibration.parameters[0].upper: required key is missing"});
+  refused({{"parameters", {{{"key", "gear_pair.mesh_damping_ratio"}, {"lower", 0.01}, {"upper", 0.2}, {"scale", "log"}}}}},
+          "", {"unknown key(s) calibration.parameters[0].scale"});
+  refused({{"parameters", json::array()}}, "", {"calibration.parameters: empty"});
+  refused({{"parameter", {k}}}, "", {"calibration.parameters: required key is missing"});
+  refused(nullptr, "", {"nothing to fit", "--parameter", "\"calibration\" object"});
+  // A --parameter naming a key the case lists replaces its bounds, and is checked as such.
+  refused({{"parameters", {k}}}, "--parameter gear_pair.driver.bearing_stiffness_n_per_m=6e8:1e9",
+          {"--parameter gear_pair.driver.bearing_stiffness_n_per_m: bounds 6e+08:1e+09 do not contain the case's "
+           "value 5e+08"});
 }

@@ -3,6 +3,10 @@
 // simulated session that is the measured one times a gain g has every bin difference
 // d_k = 20 log10 g exactly, so LSD = |20 log10 g|, the RMS level error = 20 log10 g and
 // F = (w_s + w_r) (20 log10 g)^2 (docs/calibrate.md); identical sessions give F = 0.
+// With the measured noise floor N (the band's lowest decile) added to the simulated PSD,
+// identical sessions give d_k = 10 log10(1 + N / P_m,k) > 0: exactly 10 log10 2 at the
+// decile bin, more below it, less above it (so the q + 1 = (n - 1) / 10 + 1 lowest bins
+// of n have d_k >= 10 log10 2).
 // Tolerance 1e-4 dB: the samples are float32 (relative rounding 6e-8 = 5e-7 dB).
 #include <cmath>
 #include <random>
@@ -52,23 +56,50 @@ SessionAnalysis session(const test::TempDir& dir, const std::string& name, const
     }
   }
   daq::write_recording(dir / name, s, {samples});
-  return analyze_session(dir / name, config::AnalysisConfig{});
+  const config::AnalysisConfig analysis;  // named: GCC 12 saw a temporary's string as maybe uninitialised
+  return analyze_session(dir / name, analysis);
 }
 
 ObjectiveOptions no_floors() {
   ObjectiveOptions o;
   o.dynamic_range_db = 300;
   o.noise_margin_db = -std::numeric_limits<double>::infinity();
+  o.add_noise_floor = false;
   return o;
 }
 
 TEST(CalibrationObjective, identical_sessions_score_zero) {
   test::TempDir dir;
   const auto m = session(dir, "m.h5", "measured", 1, true);
-  const auto v = calibration_objective(m, m, ObjectiveOptions{});
+  ObjectiveOptions o;
+  o.add_noise_floor = false;
+  const auto v = calibration_objective(m, m, o);
   EXPECT_EQ(v.value, 0);
   ASSERT_EQ(v.groups.size(), 9u);  // 3 runs x 3 axes, each paired with itself
   for (double r : v.residuals) EXPECT_EQ(r, 0);
+}
+
+TEST(CalibrationObjective, the_added_noise_floor_lifts_the_lowest_decile_by_3_db) {
+  test::TempDir dir;
+  const auto m = session(dir, "m.h5", "measured", 1, false);
+  ObjectiveOptions o = no_floors();
+  o.add_noise_floor = true;
+  const auto v = calibration_objective(m, m, o);
+  ASSERT_EQ(v.groups.size(), 6u);
+  const double three_db = 10 * std::log10(2.0);
+  for (const auto& grp : v.groups) {
+    const double scale = std::sqrt(o.spectrum_weight / static_cast<double>(grp.bins));
+    std::size_t above = 0, at = 0;
+    for (std::size_t k = 0; k < grp.bins; ++k) {
+      const double d = v.residuals[grp.first_residual + k] / scale;
+      EXPECT_GT(d, 0);
+      if (d >= three_db - 1e-9) ++above;
+      if (std::abs(d - three_db) < 1e-9) ++at;
+    }
+    EXPECT_EQ(above, (grp.bins - 1) / 10 + 1) << grp.measured_run << " " << grp.axis;
+    EXPECT_GE(at, 1u) << grp.measured_run << " " << grp.axis;
+    EXPECT_EQ(v.residuals[grp.first_residual + grp.bins], 0);  // the RMS level is not touched
+  }
 }
 
 TEST(CalibrationObjective, a_gain_gives_its_db_in_every_bin_and_the_weighted_sum) {
