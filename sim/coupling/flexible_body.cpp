@@ -9,6 +9,7 @@
 
 #include "sim/fem/assembly.hpp"
 #include "sim/fem/modal.hpp"
+#include "sim/fem/static_solver.hpp"
 
 namespace pdrig::sim::coupling {
 
@@ -53,6 +54,39 @@ int index_of_load_node(std::vector<int>& load_nodes, std::vector<int>& index_of,
   return index_of[node];
 }
 
+// The residual compliance samples of FlexibleBodyModel::rim_residual_compliance_m_per_n:
+// per angle two unit loads (x, y) spread over the rim like the mesh force, solved in
+// batches against one factorisation of the clamped stiffness.
+std::vector<Eigen::Matrix2d> rim_residual_compliance_samples(const FlexibleBodyModel& m,
+                                                             const fem::SparseMatrix& stiffness, int angles) {
+  const fem::StaticSolver solver(stiffness);
+  const Eigen::ArrayXd inv_w2 = m.omega_rad_per_s.array().square().inverse();
+  std::vector<Eigen::Matrix2d> out(angles);
+  std::vector<std::pair<int, double>> w;
+  constexpr int batch = 32;  // angles per solve: 64 load columns
+  for (int j0 = 0; j0 < angles; j0 += batch) {
+    const int nj = std::min(batch, angles - j0);
+    Eigen::MatrixXd f = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m.dofs.free_count()), 2 * nj);
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m.omega_rad_per_s.size(), 2 * nj);  // Phi^T W
+    for (int j = 0; j < nj; ++j) {
+      m.rim_weights(2 * M_PI * (j0 + j) / angles, w);
+      for (const auto& [i, x] : w)
+        for (int a = 0; a < 2; ++a) {
+          f(m.dofs.free_of_full[3 * m.load_nodes[i] + a], 2 * j + a) += x;
+          g.col(2 * j + a) += x * m.load_shapes.row(3 * i + a).transpose();
+        }
+    }
+    const Eigen::MatrixXd u = solver.solve(f);
+    for (int j = 0; j < nj; ++j) {
+      const Eigen::Matrix2d fe = f.middleCols(2 * j, 2).transpose() * u.middleCols(2 * j, 2);
+      const auto gj = g.middleCols(2 * j, 2);
+      const Eigen::Matrix2d modal = gj.transpose() * inv_w2.matrix().asDiagonal() * gj;
+      out[j0 + j] = 0.5 * (fe + fe.transpose()) - modal;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir) {
@@ -88,6 +122,10 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
                        "(docs/flexible-body.md); staggered feedback was unstable");
   s.two_way = p.choice_or("coupling", {"two_way", "one_way"}, "two_way") == "two_way";
   s.elastic_walls = p.choice_or("elastic_walls", {"rigid_part", "none"}, "rigid_part") == "rigid_part";
+  s.static_correction = p.choice_or("static_correction", {"mesh_contact", "none"}, "none") == "mesh_contact";
+  if (s.static_correction && !s.two_way)
+    p.fail("static_correction", "\"mesh_contact\" corrects the mesh of the gear model, which only two way sees: "
+                                "needs \"coupling\": \"two_way\"");
   p.finish();
   return s;
 }
@@ -304,7 +342,29 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     followed.row(4).setZero();
     m.cavity_unfollowed_shapes.middleRows(3 * i, 3) -= g * followed;
   }
+
+  if (spec.static_correction) {
+    if (spec.static_correction_angles < 4)
+      throw std::invalid_argument("flexible body: static_correction_angles = " +
+                                  std::to_string(spec.static_correction_angles) + ": must be >= 4");
+    if (progress) progress("static correction at the mesh contact (" + std::to_string(spec.static_correction_angles) +
+                           " rim angles)");
+    t0 = clock_type::now();
+    m.rim_residual_compliance_m_per_n = rim_residual_compliance_samples(m, sys.stiffness, spec.static_correction_angles);
+    m.static_correction_seconds = seconds_since(t0);
+  }
   return out;
+}
+
+Eigen::Matrix2d FlexibleBodyModel::rim_residual_compliance(double angle_rad) const {
+  const auto& c = rim_residual_compliance_m_per_n;
+  if (c.empty()) return Eigen::Matrix2d::Zero();
+  const double n = static_cast<double>(c.size());
+  double x = angle_rad / (2 * M_PI) * n;
+  x -= n * std::floor(x / n);  // [0, n)
+  const std::size_t j = std::min(static_cast<std::size_t>(x), c.size() - 1);
+  const double t = x - static_cast<double>(j);
+  return (1 - t) * c[j] + t * c[(j + 1) % c.size()];
 }
 
 Eigen::Matrix<double, 3, 6> FlexibleBodyModel::cavity_rigid_influence(const Eigen::Vector3d& x) const {

@@ -50,6 +50,11 @@ struct FlexibleBodySpec {
   int axial_stations = 0;             ///< slice replication K; 0: round(load scale)
   bool two_way = true;                ///< "coupling": "two_way" (default) | "one_way" (FlexibleGearOptions)
   bool elastic_walls = true;          ///< "elastic_walls": "rigid_part" (default) | "none" (FlexibleGearOptions)
+  /// "static_correction": "mesh_contact" | "none": the residual flexibility at the mesh
+  /// contact (FlexibleBodyModel::rim_residual_compliance_m_per_n), sampled at this many
+  /// gear-fixed angles (static_correction_angles, C++ only).
+  bool static_correction = false;
+  int static_correction_angles = 360;
 };
 
 /// Reads the `flexible_body` object: "gear" (file name, resolved against base_dir, or an
@@ -57,7 +62,8 @@ struct FlexibleBodySpec {
 /// poisson_ratio, density_kg_per_m3}, "modes", "damping_ratio", "sensor_point_m" [x, y, z];
 /// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
 /// "one_way", default "two_way"; the former "feedback" key is rejected with a pointer to it),
-/// "elastic_walls" ("rigid_part" | "none", default "rigid_part").
+/// "elastic_walls" ("rigid_part" | "none", default "rigid_part"), "static_correction"
+/// ("mesh_contact" | "none", default "none").
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);
 
@@ -110,7 +116,17 @@ struct FlexibleBodyModel {
   /// (t, theta) of a cavity displacement field u (3 per cavity node, cavity_nodes order).
   Eigen::Matrix<double, 6, 1> fit_cavity_rigid_motion(const Eigen::VectorXd& u) const;
 
-  double mesh_seconds = 0, assembly_seconds = 0, modal_seconds = 0;
+  /// Static correction at the mesh contact (spec.static_correction; empty without it). The
+  /// clamped body's in-plane compliance [m/N] (gear-fixed x, y) to a unit rim load spread as
+  /// add_rim_force spreads it, at angle phi_j = 2 pi j / M, less the kept modes' part:
+  ///   C_res(phi) = W(phi)^T K^-1 W(phi) - (Phi^T W)^T Omega^-2 (Phi^T W),  W = [w_x, w_y]
+  /// (the residual flexibility of the truncated modal basis; K^-1 by a direct sparse solve).
+  /// It is >= 0 (Rayleigh: every omitted mode adds g_r^2 / omega_r^2).
+  std::vector<Eigen::Matrix2d> rim_residual_compliance_m_per_n;
+  /// C_res at any angle: periodic linear interpolation of the samples; zero without them.
+  Eigen::Matrix2d rim_residual_compliance(double angle_rad) const;
+
+  double mesh_seconds = 0, assembly_seconds = 0, modal_seconds = 0, static_correction_seconds = 0;
 
   /// Index of the cavity triangle nearest to `point_m` (the one containing its projection
   /// when there is one); `closest_m` gets the nearest point on it (corner triangle).

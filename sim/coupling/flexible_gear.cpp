@@ -404,6 +404,11 @@ std::shared_ptr<const gear::FlexibleDriverModes> flexible_driver_modes(std::shar
     out.setZero(model->omega_rad_per_s.size());
     for (const auto& [i, x] : w) out.noalias() += model->load_shapes.middleRows(3 * i, 3).transpose() * (x * unit);
   };
+  if (!model->rim_residual_compliance_m_per_n.empty())
+    f->mesh_residual_compliance_m_per_n = [model, pressure_angle_rad](double theta) {
+      const Eigen::Vector2d unit(-std::sin(theta), -std::cos(theta));  // the line of action, gear-fixed
+      return unit.dot(model->rim_residual_compliance(pressure_angle_rad - theta) * unit);
+    };
   return f;
 }
 

@@ -222,7 +222,9 @@ std::unique_ptr<FlexibleGear> make_flexible_gear(const config::Params& flexible_
 /// The body's modes as the gear model's flexible driver (two-way): omega, zeta, hub
 /// participation, and the modal force of a unit mesh force (0, -1) N at the pitch point
 /// (inertial angle pressure_angle_rad, gear-fixed angle pressure_angle_rad - theta, spread
-/// as in (b)). Thread-safe; shares the model.
+/// as in (b)). With the model's static correction (FlexibleBodyModel::rim_residual_compliance)
+/// also its residual compliance along the line of action, u^T C_res(alpha - theta) u with
+/// u = (0, -1) turned into the gear-fixed axes. Thread-safe; shares the model.
 std::shared_ptr<const gear::FlexibleDriverModes> flexible_driver_modes(std::shared_ptr<const FlexibleBodyModel> model,
                                                                        double pressure_angle_rad);
 

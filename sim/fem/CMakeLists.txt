@@ -19,7 +19,8 @@ add_library(pdrig_sim_fem
   wall_surface.cpp
   mode_superposition.cpp
   plate_mesh.cpp
-  gear_body.cpp)
+  gear_body.cpp
+  static_solver.cpp)
 add_library(pdrig::sim_fem ALIAS pdrig_sim_fem)
 target_include_directories(pdrig_sim_fem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_include_directories(pdrig_sim_fem SYSTEM PRIVATE

@@ -63,10 +63,16 @@ double GearPairModel::dynamic_transmission_error_m(double t, const Eigen::Vector
 }
 
 double GearPairModel::mesh_force_n(double t, const Eigen::VectorXd& z) const {
-  return mesh_force_with(t, z, mesh_modal_force(flex_.get(), total_angle_rad(t, z)));
+  const double theta = total_angle_rad(t, z);
+  return mesh_force_with(t, z, mesh_modal_force(flex_.get(), theta), mesh_residual_compliance(theta));
 }
 
-double GearPairModel::mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g) const {
+double GearPairModel::mesh_residual_compliance(double theta) const {
+  return flex_ && flex_->mesh_residual_compliance_m_per_n ? flex_->mesh_residual_compliance_m_per_n(theta) : 0.0;
+}
+
+double GearPairModel::mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g,
+                                      double c_res) const {
   const double fm = mesh_frequency_hz();
   const double phase = fm > 0 ? t * fm - std::floor(t * fm) : 0.0;
   double d = rigid_transmission_error_m(t, z);
@@ -76,7 +82,13 @@ double GearPairModel::mesh_force_with(double t, const Eigen::VectorXd& z, const 
     d -= g.dot(z.segment(modal_offset(), g.size()));
     dd -= g.dot(z.segment(modal_velocity_offset(), g.size()));
   }
-  return p_.stiffness.at_phase(phase) * dead_zone(d, p_.backlash_half_m) + p_.mesh_damping_n_s_per_m * dd;
+  double k = p_.stiffness.at_phase(phase), c = p_.mesh_damping_n_s_per_m;
+  if (c_res > 0) {  // the static correction in series (top comment)
+    const double s = 1 / (1 + k * c_res);
+    k *= s;
+    c *= s * s;
+  }
+  return k * dead_zone(d, p_.backlash_half_m) + c * dd;
 }
 
 Eigen::Vector2d GearPairModel::radial_bearing_force(int gear, const Eigen::VectorXd& z) const {
@@ -122,8 +134,9 @@ void GearPairModel::rhs(double t, const Eigen::VectorXd& z, Eigen::VectorXd& dz,
   if (dz.size() != state_size()) dz.resize(state_size());
   const double fm = mesh_frequency_hz();
   const double phase = fm > 0 ? t * fm - std::floor(t * fm) : 0.0;
-  const Eigen::VectorXd& g = mesh_modal_force(flex_.get(), total_angle_rad(t, z));
-  const double w = mesh_force_with(t, z, g);
+  const double theta = total_angle_rad(t, z);
+  const Eigen::VectorXd& g = mesh_modal_force(flex_.get(), theta);
+  const double w = mesh_force_with(t, z, g, mesh_residual_compliance(theta));
   const double side = phase < p_.pitch_point_phase ? 1.0 : -1.0;
   const double friction = p_.friction_coefficient * side * w;
   const auto* v = z.data() + dof_count;
@@ -298,8 +311,10 @@ Eigen::VectorXd GearPairModel::static_state() const {
   }
   z[y1] = (kb1 > 0 ? -w0 / kb1 : 0) + z[h1 + 1];
   z[y2] = (kb2 > 0 ? w0 / kb2 : 0) + z[h2 + 1];
-  // delta needed: W0 = k_mean (delta - b)  ->  put it on the driven gear's twist.
-  const double delta = w0 / p_.stiffness.mean_n_per_m() + p_.backlash_half_m;
+  // delta needed: W0 = k_mean (delta - b)  ->  put it on the driven gear's twist (with the
+  // static correction's residual spring in series).
+  const double delta =
+      w0 / p_.stiffness.mean_n_per_m() + w0 * mesh_residual_compliance(total_angle_rad(0, z)) + p_.backlash_half_m;
   z[th2] = -(delta - z[y1] + z[y2]) / rb2_;
   if (p_.motor_stiffness_n_m_per_rad > 0) z[th1] = 0;
   if (flex_) {  // the body statically deflected by the static mesh force at t = 0

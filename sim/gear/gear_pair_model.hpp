@@ -46,6 +46,14 @@
 // it is O(Omega / omega_mesh) of the elastic part). Without this term the mesh held the hub
 // while it pushed the modes (a non-symmetric stiffness): the 27-61 % rise and the lines off
 // the mesh harmonics of the two-way runs before session 4 (docs/flexible-body.md).
+// Static correction (optional, FlexibleDriverModes::mesh_residual_compliance_m_per_n): the
+// body's compliance at the contact that the N kept modes miss, c_res(theta) [m/N] (residual
+// flexibility: the static compliance of the body less sum_r g_r^2 / omega_r^2), is a massless
+// spring in series with the mesh. For the piecewise-linear mesh law that is exact in statics,
+// k f(delta) -> k_s f(delta) with k_s = k / (1 + k c_res), and the mesh damper in series
+// with it becomes c_m / (1 + k c_res)^2 (the series Kelvin-Voigt element to first order in
+// omega c_m / k, the mesh's damping ratio below 0.1); delta keeps its definition (the
+// deflection across mesh and residual spring together).
 //
 // Housings, axial and tilting loads (PHYSICS.md section 9; sim/gear/housing.hpp): each
 // bearing seat is a lumped housing (5 DOFs h = [u_x, u_y, u_z, phi_x, phi_y] per gear, in
@@ -118,6 +126,9 @@ struct FlexibleDriverModes {
   /// Modal force of a unit mesh force (W = 1 N) on the driver at total rotation angle
   /// theta [1/sqrt(kg)]; `out` has N entries. Must be thread-safe (shared by runs).
   std::function<void(double theta_rad, Eigen::VectorXd& out)> mesh_modal_force_per_n;
+  /// Optional static correction (top comment): the residual compliance at the contact along
+  /// the line of action at total rotation angle theta [m/N], >= 0. Empty: none. Thread-safe.
+  std::function<double(double theta_rad)> mesh_residual_compliance_m_per_n;
   /// Rigid mass and inertia of the body the modes belong to (reported, not used) [kg, kg m^2].
   double body_mass_kg = 0, body_inertia_kg_m2 = 0;
   int count() const { return static_cast<int>(omega_rad_per_s.size()); }
@@ -184,8 +195,11 @@ class GearPairModel {
                     const Eigen::VectorXd* external_modal_force) const;
   double total_angle_rad(double t, const Eigen::VectorXd& z) const;
   /// Mesh force with the flexible driver's elastic term; g = its mesh modal force per N
-  /// at the current angle (empty without a flexible driver).
-  double mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g) const;
+  /// at the current angle (empty without a flexible driver), c_res its residual compliance
+  /// there (0: none).
+  double mesh_force_with(double t, const Eigen::VectorXd& z, const Eigen::VectorXd& g, double c_res) const;
+  /// The static correction's residual compliance at angle theta [m/N]; 0 without one.
+  double mesh_residual_compliance(double theta_rad) const;
   double rigid_transmission_error_m(double t, const Eigen::VectorXd& z) const;
   /// Radial bearing force on the housing of gear i (x, y) [N].
   Eigen::Vector2d radial_bearing_force(int gear, const Eigen::VectorXd& z) const;

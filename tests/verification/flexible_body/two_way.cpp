@@ -346,6 +346,28 @@ static void compare_with_fe_body(double km) {
                 c_fe, c_modal, 100 * (c_fe - c_modal) * km);
     EXPECT_GT(c_fe, c_modal) << "modal truncation can only miss compliance";
     ec = in_plane_errors(reduced_modes(m40, o.mrr, k, kth, k_series, true), o, *m40, "c_res  ", false);
+    // The model's own static correction (FlexibleBodySpec::static_correction, 360 rim angles):
+    // its residual along the line of action against the direct solve above (the contact at
+    // the 20 degree working pressure angle is sample 20, so they agree to round-off, 1e-9;
+    // the interpolation between samples is checked below), and the coupled modes with k_m
+    // unchanged: the slow mesh mode must land on the FE body's as the series form above does
+    // (+0.011 %; 5e-4 leaves room for the eigensolvers' 1e-6 and is 100 x below the 5.2 % the
+    // correction removes), the other modes keep their 0.5 %.
+    auto spec_c = paper_spec(40, 0.035, "tet10");
+    spec_c.static_correction = true;
+    const auto m40c = coupling::build_flexible_body_model(mesh, spec_c);
+    const double c_model = coupling::flexible_driver_modes(m40c, alpha)->mesh_residual_compliance_m_per_n(0);
+    std::printf("static correction: %.4g m/N at the contact (direct %.4g m/N, %+.2e), %d angles in %.2f s\n", c_model,
+                c_fe - c_modal, c_model / (c_fe - c_modal) - 1, spec_c.static_correction_angles,
+                m40c->static_correction_seconds);
+    EXPECT_NEAR(c_model, c_fe - c_modal, 1e-9 * (c_fe - c_modal));
+    const auto es = in_plane_errors(reduced_modes(m40c, o.mrr, k, kth, km, true), o, *m40c, "static ", true);
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_LT(std::abs(es[i]), 0.005) << "static correction, mode " << i;
+      if (std::abs(e40[i]) > 0.01) {
+        EXPECT_LT(std::abs(es[i]), 5e-4) << "static correction, mesh mode " << i;
+      }
+    }
   }
   double worst0 = 0;
   for (int i = 0; i < 6; ++i) {
@@ -463,4 +485,66 @@ TEST(FlexibleTwoWay, two_way_is_the_json_default) {
   EXPECT_TRUE(spec_of(R"(, "coupling": "two_way")").two_way);
   EXPECT_FALSE(spec_of(R"(, "coupling": "one_way")").two_way);
   EXPECT_THROW(spec_of(R"(, "feedback": true)"), pdrig::config::ConfigError);
+  // The static correction is off unless asked for, and only two way.
+  EXPECT_FALSE(spec_of("").static_correction);
+  EXPECT_TRUE(spec_of(R"(, "static_correction": "mesh_contact")").static_correction);
+  EXPECT_THROW(spec_of(R"(, "coupling": "one_way", "static_correction": "mesh_contact")"), pdrig::config::ConfigError);
+  EXPECT_THROW(spec_of(R"(, "static_correction": "yes")"), pdrig::config::ConfigError);
+}
+
+// The static correction's samples are the residual flexibility of the kept modes at the
+// contact (FlexibleBodyModel::rim_residual_compliance_m_per_n; MacNeal, Computers &
+// Structures 1, 1971: the static compliance less the kept modes' part, sum_r g_r g_r^T /
+// omega_r^2 over the omitted modes):
+//  - each 2 x 2 sample equals W^T K^-1 W - (Phi^T W)^T Omega^-2 (Phi^T W) with K^-1 by an
+//    independent direct solve (Eigen's SimplicialLDLT, not the model's CHOLMOD) and Phi^T W
+//    from the full shapes; both are exact up to round-off: 1e-9 of the sample;
+//  - it is positive semi-definite and shrinks as modes are added (every omitted mode adds
+//    g_r g_r^T / omega_r^2 >= 0): 6 modes' residual - 12 modes' is PSD;
+//  - between samples it is interpolated linearly (periodic): the midpoint is the mean.
+TEST(FlexibleTwoWay, static_correction_is_the_static_compliance_less_the_kept_modes) {
+  auto spec = paper_spec(6, 0.04, "tet4");
+  spec.static_correction = true;
+  spec.static_correction_angles = 8;
+  const fem::Mesh mesh = fem::make_gear_body_mesh(spec.gear);
+  const auto m6 = coupling::build_flexible_body_model(mesh, spec);
+  spec.modes = 12;
+  const auto m12 = coupling::build_flexible_body_model(mesh, spec);
+  ASSERT_EQ(m6->rim_residual_compliance_m_per_n.size(), 8u);
+  const fem::SystemMatrices sys = fem::assemble(mesh, spec.material, m6->dofs);
+  const Eigen::SimplicialLDLT<fem::SparseMatrix, Eigen::Lower> ldlt(sys.stiffness);
+  double worst = 0;
+  for (int j = 0; j < 8; ++j) {
+    std::vector<std::pair<int, double>> w;
+    m6->rim_weights(2 * M_PI * j / 8, w);
+    Eigen::MatrixXd f = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m6->dofs.free_count()), 2);
+    Eigen::MatrixXd ff = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m6->dofs.full_count()), 2);
+    for (const auto& [i, x] : w)
+      for (int a = 0; a < 2; ++a) {
+        f(m6->dofs.free_of_full[3 * m6->load_nodes[i] + a], a) += x;
+        ff(3 * m6->load_nodes[i] + a, a) += x;
+      }
+    const Eigen::MatrixXd u = ldlt.solve(f);
+    const Eigen::MatrixXd g = m6->basis.shapes_full.transpose() * ff;
+    const Eigen::Matrix2d expect =
+        f.transpose() * u - g.transpose() * m6->omega_rad_per_s.array().square().inverse().matrix().asDiagonal() * g;
+    const Eigen::Matrix2d& got = m6->rim_residual_compliance_m_per_n[j];
+    worst = std::max(worst, (got - 0.5 * (expect + expect.transpose())).norm() / expect.norm());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> psd(got), shrink(got - m12->rim_residual_compliance_m_per_n[j]);
+    EXPECT_GT(psd.eigenvalues().minCoeff(), -1e-9 * got.norm()) << "sample " << j;
+    EXPECT_GT(shrink.eigenvalues().minCoeff(), -1e-9 * got.norm()) << "sample " << j;
+    EXPECT_GT(got.trace(), m12->rim_residual_compliance_m_per_n[j].trace()) << "sample " << j;
+  }
+  std::printf("static correction samples against the direct solve: worst relative difference %.2e\n", worst);
+  EXPECT_LT(worst, 1e-9);
+  const auto& c = m6->rim_residual_compliance_m_per_n;
+  EXPECT_LT((m6->rim_residual_compliance(2 * M_PI * 2.5 / 8) - 0.5 * (c[2] + c[3])).norm(), 1e-12 * c[2].norm());
+  EXPECT_LT((m6->rim_residual_compliance(2 * M_PI * 7.5 / 8) - 0.5 * (c[7] + c[0])).norm(), 1e-12 * c[7].norm());
+  EXPECT_LT((m6->rim_residual_compliance(-2 * M_PI * 0.5 / 8) - 0.5 * (c[7] + c[0])).norm(), 1e-12 * c[7].norm());
+  // Without the option the model carries none and the gear model's mesh is unchanged.
+  spec.static_correction = false;
+  spec.modes = 3;
+  const auto plain = coupling::build_flexible_body_model(mesh, spec);
+  EXPECT_TRUE(plain->rim_residual_compliance_m_per_n.empty());
+  EXPECT_FALSE(coupling::flexible_driver_modes(plain, 0.35)->mesh_residual_compliance_m_per_n);
 }
