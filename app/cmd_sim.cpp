@@ -18,11 +18,14 @@ int run_sim(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sim --config CASE.json [--speed-rpm N[,N...]] [--fill F[,F...]] [--set K.P=V ...] --out SIM.h5\n\n"
       "Simulates the case's gear pair (lumped Kahraman-Singh model: time-varying mesh\n"
-      "stiffness, transmission error, backlash, bearings) and writes the three-axis\n"
-      "acceleration of the sensor gear's centre as a simulated session, one run per speed\n"
-      "and filling rate, one after another (pdrig sweep runs them in parallel). With a\n"
-      "\"damper\" object in the case, runs with particles couple the gear model with the\n"
-      "DEM particle damper. DEM threads: OMP_NUM_THREADS. Examples:\n"
+      "stiffness, transmission error, backlash, bearings on a lumped housing) and writes a\n"
+      "simulated session with two three-axis sensors, the bearing-cap accelerometer\n"
+      "(sim-bearing-cap, on the housing) and the sensor gear's centre (sim-gear-centre),\n"
+      "one run per speed and filling rate, one after another (pdrig sweep runs them in\n"
+      "parallel). With a \"damper\" object in the case, runs with particles couple the gear\n"
+      "model with the DEM particle damper; with a \"flexible_body\", the FE driver body is\n"
+      "in the loop (two way by default, docs/flexible-body.md). DEM threads:\n"
+      "OMP_NUM_THREADS. Examples:\n"
       "  pdrig sim --config config/sim/gear-baseline.json --out sim.h5\n"
       "  pdrig sim --config config/sim/quick.json --fill 0,0.88 --speed-rpm 300 --out sim.h5";
   po::options_description opts;

@@ -2,6 +2,8 @@
 // driver (what one way integrates) and with the FE body's modes inside (two way), and where
 // each lands after point sampling at the case's output rate (aliases fold about multiples
 // of the rate). Not a test: the figures behind docs/flexible-body.md ("Why two way differs").
+// With --set 'flexible_body.static_correction="mesh_contact"' the two-way model carries the
+// static correction, and its residual compliance at the contact is printed too.
 // Linearisation: mesh in contact at the mean mesh stiffness (backlash, transmission error,
 // load torque, friction and misalignment removed; the mesh force is then linear in the
 // state), with every damping of the case (bearings, mesh, housings, modal): the Jacobian of
@@ -110,6 +112,29 @@ int main(int argc, char** argv) {
       std::printf("FE body two way (%ld clamped modes, lowest %.1f Hz):\n", static_cast<long>(modes->count()),
                   modes->omega_rad_per_s[0] / (2 * M_PI));
       print_modes(pair, fs, fmax);
+      Eigen::VectorXd g(modes->count());
+      modes->mesh_modal_force_per_n(0, g);
+      const double c_modal = (g.array() / modes->omega_rad_per_s.array()).square().sum();
+      std::printf("the kept modes' compliance at the contact along the line of action (in series with the mesh): "
+                  "%.4g m/N = %.1f %% of 1/k_mean\n", c_modal, 100 * c_modal * gp.stiffness.mean_n_per_m());
+      if (modes->mesh_residual_compliance_m_per_n) {  // flexible_body.static_correction = "mesh_contact"
+        // The residual compliance along the line of action over one revolution (one sample
+        // per stored angle), against the mesh's own compliance 1 / k_mean.
+        const int na = static_cast<int>(body->rim_residual_compliance_m_per_n.size());
+        double lo = 1e300, hi = 0, sum = 0;
+        for (int j = 0; j < na; ++j) {
+          const double c = modes->mesh_residual_compliance_m_per_n(2 * M_PI * j / na);
+          lo = std::min(lo, c);
+          hi = std::max(hi, c);
+          sum += c;
+        }
+        const double km = gp.stiffness.mean_n_per_m();
+        std::printf("static correction (%d rim angles, %.1f s): residual compliance along the line of action "
+                    "%.4g m/N at theta = 0; over a revolution min %.4g, mean %.4g, max %.4g m/N = %.1f / %.1f / "
+                    "%.1f %% of 1/k_mean\n",
+                    na, body->static_correction_seconds, modes->mesh_residual_compliance_m_per_n(0), lo, sum / na, hi,
+                    100 * lo * km, 100 * sum / na * km, 100 * hi * km);
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
