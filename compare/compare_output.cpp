@@ -6,16 +6,15 @@
 
 #include "config/version.hpp"
 #include "daq/analysis_output.hpp"
+#include "daq/json_number.hpp"
 #include "daq/recording_writer.hpp"
 
 namespace pdrig::compare {
 
 using nlohmann::json;
+using daq::json_number;
 
 namespace {
-
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json opt(const std::optional<double>& v) { return v ? num(*v) : json(nullptr); }
 
 std::string csv_text(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -25,14 +24,14 @@ std::string csv_text(const std::string& s) {
 }
 
 json best_json(const daq::StudyBest& b) {
-  return {{"speed_rpm", num(b.speed_rpm)},        {"filling_rate", num(b.filling_rate)},
-          {"value", num(b.value)},                {"baseline", opt(b.baseline)},
-          {"reduction_db", opt(b.reduction_db)},  {"reduction_percent", opt(b.reduction_percent)}};
+  return {{"speed_rpm", json_number(b.speed_rpm)},        {"filling_rate", json_number(b.filling_rate)},
+          {"value", json_number(b.value)},                {"baseline", json_number(b.baseline)},
+          {"reduction_db", json_number(b.reduction_db)},  {"reduction_percent", json_number(b.reduction_percent)}};
 }
 
 json peak_json(const std::optional<PeakReading>& p) {
   if (!p) return nullptr;
-  return {{"frequency_hz", num(p->frequency_hz)}, {"amplitude", num(p->amplitude)}};
+  return {{"frequency_hz", json_number(p->frequency_hz)}, {"amplitude", json_number(p->amplitude)}};
 }
 
 }  // namespace
@@ -51,7 +50,7 @@ json session_json(const SessionAnalysis& s) {
   const auto size = std::filesystem::file_size(s.path, ec);
   json sensors = json::array();
   for (const auto& sn : s.info.sensors)
-    sensors.push_back({{"sensor_id", sn.id}, {"location", sn.location}, {"sample_rate_hz", num(sn.sample_rate_hz)},
+    sensors.push_back({{"sensor_id", sn.id}, {"location", sn.location}, {"sample_rate_hz", json_number(sn.sample_rate_hz)},
                        {"unit", sn.unit}, {"axes", sn.axes}});
   return {{"file", s.path.string()},
           {"file_bytes", ec ? json(nullptr) : json(size)},
@@ -68,8 +67,8 @@ json session_json(const SessionAnalysis& s) {
 }
 
 json to_json(const CompareOptions& o) {
-  return {{"band_low_hz", num(o.band_low_hz)},
-          {"band_high_hz", num(o.band_high_hz)},
+  return {{"band_low_hz", json_number(o.band_low_hz)},
+          {"band_high_hz", json_number(o.band_high_hz)},
           {"mesh_harmonics", o.mesh_harmonics},
           {"peak_search_hz", o.peak_search_hz > 0 ? json(o.peak_search_hz) : json("auto")},
           {"exact_only", o.exact_only}};
@@ -85,20 +84,20 @@ json to_json(const Comparison& c, const SessionAnalysis& measured, const Session
       json harmonics = json::array();
       for (const auto& h : a.harmonics)
         harmonics.push_back({{"harmonic", h.harmonic},
-                             {"line_measured_hz", num(h.line_measured_hz)},
-                             {"line_simulated_hz", num(h.line_simulated_hz)},
+                             {"line_measured_hz", json_number(h.line_measured_hz)},
+                             {"line_simulated_hz", json_number(h.line_simulated_hz)},
                              {"measured", peak_json(h.measured)},
                              {"simulated", peak_json(h.simulated)},
-                             {"frequency_error_hz", num(h.frequency_error_hz)},
-                             {"amplitude_error_percent", num(h.amplitude_error_percent)}});
+                             {"frequency_error_hz", json_number(h.frequency_error_hz)},
+                             {"amplitude_error_percent", json_number(h.amplitude_error_percent)}});
       axes.push_back({{"axis", a.axis},
-                      {"rms_measured", num(a.rms_measured)},
-                      {"rms_simulated", num(a.rms_simulated)},
-                      {"rms_error_percent", num(a.rms_error_percent)},
-                      {"level_difference_db", num(a.level_difference_db)},
-                      {"log_spectrum_correlation", num(a.log_spectrum_correlation)},
-                      {"spectrum_offset_db", num(a.spectrum_offset_db)},
-                      {"frac", num(a.frac)},
+                      {"rms_measured", json_number(a.rms_measured)},
+                      {"rms_simulated", json_number(a.rms_simulated)},
+                      {"rms_error_percent", json_number(a.rms_error_percent)},
+                      {"level_difference_db", json_number(a.level_difference_db)},
+                      {"log_spectrum_correlation", json_number(a.log_spectrum_correlation)},
+                      {"spectrum_offset_db", json_number(a.spectrum_offset_db)},
+                      {"frac", json_number(a.frac)},
                       {"band_bins", a.band_bins},
                       {"harmonics", harmonics}});
     }
@@ -106,32 +105,32 @@ json to_json(const Comparison& c, const SessionAnalysis& measured, const Session
                      {"simulated_run", s.run.label},
                      {"measured_index", p.measured},
                      {"simulated_index", p.simulated},
-                     {"speed_rpm_measured", num(m.run.speed_rpm)},
-                     {"speed_rpm_simulated", num(s.run.speed_rpm)},
-                     {"filling_rate_measured", num(m.run.filling_rate)},
-                     {"filling_rate_simulated", num(s.run.filling_rate)},
+                     {"speed_rpm_measured", json_number(m.run.speed_rpm)},
+                     {"speed_rpm_simulated", json_number(s.run.speed_rpm)},
+                     {"filling_rate_measured", json_number(m.run.filling_rate)},
+                     {"filling_rate_simulated", json_number(s.run.filling_rate)},
                      {"match", match_name(p.match)},
-                     {"speed_difference_rpm", num(p.speed_difference_rpm)},
-                     {"filling_rate_difference", num(p.filling_rate_difference)},
-                     {"common_bin_width_hz", num(p.common_bin_width_hz)},
-                     {"band_low_hz", num(p.band_low_hz)},
-                     {"band_high_hz", num(p.band_high_hz)},
+                     {"speed_difference_rpm", json_number(p.speed_difference_rpm)},
+                     {"filling_rate_difference", json_number(p.filling_rate_difference)},
+                     {"common_bin_width_hz", json_number(p.common_bin_width_hz)},
+                     {"band_low_hz", json_number(p.band_low_hz)},
+                     {"band_high_hz", json_number(p.band_high_hz)},
                      {"unit", m.unit},
-                     {"vector_rms_measured", num(p.vector_rms_measured)},
-                     {"vector_rms_simulated", num(p.vector_rms_simulated)},
-                     {"vector_rms_error_percent", num(p.vector_rms_error_percent)},
-                     {"vector_level_difference_db", num(p.vector_level_difference_db)},
+                     {"vector_rms_measured", json_number(p.vector_rms_measured)},
+                     {"vector_rms_simulated", json_number(p.vector_rms_simulated)},
+                     {"vector_rms_error_percent", json_number(p.vector_rms_error_percent)},
+                     {"vector_level_difference_db", json_number(p.vector_level_difference_db)},
                      {"axes", axes}});
   }
   json speeds = json::array();
   for (const auto& sc : c.speeds)
-    speeds.push_back({{"speed_rpm_measured", num(sc.speed_rpm_measured)},
-                      {"speed_rpm_simulated", num(sc.speed_rpm_simulated)},
+    speeds.push_back({{"speed_rpm_measured", json_number(sc.speed_rpm_measured)},
+                      {"speed_rpm_simulated", json_number(sc.speed_rpm_simulated)},
                       {"match", match_name(sc.match)},
                       {"measured", best_json(sc.measured)},
                       {"simulated", best_json(sc.simulated)},
-                      {"best_filling_rate_difference", num(sc.best_filling_rate_difference)},
-                      {"reduction_db_difference", num(sc.reduction_db_difference)}});
+                      {"best_filling_rate_difference", json_number(sc.best_filling_rate_difference)},
+                      {"reduction_db_difference", json_number(sc.reduction_db_difference)}});
   json unpaired = json::array(), dropped = json::array();
   for (auto i : c.unpaired_measured) unpaired.push_back(measured.runs[i].run.label);
   for (auto i : c.dropped_simulated) dropped.push_back(simulated.runs[i].run.label);

@@ -6,6 +6,7 @@
 
 #include "config/version.hpp"
 #include "daq/hdf5_handle.hpp"
+#include "daq/json_number.hpp"
 #include "daq/recording_writer.hpp"
 
 namespace pdrig::daq {
@@ -13,10 +14,6 @@ namespace pdrig::daq {
 using nlohmann::json;
 
 namespace {
-
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json opt(const std::optional<double>& v) { return v ? num(*v) : json(nullptr); }
 
 std::string csv_num(double v) {
   if (!std::isfinite(v)) return "";
@@ -59,8 +56,8 @@ json to_json(const RunResult& r) {
     for (const auto& b : r.bands)
       bands.push_back({{"low_hz", b.low_hz},
                        {"high_hz", b.high_hz},
-                       {"rms", num(b.rms[a])},
-                       {"velocity_rms_m_per_s", b.velocity_rms.empty() ? json(nullptr) : num(b.velocity_rms[a])}});
+                       {"rms", json_number(b.rms[a])},
+                       {"velocity_rms_m_per_s", b.velocity_rms.empty() ? json(nullptr) : json_number(b.velocity_rms[a])}});
     json peaks = json::array();
     for (const auto& p : ar.peaks)
       peaks.push_back({{"frequency_hz", p.frequency_hz},
@@ -69,10 +66,10 @@ json to_json(const RunResult& r) {
                        {"line_frequency_hz", p.line ? json(p.line->frequency_hz) : json(nullptr)},
                        {"line_error_hz", p.line ? json(p.line_error_hz) : json(nullptr)}});
     axes.push_back({{"axis", ar.axis},
-                    {"mean", num(ar.stats.mean)},
-                    {"rms", num(ar.stats.rms)},
-                    {"peak", num(ar.stats.peak)},
-                    {"crest_factor", num(ar.stats.crest_factor)},
+                    {"mean", json_number(ar.stats.mean)},
+                    {"rms", json_number(ar.stats.rms)},
+                    {"peak", json_number(ar.stats.peak)},
+                    {"crest_factor", json_number(ar.stats.crest_factor)},
                     {"bands", bands},
                     {"peaks", peaks}});
   }
@@ -80,8 +77,8 @@ json to_json(const RunResult& r) {
   for (const auto& b : r.bands)
     bands.push_back({{"low_hz", b.low_hz},
                      {"high_hz", b.high_hz},
-                     {"vector_rms", num(b.vector_rms)},
-                     {"velocity_vector_rms_m_per_s", num(b.velocity_vector_rms)}});
+                     {"vector_rms", json_number(b.vector_rms)},
+                     {"velocity_vector_rms_m_per_s", json_number(b.velocity_vector_rms)}});
   json gear = nullptr;
   if (r.gear)
     gear = {{"driver_shaft_hz", r.gear->driver_shaft_hz},
@@ -92,10 +89,10 @@ json to_json(const RunResult& r) {
           {"synthetic", r.synthetic},
           {"label", r.run.label},
           {"sensor_id", r.run.sensor_id},
-          {"speed_rpm", num(r.run.speed_rpm)},
-          {"filling_rate", num(r.run.filling_rate)},
+          {"speed_rpm", json_number(r.run.speed_rpm)},
+          {"filling_rate", json_number(r.run.filling_rate)},
           {"particle_material", r.run.particle_material},
-          {"particle_diameter_m", num(r.run.particle_diameter_m)},
+          {"particle_diameter_m", json_number(r.run.particle_diameter_m)},
           {"unit", r.unit},
           {"sample_rate_hz", r.sample_rate_hz},
           {"frames", r.frames},
@@ -111,29 +108,29 @@ json to_json(const RunResult& r) {
             {"enbw_hz", r.psd.enbw_hz},
             {"psd_unit", r.psd.unit}}},
           {"gear", gear},
-          {"vector_rms", num(r.vector_rms)},
+          {"vector_rms", json_number(r.vector_rms)},
           {"bands", bands},
           {"axes", axes}};
 }
 
 json to_json(const StudyTable& t) {
   json speeds = json::array(), fills = json::array(), cells = json::array(), runs = json::array();
-  for (double s : t.speeds_rpm) speeds.push_back(num(s));
-  for (double f : t.filling_rates) fills.push_back(num(f));
+  for (double s : t.speeds_rpm) speeds.push_back(json_number(s));
+  for (double f : t.filling_rates) fills.push_back(json_number(f));
   for (std::size_t r = 0; r < t.cells.size(); ++r) {
     json row = json::array();
-    for (const auto& c : t.cells[r]) row.push_back(opt(c));
+    for (const auto& c : t.cells[r]) row.push_back(json_number(c));
     cells.push_back(row);
     runs.push_back(t.runs[r]);
   }
   json best = json::array();
   for (const auto& b : t.best)
-    best.push_back({{"speed_rpm", num(b.speed_rpm)},
-                    {"filling_rate", num(b.filling_rate)},
-                    {"value", num(b.value)},
-                    {"baseline", opt(b.baseline)},
-                    {"reduction_db", opt(b.reduction_db)},
-                    {"reduction_percent", opt(b.reduction_percent)}});
+    best.push_back({{"speed_rpm", json_number(b.speed_rpm)},
+                    {"filling_rate", json_number(b.filling_rate)},
+                    {"value", json_number(b.value)},
+                    {"baseline", json_number(b.baseline)},
+                    {"reduction_db", json_number(b.reduction_db)},
+                    {"reduction_percent", json_number(b.reduction_percent)}});
   return {{"metric", t.metric}, {"unit", t.unit},   {"speeds_rpm", speeds}, {"filling_rates", fills},
           {"cells", cells},     {"runs", runs},     {"best", best}};
 }

@@ -6,6 +6,7 @@
 
 #include "config/params.hpp"
 #include "config/version.hpp"
+#include "daq/json_number.hpp"
 #include "daq/recording_writer.hpp"
 
 namespace pdrig::app::server {
@@ -41,16 +42,16 @@ double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+using daq::json_number;
 
 json run_json(const daq::RunInfo& r, bool open, std::size_t index) {
   return {{"index", index},
           {"label", r.label},
           {"sensor_id", r.sensor_id},
-          {"speed_rpm", num(r.speed_rpm)},
-          {"filling_rate", num(r.filling_rate)},
+          {"speed_rpm", json_number(r.speed_rpm)},
+          {"filling_rate", json_number(r.filling_rate)},
           {"particle_material", r.particle_material},
-          {"particle_diameter_m", num(r.particle_diameter_m)},
+          {"particle_diameter_m", json_number(r.particle_diameter_m)},
           {"first_sample", r.first_sample},
           {"sample_count", r.sample_count},
           {"start_utc_ns", r.start_utc_ns},

@@ -2,15 +2,15 @@
 
 #include <cmath>
 
+#include "daq/json_number.hpp"
 #include "daq/session_input.hpp"
 
 namespace pdrig::app::server {
 
+using daq::json_number;
 using nlohmann::json;
 
 namespace {
-
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 /// Linear interpolation of (f, v) at x; NaN outside [f0, fN].
 double interpolate(const std::vector<double>& f, const std::vector<double>& v, double x) {
@@ -59,11 +59,11 @@ json point_json(const PointFigures& p) {
   const daq::RunResult& r = p.live;
   json rms = json::object(), amp = json::object(), psd = json::object();
   for (std::size_t a = 0; a < r.axes.size(); ++a) {
-    rms[r.axes[a].axis] = num(r.axes[a].stats.rms);
+    rms[r.axes[a].axis] = json_number(r.axes[a].stats.rms);
     amp[r.axes[a].axis] = r.amplitude.amplitude.at(a);
     psd[r.axes[a].axis] = r.psd.value.at(a);
   }
-  rms["vector"] = num(r.vector_rms);
+  rms["vector"] = json_number(r.vector_rms);
   return {{"speed_rpm", p.speed_rpm},
           {"filling_rate", p.filling_rate},
           {"sensor_id", r.run.sensor_id},
@@ -108,12 +108,12 @@ json overlay_json(const PointFigures& p, const json& live, std::size_t live_nper
         const double x = interpolate(r.psd.frequency_hz, r.psd.value[a], static_cast<double>(k) * df);
         if (std::isfinite(x)) v = std::isfinite(v) ? std::max(v, x) : x;
       }
-      col.push_back(num(v));
+      col.push_back(json_number(v));
     }
     psd.push_back(col);
-    rms[name] = a == r.axes.size() ? json(nullptr) : num(r.axes[a].stats.rms);
+    rms[name] = a == r.axes.size() ? json(nullptr) : json_number(r.axes[a].stats.rms);
   }
-  rms["vector"] = num(r.vector_rms);
+  rms["vector"] = json_number(r.vector_rms);
   return {{"speed_rpm", p.speed_rpm},
           {"filling_rate", p.filling_rate},
           {"sensor_id", r.run.sensor_id},
@@ -134,17 +134,17 @@ json comparison_json(const daq::RunResult& measured, const daq::RunResult& simul
   const compare::RunPair& p = c.pairs.at(0);
   json err = json::object(), corr = json::object(), rm = json::object(), rs = json::object();
   for (const auto& a : p.axes) {
-    err[a.axis] = num(a.rms_error_percent);
-    corr[a.axis] = num(a.log_spectrum_correlation);
-    rm[a.axis] = num(a.rms_measured);
-    rs[a.axis] = num(a.rms_simulated);
+    err[a.axis] = json_number(a.rms_error_percent);
+    corr[a.axis] = json_number(a.log_spectrum_correlation);
+    rm[a.axis] = json_number(a.rms_measured);
+    rs[a.axis] = json_number(a.rms_simulated);
   }
-  err["vector"] = num(p.vector_rms_error_percent);
-  rm["vector"] = num(p.vector_rms_measured);
-  rs["vector"] = num(p.vector_rms_simulated);
+  err["vector"] = json_number(p.vector_rms_error_percent);
+  rm["vector"] = json_number(p.vector_rms_measured);
+  rs["vector"] = json_number(p.vector_rms_simulated);
   return {{"match", compare::match_name(p.match)},
-          {"speed_difference_rpm", num(p.speed_difference_rpm)},
-          {"filling_rate_difference", num(p.filling_rate_difference)},
+          {"speed_difference_rpm", json_number(p.speed_difference_rpm)},
+          {"filling_rate_difference", json_number(p.filling_rate_difference)},
           {"band_low_hz", p.band_low_hz},
           {"band_high_hz", p.band_high_hz},
           {"rms_measured", rm},

@@ -11,12 +11,14 @@
 #include <fstream>
 
 #include "app/sim_session.hpp"
+#include "daq/json_number.hpp"
 #include "daq/session_input.hpp"
 #include "daq/study_table.hpp"
 
 namespace pdrig::app::server {
 
 namespace fs = std::filesystem;
+using daq::json_number;
 using nlohmann::json;
 
 namespace {
@@ -24,8 +26,6 @@ namespace {
 double steady_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
-
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 const char* state_name(int s) {
   static const char* names[] = {"queued", "running", "done", "failed"};
@@ -59,19 +59,19 @@ json table_json(const std::vector<daq::StudyPoint>& pts) {
   json cells = json::array(), best = json::array();
   for (const auto& row : t.cells) {
     json r = json::array();
-    for (const auto& c : row) r.push_back(c ? num(*c) : json(nullptr));
+    for (const auto& c : row) r.push_back(c ? json_number(*c) : json(nullptr));
     cells.push_back(r);
   }
   for (const auto& b : t.best)
-    best.push_back({{"speed_rpm", num(b.speed_rpm)},
-                    {"filling_rate", num(b.filling_rate)},
-                    {"value", num(b.value)},
-                    {"baseline", b.baseline ? num(*b.baseline) : json(nullptr)},
-                    {"reduction_db", b.reduction_db ? num(*b.reduction_db) : json(nullptr)},
-                    {"reduction_percent", b.reduction_percent ? num(*b.reduction_percent) : json(nullptr)}});
+    best.push_back({{"speed_rpm", json_number(b.speed_rpm)},
+                    {"filling_rate", json_number(b.filling_rate)},
+                    {"value", json_number(b.value)},
+                    {"baseline", b.baseline ? json_number(*b.baseline) : json(nullptr)},
+                    {"reduction_db", b.reduction_db ? json_number(*b.reduction_db) : json(nullptr)},
+                    {"reduction_percent", b.reduction_percent ? json_number(*b.reduction_percent) : json(nullptr)}});
   json speeds = json::array(), fills = json::array();
-  for (double s : t.speeds_rpm) speeds.push_back(num(s));
-  for (double f : t.filling_rates) fills.push_back(num(f));
+  for (double s : t.speeds_rpm) speeds.push_back(json_number(s));
+  for (double f : t.filling_rates) fills.push_back(json_number(f));
   return {{"speeds_rpm", speeds}, {"filling_rates", fills}, {"cells", cells}, {"best", best}};
 }
 

@@ -3,16 +3,17 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "daq/json_number.hpp"
 #include "daq/sample_source.hpp"
 
 namespace pdrig::daq::recorder::journal {
 
 using nlohmann::json;
+using daq::json_number;
 
 namespace {
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-double num(const json& j, const char* key) { return j.at(key).is_null() ? unknown : j.at(key).get<double>(); }
+double number_or_unknown(const json& j, const char* key) { return j.at(key).is_null() ? unknown : j.at(key).get<double>(); }
 
 template <class F>
 auto parsed(const std::string& text, const std::string& context, const char* what, F&& f) {
@@ -89,10 +90,10 @@ Gap parse_gap(const std::string& text, const std::string& context) {
 std::string run_json(const RunInfo& r) {
   return json{{"label", r.label},
               {"sensor_id", r.sensor_id},
-              {"speed_rpm", num(r.speed_rpm)},
-              {"filling_rate", num(r.filling_rate)},
+              {"speed_rpm", json_number(r.speed_rpm)},
+              {"filling_rate", json_number(r.filling_rate)},
               {"particle_material", r.particle_material},
-              {"particle_diameter_m", num(r.particle_diameter_m)},
+              {"particle_diameter_m", json_number(r.particle_diameter_m)},
               {"first_sample", r.first_sample},
               {"start_utc_ns", r.start_utc_ns}}
       .dump();
@@ -103,10 +104,10 @@ RunInfo parse_run(const std::string& text, const std::string& context) {
     RunInfo r;
     r.label = j.at("label").get<std::string>();
     r.sensor_id = j.at("sensor_id").get<std::string>();
-    r.speed_rpm = num(j, "speed_rpm");
-    r.filling_rate = num(j, "filling_rate");
+    r.speed_rpm = number_or_unknown(j, "speed_rpm");
+    r.filling_rate = number_or_unknown(j, "filling_rate");
     r.particle_material = j.at("particle_material").get<std::string>();
-    r.particle_diameter_m = num(j, "particle_diameter_m");
+    r.particle_diameter_m = number_or_unknown(j, "particle_diameter_m");
     r.first_sample = j.at("first_sample").get<std::int64_t>();
     r.start_utc_ns = j.at("start_utc_ns").get<std::int64_t>();
     return r;
