@@ -17,8 +17,10 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double same_speed_rpm = 0.5;
-constexpr double same_fill = 1e-6;
+using daq::same_fill_tolerance;
+using daq::same_speed_tolerance_rpm;
+// The paired-runs note in comparison_tables() states these values.
+static_assert(same_speed_tolerance_rpm == 0.5 && same_fill_tolerance == 1e-6);
 constexpr std::size_t npos = static_cast<std::size_t>(-1);
 
 // Measured blue (no particles: green), simulated red (no particles: ochre).
@@ -48,11 +50,11 @@ std::string fill_text(double phi) { return std::isnan(phi) ? "n/a" : plain(phi *
 std::string speed_text(double rpm) { return plain(rpm) + " rpm"; }
 std::string speed_tag(double rpm) { return plain(rpm, "%.0f") + "rpm"; }
 
-bool near_speed(double a, double b) { return std::abs(a - b) <= same_speed_rpm; }
+bool near_speed(double a, double b) { return std::abs(a - b) <= same_speed_tolerance_rpm; }
 
 std::size_t find_run(const SessionAnalysis& s, double rpm, double fill) {
   for (std::size_t i = 0; i < s.runs.size(); ++i)
-    if (near_speed(s.runs[i].run.speed_rpm, rpm) && std::abs(s.runs[i].run.filling_rate - fill) <= same_fill) return i;
+    if (near_speed(s.runs[i].run.speed_rpm, rpm) && std::abs(s.runs[i].run.filling_rate - fill) <= same_fill_tolerance) return i;
   return npos;
 }
 
@@ -222,7 +224,7 @@ void study_table_html(Html& h, const daq::StudyTable& t, const std::string& capt
     h << "<tr><td class=\"text\">" << esc(fill_text(t.filling_rates[r])) << "</td>";
     for (std::size_t c = 0; c < t.speeds_rpm.size(); ++c) {
       const daq::StudyBest* b = best_at(t, t.speeds_rpm[c]);
-      const bool best = b && std::abs(b->filling_rate - t.filling_rates[r]) <= same_fill;
+      const bool best = b && std::abs(b->filling_rate - t.filling_rates[r]) <= same_fill_tolerance;
       h << (best ? "<td class=\"best\">" : "<td>") << fmt(t.cells[r][c]) << "</td>";
     }
     h << "</tr>\n";

@@ -16,8 +16,8 @@ namespace pdrig::compare {
 
 namespace {
 
-constexpr double same_speed_rpm = 0.5;    // daq::make_study_table's tolerances
-constexpr double same_fill = 1e-6;
+using daq::same_fill_tolerance;
+using daq::same_speed_tolerance_rpm;
 
 std::string attr_text(hid_t attr) {
   daq::h5::Handle type(H5Aget_type(attr), H5Tclose);
@@ -94,7 +94,7 @@ std::vector<std::pair<std::string, std::string>> file_metadata(const std::filesy
 
 bool same_fill_rate(double a, double b) {
   if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
-  return std::abs(a - b) <= same_fill;
+  return std::abs(a - b) <= same_fill_tolerance;
 }
 
 double fill_distance(double a, double b) {
@@ -317,7 +317,7 @@ Comparison compare_sessions(const SessionAnalysis& measured, const SessionAnalys
     double best_fill = INFINITY;
     for (std::size_t k = 0; k < measured.runs.size(); ++k) {
       const auto& m = measured.runs[k];
-      if (speed_distance(s.run.speed_rpm, m.run.speed_rpm) > best_speed + same_speed_rpm) continue;
+      if (speed_distance(s.run.speed_rpm, m.run.speed_rpm) > best_speed + same_speed_tolerance_rpm) continue;
       const double d = fill_distance(s.run.filling_rate, m.run.filling_rate) +
                        1e-9 * speed_distance(s.run.speed_rpm, m.run.speed_rpm);
       if (d < best_fill) {
@@ -331,7 +331,7 @@ Comparison compare_sessions(const SessionAnalysis& measured, const SessionAnalys
     p.simulated = si;
     p.speed_difference_rpm = diff_or_nan(s.run.speed_rpm, m.run.speed_rpm);
     p.filling_rate_difference = diff_or_nan(s.run.filling_rate, m.run.filling_rate);
-    const bool exact = speed_distance(s.run.speed_rpm, m.run.speed_rpm) <= same_speed_rpm &&
+    const bool exact = speed_distance(s.run.speed_rpm, m.run.speed_rpm) <= same_speed_tolerance_rpm &&
                        same_fill_rate(s.run.filling_rate, m.run.filling_rate);
     p.match = exact ? Match::exact : Match::nearest;
     if (!exact && o.exact_only) {
@@ -374,7 +374,7 @@ Comparison compare_sessions(const SessionAnalysis& measured, const SessionAnalys
     SpeedComparison sc;
     sc.speed_rpm_measured = mb->speed_rpm;
     sc.speed_rpm_simulated = sb.speed_rpm;
-    sc.match = speed_distance(sb.speed_rpm, mb->speed_rpm) <= same_speed_rpm ? Match::exact : Match::nearest;
+    sc.match = speed_distance(sb.speed_rpm, mb->speed_rpm) <= same_speed_tolerance_rpm ? Match::exact : Match::nearest;
     if (sc.match == Match::nearest && o.exact_only) continue;
     sc.measured = *mb;
     sc.simulated = sb;

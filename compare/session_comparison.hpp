@@ -27,7 +27,8 @@
 // Pairing: every simulated run is paired with the measured run at the nearest speed
 // and, among the measured runs at that speed (within 0.5 rpm), the nearest filling
 // rate; "exact" when the speed is within 0.5 rpm and the filling rate within 1e-6
-// (daq::make_study_table's tolerances), else "nearest" with the differences stated.
+// (daq::same_speed_tolerance_rpm, daq::same_fill_tolerance), else "nearest" with the
+// differences stated.
 
 #include <cstddef>
 #include <filesystem>

@@ -7,9 +7,6 @@ namespace pdrig::daq {
 
 namespace {
 
-constexpr double speed_tolerance_rpm = 0.5;
-constexpr double fill_tolerance = 1e-6;
-
 bool same(double a, double b, double tol) {
   return (std::isnan(a) && std::isnan(b)) || std::abs(a - b) <= tol;
 }
@@ -45,14 +42,14 @@ StudyTable make_study_table(const std::vector<StudyPoint>& points, std::string m
     speeds.push_back(p.speed_rpm);
     fills.push_back(p.filling_rate);
   }
-  t.speeds_rpm = distinct(speeds, speed_tolerance_rpm);
-  t.filling_rates = distinct(fills, fill_tolerance);
+  t.speeds_rpm = distinct(speeds, same_speed_tolerance_rpm);
+  t.filling_rates = distinct(fills, same_fill_tolerance);
   const std::size_t rows = t.filling_rates.size(), cols = t.speeds_rpm.size();
   std::vector<std::vector<double>> sum_sq(rows, std::vector<double>(cols, 0.0));
   t.runs.assign(rows, std::vector<int>(cols, 0));
   for (const auto& p : points) {
-    std::size_t r = index_of(t.filling_rates, p.filling_rate, fill_tolerance);
-    std::size_t c = index_of(t.speeds_rpm, p.speed_rpm, speed_tolerance_rpm);
+    std::size_t r = index_of(t.filling_rates, p.filling_rate, same_fill_tolerance);
+    std::size_t c = index_of(t.speeds_rpm, p.speed_rpm, same_speed_tolerance_rpm);
     sum_sq[r][c] += p.value * p.value;
     ++t.runs[r][c];
   }

@@ -5,7 +5,7 @@
 // the no-particle run at that speed:
 //   reduction_db = 20 log10(baseline / best)   (> 0 means the damper helps)
 //   reduction_percent = 100 (1 - best / baseline)
-// Runs at the same point (speed within 0.5 rpm, filling rate within 1e-6) are
+// Runs at the same point (same_speed_tolerance_rpm, same_fill_tolerance below) are
 // averaged as RMS values should be: sqrt(mean(v^2)).
 
 #include <optional>
@@ -13,6 +13,15 @@
 #include <vector>
 
 namespace pdrig::daq {
+
+/// Two runs are at the same test point when their speeds differ by at most
+/// same_speed_tolerance_rpm and their filling rates (fractions, 0..1) by at most
+/// same_fill_tolerance. The study table, the report and the pairing of measured with
+/// simulated runs (compare/) all use these, so "same point" means one thing.
+/// The docs state the values (docs/compare-json.md, docs/live-twin.md, docs/calibrate.md):
+/// change them there too.
+inline constexpr double same_speed_tolerance_rpm = 0.5;
+inline constexpr double same_fill_tolerance = 1e-6;
 
 struct StudyPoint {
   double speed_rpm;     ///< NaN = unknown (gets its own column)
