@@ -195,7 +195,10 @@ const std::vector<std::string>& palette() {
   return p;
 }
 
-std::string render(const Plot& plot) {
+namespace {
+
+/// Throws std::invalid_argument for what render() cannot draw (see svg_plot.hpp).
+void check_plot(const Plot& plot) {
   for (const auto& s : plot.series)
     if (s.x.size() != s.y.size())
       throw std::invalid_argument("plot " + plot.id + ", series " + s.name + ": " + std::to_string(s.x.size()) +
@@ -205,106 +208,123 @@ std::string render(const Plot& plot) {
         (a->scale == Scale::log && !std::isnan(a->min) && !(a->min > 0)))
       throw std::invalid_argument("plot " + plot.id + ", axis " + a->label + ": range " + std::to_string(a->min) +
                                   " .. " + std::to_string(a->max) + " is empty or not positive on a log scale");
+}
 
+/// Where things go on the canvas [px]: the plot area [x0, x1] x [y0, y1] (y grows
+/// downwards), the data ranges and their mappings to pixels.
+struct Frame {
+  double W, H;
+  double x0, x1, y0, y1;
+  double xlo, xhi;
+  Mapping mx, my;
+  std::string clip;  ///< clip-path id of the plot area
+};
+
+Frame frame_of(const Plot& plot) {
   const double W = plot.width, H = plot.height;
   const double x0 = margin_left, x1 = W - legend_width, y0 = margin_top, y1 = H - margin_bottom;
   const auto [xlo, xhi] = axis_range(plot.x, plot.series, true, plot.markers);
   const auto [ylo, yhi] = axis_range(plot.y, plot.series, false, {});
-  const Mapping mx{plot.x.scale, xlo, xhi, x0, x1};
-  const Mapping my{plot.y.scale, ylo, yhi, y1, y0};
-  const std::string clip = plot.id + "-clip";
+  return {W,   H,   x0,  x1,  y0, y1, xlo, xhi, Mapping{plot.x.scale, xlo, xhi, x0, x1},
+          Mapping{plot.y.scale, ylo, yhi, y1, y0}, plot.id + "-clip"};
+}
 
-  std::string o;
-  o.reserve(64 * 1024);
+/// The <svg> element's opening, title, white background, clip path and plot title.
+void header_svg(std::string& o, const Plot& plot, const Frame& f) {
   o += "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"figure\" id=\"" + escape_xml(plot.id) + "\" width=\"" +
-       num(W) + "\" height=\"" + num(H) + "\" viewBox=\"0 0 " + num(W) + " " + num(H) +
+       num(f.W) + "\" height=\"" + num(f.H) + "\" viewBox=\"0 0 " + num(f.W) + " " + num(f.H) +
        "\" font-family=\"DejaVu Sans, Arial, sans-serif\" font-size=\"12\" role=\"img\" aria-label=\"" +
        escape_xml(plot.title) + "\">\n";
   o += "<title>" + escape_xml(plot.title) + "</title>\n";
-  o += "<rect x=\"0\" y=\"0\" width=\"" + num(W) + "\" height=\"" + num(H) + "\" fill=\"#ffffff\"/>\n";
-  o += "<defs><clipPath id=\"" + escape_xml(clip) + "\"><rect x=\"" + num(x0) + "\" y=\"" + num(y0) + "\" width=\"" +
-       num(x1 - x0) + "\" height=\"" + num(y1 - y0) + "\"/></clipPath></defs>\n";
-  o += "<text class=\"plot-title\" x=\"" + num(x0) + "\" y=\"20\" font-size=\"14\" font-weight=\"bold\">" +
+  o += "<rect x=\"0\" y=\"0\" width=\"" + num(f.W) + "\" height=\"" + num(f.H) + "\" fill=\"#ffffff\"/>\n";
+  o += "<defs><clipPath id=\"" + escape_xml(f.clip) + "\"><rect x=\"" + num(f.x0) + "\" y=\"" + num(f.y0) +
+       "\" width=\"" + num(f.x1 - f.x0) + "\" height=\"" + num(f.y1 - f.y0) + "\"/></clipPath></defs>\n";
+  o += "<text class=\"plot-title\" x=\"" + num(f.x0) + "\" y=\"20\" font-size=\"14\" font-weight=\"bold\">" +
        escape_xml(plot.title) + "</text>\n";
+}
 
-  // Grid and ticks.
+/// Grid lines, ticks and tick labels of both axes, the plot-area border and the axis titles.
+void axes_svg(std::string& o, const Plot& plot, const Frame& f) {
   o += "<g class=\"axes\" stroke=\"#000000\" fill=\"#000000\">\n";
-  for (const auto& t : ticks_for(mx)) {
-    const double px = mx(t.value);
-    o += "<line x1=\"" + num(px) + "\" y1=\"" + num(y0) + "\" x2=\"" + num(px) + "\" y2=\"" + num(y1) +
+  for (const auto& t : ticks_for(f.mx)) {
+    const double px = f.mx(t.value);
+    o += "<line x1=\"" + num(px) + "\" y1=\"" + num(f.y0) + "\" x2=\"" + num(px) + "\" y2=\"" + num(f.y1) +
          "\" stroke=\"" + (t.major ? "#d0d0d0" : "#eeeeee") + "\" stroke-width=\"1\"/>\n";
-    o += "<line x1=\"" + num(px) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(px) + "\" y2=\"" +
-         num(y1 + (t.major ? 5 : 3)) + "\" stroke-width=\"1\"/>\n";
+    o += "<line x1=\"" + num(px) + "\" y1=\"" + num(f.y1) + "\" x2=\"" + num(px) + "\" y2=\"" +
+         num(f.y1 + (t.major ? 5 : 3)) + "\" stroke-width=\"1\"/>\n";
     if (t.major)
-      o += "<text class=\"tick\" x=\"" + num(px) + "\" y=\"" + num(y1 + 18) + "\" text-anchor=\"middle\" stroke=\"none\">" +
-           tick_label(t.value) + "</text>\n";
+      o += "<text class=\"tick\" x=\"" + num(px) + "\" y=\"" + num(f.y1 + 18) +
+           "\" text-anchor=\"middle\" stroke=\"none\">" + tick_label(t.value) + "</text>\n";
   }
-  for (const auto& t : ticks_for(my)) {
-    const double py = my(t.value);
-    o += "<line x1=\"" + num(x0) + "\" y1=\"" + num(py) + "\" x2=\"" + num(x1) + "\" y2=\"" + num(py) +
+  for (const auto& t : ticks_for(f.my)) {
+    const double py = f.my(t.value);
+    o += "<line x1=\"" + num(f.x0) + "\" y1=\"" + num(py) + "\" x2=\"" + num(f.x1) + "\" y2=\"" + num(py) +
          "\" stroke=\"" + (t.major ? "#d0d0d0" : "#eeeeee") + "\" stroke-width=\"1\"/>\n";
-    o += "<line x1=\"" + num(x0 - (t.major ? 5 : 3)) + "\" y1=\"" + num(py) + "\" x2=\"" + num(x0) + "\" y2=\"" +
-         num(py) + "\" stroke-width=\"1\"/>\n";
+    o += "<line x1=\"" + num(f.x0 - (t.major ? 5 : 3)) + "\" y1=\"" + num(py) + "\" x2=\"" + num(f.x0) +
+         "\" y2=\"" + num(py) + "\" stroke-width=\"1\"/>\n";
     if (t.major)
-      o += "<text class=\"tick\" x=\"" + num(x0 - 8) + "\" y=\"" + num(py + 4) + "\" text-anchor=\"end\" stroke=\"none\">" +
-           tick_label(t.value) + "</text>\n";
+      o += "<text class=\"tick\" x=\"" + num(f.x0 - 8) + "\" y=\"" + num(py + 4) +
+           "\" text-anchor=\"end\" stroke=\"none\">" + tick_label(t.value) + "</text>\n";
   }
-  o += "<rect x=\"" + num(x0) + "\" y=\"" + num(y0) + "\" width=\"" + num(x1 - x0) + "\" height=\"" + num(y1 - y0) +
-       "\" fill=\"none\" stroke-width=\"1\"/>\n";
-  o += "<text class=\"axis-label\" x=\"" + num((x0 + x1) / 2) + "\" y=\"" + num(H - 12) +
+  o += "<rect x=\"" + num(f.x0) + "\" y=\"" + num(f.y0) + "\" width=\"" + num(f.x1 - f.x0) + "\" height=\"" +
+       num(f.y1 - f.y0) + "\" fill=\"none\" stroke-width=\"1\"/>\n";
+  o += "<text class=\"axis-label\" x=\"" + num((f.x0 + f.x1) / 2) + "\" y=\"" + num(f.H - 12) +
        "\" text-anchor=\"middle\" stroke=\"none\">" + escape_xml(axis_title(plot.x)) + "</text>\n";
-  o += "<text class=\"axis-label\" transform=\"translate(16 " + num((y0 + y1) / 2) +
+  o += "<text class=\"axis-label\" transform=\"translate(16 " + num((f.y0 + f.y1) / 2) +
        ") rotate(-90)\" text-anchor=\"middle\" stroke=\"none\">" + escape_xml(axis_title(plot.y)) + "</text>\n";
   o += "</g>\n";
+}
 
-  // Marker lines (e.g. mesh harmonics), labelled at the top of the plot area.
+/// Marker lines (e.g. mesh harmonics) inside the x range, labelled at the top of the plot area.
+void markers_svg(std::string& o, const Plot& plot, const Frame& f) {
   std::size_t shown = 0;
   for (const auto& m : plot.markers) {
-    if (!usable(m.x, mx.scale) || m.x < xlo || m.x > xhi) continue;
-    const double label_y = y0 + 12 + 11 * static_cast<double>(shown++ % 3);  // staggered: close lines stay legible
-    const double px = mx(m.x);
+    if (!usable(m.x, f.mx.scale) || m.x < f.xlo || m.x > f.xhi) continue;
+    const double label_y = f.y0 + 12 + 11 * static_cast<double>(shown++ % 3);  // staggered: close lines stay legible
+    const double px = f.mx(m.x);
     o += "<line class=\"marker-line\" data-label=\"" + escape_xml(m.label) + "\" x1=\"" + num(px) + "\" y1=\"" +
-         num(y0) + "\" x2=\"" + num(px) + "\" y2=\"" + num(y1) +
+         num(f.y0) + "\" x2=\"" + num(px) + "\" y2=\"" + num(f.y1) +
          "\" stroke=\"#7a7a7a\" stroke-width=\"1\" stroke-dasharray=\"2 3\"/>\n";
     o += "<text class=\"marker-label\" x=\"" + num(px + 3) + "\" y=\"" + num(label_y) +
          "\" font-size=\"10\" fill=\"#555555\">" + escape_xml(m.label) + "</text>\n";
   }
+}
 
-  // Series.
-  for (const auto& s : plot.series) {
-    o += "<g class=\"series\" data-series=\"" + escape_xml(s.name) + "\" clip-path=\"url(#" + escape_xml(clip) + ")\">\n";
-    std::string d;
-    for (const auto& run : pixel_runs(s, mx, my)) {
-      for (std::size_t i = 0; i < run.size(); ++i)
-      {
-        d += i == 0 ? 'M' : 'L';
-        d += num(run[i].first);
-        d += ' ';
-        d += num(run[i].second);
-      }
+/// One series: its (thinned) line, clipped to the plot area, and its point markers.
+void series_svg(std::string& o, const Series& s, const Frame& f) {
+  o += "<g class=\"series\" data-series=\"" + escape_xml(s.name) + "\" clip-path=\"url(#" + escape_xml(f.clip) +
+       ")\">\n";
+  std::string d;
+  for (const auto& run : pixel_runs(s, f.mx, f.my))
+    for (std::size_t i = 0; i < run.size(); ++i) {
+      d += i == 0 ? 'M' : 'L';
+      d += num(run[i].first);
+      d += ' ';
+      d += num(run[i].second);
     }
-    if (s.dot == Dot::none || !d.empty())
-      o += "<path d=\"" + d + "\" fill=\"none\" stroke=\"" + s.color + "\" stroke-width=\"" + num(s.width) +
-           "\" stroke-linejoin=\"round\"" + dasharray(s.stroke) + "/>\n";
-    if (s.dot != Dot::none)
-      for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (!usable(s.x[i], mx.scale) || !usable(s.y[i], my.scale)) continue;
-        const double px = mx(s.x[i]), py = my(s.y[i]);
-        if (s.dot == Dot::circle)
-          o += "<circle cx=\"" + num(px) + "\" cy=\"" + num(py) + "\" r=\"3.5\" fill=\"#ffffff\" stroke=\"" + s.color +
-               "\" stroke-width=\"1.5\"/>\n";
-        else
-          o += "<rect x=\"" + num(px - 3.2) + "\" y=\"" + num(py - 3.2) + "\" width=\"6.4\" height=\"6.4\" fill=\"" +
-               s.color + "\"/>\n";
-      }
-    o += "</g>\n";
-  }
+  if (s.dot == Dot::none || !d.empty())
+    o += "<path d=\"" + d + "\" fill=\"none\" stroke=\"" + s.color + "\" stroke-width=\"" + num(s.width) +
+         "\" stroke-linejoin=\"round\"" + dasharray(s.stroke) + "/>\n";
+  if (s.dot != Dot::none)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!usable(s.x[i], f.mx.scale) || !usable(s.y[i], f.my.scale)) continue;
+      const double px = f.mx(s.x[i]), py = f.my(s.y[i]);
+      if (s.dot == Dot::circle)
+        o += "<circle cx=\"" + num(px) + "\" cy=\"" + num(py) + "\" r=\"3.5\" fill=\"#ffffff\" stroke=\"" + s.color +
+             "\" stroke-width=\"1.5\"/>\n";
+      else
+        o += "<rect x=\"" + num(px - 3.2) + "\" y=\"" + num(py - 3.2) + "\" width=\"6.4\" height=\"6.4\" fill=\"" +
+             s.color + "\"/>\n";
+    }
+  o += "</g>\n";
+}
 
-  // Legend to the right of the plot area.
+/// The legend to the right of the plot area: one entry per series, 20 px apart.
+void legend_svg(std::string& o, const Plot& plot, const Frame& f) {
   o += "<g class=\"legend\">\n";
-  double ly = y0 + 8;
+  double ly = f.y0 + 8;
   for (const auto& s : plot.series) {
-    const double lx = x1 + 14;
+    const double lx = f.x1 + 14;
     o += "<g class=\"legend-entry\" data-series=\"" + escape_xml(s.name) + "\">";
     o += "<line x1=\"" + num(lx) + "\" y1=\"" + num(ly) + "\" x2=\"" + num(lx + 30) + "\" y2=\"" + num(ly) +
          "\" stroke=\"" + s.color + "\" stroke-width=\"" + num(std::max(s.width, 1.6)) + "\"" + dasharray(s.stroke) +
@@ -318,7 +338,22 @@ std::string render(const Plot& plot) {
     o += "<text x=\"" + num(lx + 38) + "\" y=\"" + num(ly + 4) + "\">" + escape_xml(s.name) + "</text></g>\n";
     ly += 20;
   }
-  o += "</g>\n</svg>\n";
+  o += "</g>\n";
+}
+
+}  // namespace
+
+std::string render(const Plot& plot) {
+  check_plot(plot);
+  const Frame f = frame_of(plot);
+  std::string o;
+  o.reserve(64 * 1024);
+  header_svg(o, plot, f);
+  axes_svg(o, plot, f);
+  markers_svg(o, plot, f);
+  for (const auto& s : plot.series) series_svg(o, s, f);
+  legend_svg(o, plot, f);
+  o += "</svg>\n";
   return o;
 }
 
