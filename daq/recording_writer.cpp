@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "daq/hdf5_handle.hpp"
+#include "daq/number_text.hpp"
 #include "daq/recording_layout.hpp"
 #include "daq/sample_source.hpp"
 
@@ -357,9 +358,11 @@ std::size_t RecordingWriter::add_sensor(const SensorInfo& sensor) {
   for (const auto& s : im.sensors)
     if (s.info.id == sensor.id) throw FormatError(im.context + ": duplicate sensor id " + sensor.id);
   if (sensor.axes.empty() || sensor.axes.size() > 3)
-    throw FormatError(im.context + ": sensor " + sensor.id + ": expected 1 to 3 axes");
+    throw FormatError(im.context + ": sensor " + sensor.id + ": " + std::to_string(sensor.axes.size()) +
+                      " axes, expected 1 to 3");
   if (!(sensor.sample_rate_hz > 0) || !std::isfinite(sensor.sample_rate_hz))
-    throw FormatError(im.context + ": sensor " + sensor.id + ": sample rate must be > 0 Hz");
+    throw FormatError(im.context + ": sensor " + sensor.id + ": sample_rate_hz = " +
+                      detail::format_number(sensor.sample_rate_hz) + " Hz: must be finite and > 0");
 
   Impl::Sensor s;
   s.info = sensor;

@@ -115,10 +115,4 @@ std::string join(const std::vector<std::string>& items, std::string_view separat
   return out;
 }
 
-std::string format_number(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
-  return std::string(buf, r.ptr);
-}
-
 }  // namespace pdrig::daq::detail

@@ -13,6 +13,7 @@
 
 #include "config/units.hpp"
 #include "daq/formats/import_options.hpp"
+#include "daq/number_text.hpp"
 #include "daq/sample_source.hpp"
 
 namespace pdrig::daq::detail {
@@ -66,8 +67,5 @@ class ChannelVectorSource final : public SampleSource {
 
 /// "a, b, c".
 std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");
-
-/// Up to 9 significant digits, so 0.15 - 1e-17 prints as 0.15 (for messages and notes).
-std::string format_number(double v);
 
 }  // namespace pdrig::daq::detail

@@ -262,7 +262,9 @@ void write_uff58(std::ostream& out, const Uff58Dataset& d, bool binary) {
     throw std::invalid_argument("UFF58 ordinate type " + std::to_string(d.ordinate_type) +
                                 ": only 2 (real single) and 4 (real double) are written");
   if (!d.even && d.abscissae.size() != d.values.size())
-    throw std::invalid_argument("UFF58 uneven spacing needs one abscissa per value");
+    throw std::invalid_argument("UFF58 uneven spacing needs one abscissa per value: " +
+                                std::to_string(d.abscissae.size()) + " abscissae for " +
+                                std::to_string(d.values.size()) + " values");
   if (binary && !d.even) throw std::invalid_argument("UFF58b is written with even spacing only");
   out << "    -1\n";
   if (!binary) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <sstream>
 
 namespace pdrig::sim::fem {
 
@@ -27,7 +28,11 @@ Eigen::VectorXd DofMap::expand(const Eigen::Ref<const Eigen::VectorXd>& free) co
 std::vector<NodeSpring> bearing_springs(const Mesh& mesh, const std::vector<int>& bore, double kr, double ka,
                                         const Eigen::Vector3d& p0, const Eigen::Vector3d& axis) {
   if (bore.empty()) throw MeshError(mesh.source + ": bearing springs need at least one bore node");
-  if (!(kr >= 0) || !(ka >= 0)) throw std::invalid_argument("bearing stiffness must be >= 0");
+  if (!(kr >= 0) || !(ka >= 0)) {
+    std::ostringstream os;
+    os << "bearing stiffness: radial " << kr << " N/m, axial " << ka << " N/m: both must be >= 0";
+    throw std::invalid_argument(os.str());
+  }
   const Eigen::Vector3d a = axis.normalized();
   std::vector<NodeSpring> out;
   const double n = static_cast<double>(bore.size());

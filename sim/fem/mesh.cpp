@@ -138,7 +138,12 @@ Mesh to_tet10(const Mesh& in) {
 
 Mesh make_box_mesh(double lx, double ly, double lz, int nx, int ny, int nz, ElementType type) {
   if (!(lx > 0 && ly > 0 && lz > 0) || nx < 1 || ny < 1 || nz < 1)
-    throw MeshError("make_box_mesh: lengths must be > 0 and cell counts >= 1");
+  {
+    std::ostringstream os;
+    os << "make_box_mesh: lengths " << lx << " x " << ly << " x " << lz << " m, cells " << nx << " x " << ny
+       << " x " << nz << ": lengths must be > 0 and cell counts >= 1";
+    throw MeshError(os.str());
+  }
   Mesh m;
   m.type = ElementType::tet4;
   m.source = "box mesh";

@@ -85,7 +85,8 @@ const std::vector<QuadraturePoint>& tet_rule_degree2() {
 }
 
 std::vector<QuadraturePoint> tet_rule_collapsed(int degree) {
-  if (degree < 0) throw std::invalid_argument("tet_rule_collapsed: degree must be >= 0");
+  if (degree < 0)
+    throw std::invalid_argument("tet_rule_collapsed: degree = " + std::to_string(degree) + ": must be >= 0");
   // x = u, y = v (1 - u), z = w (1 - u)(1 - v); Jacobian (1-u)^2 (1-v).
   const int nu = (degree + 3 + 1) / 2, nv = (degree + 2 + 1) / 2, nw = (degree + 1 + 1) / 2;
   std::vector<double> xu, wu, xv, wv, xw, ww;

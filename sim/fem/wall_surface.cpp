@@ -131,7 +131,8 @@ void add_wall_contact_forces(const WallSurface& s, const Mesh& mesh, int id, std
                              Eigen::VectorXd& f) {
   const std::size_t t = s.triangle_of_id(id);
   if (static_cast<std::size_t>(f.size()) != 3 * mesh.node_count())
-    throw std::invalid_argument("add_wall_contact_forces: force vector must have 3 entries per mesh node");
+    throw std::invalid_argument("add_wall_contact_forces: force vector has " + std::to_string(f.size()) +
+                                " entries, expected 3 per mesh node (" + std::to_string(3 * mesh.node_count()) + ")");
   std::vector<Eigen::Vector3d> x(s.nodes_per_face);
   for (int k = 0; k < s.nodes_per_face; ++k) x[k] = mesh.nodes_m[s.face_nodes[t][k]];
   const auto nodal = equivalent_nodal_forces(x, contacts);
