@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "daq/hdf5_handle.hpp"
+#include "daq/number_text.hpp"
 #include "daq/recording_layout.hpp"
 
 namespace pdrig::daq {
@@ -99,17 +100,10 @@ bool is_hdf5_file(const fs::path& file) {
   return in.gcount() == 8 && std::memcmp(buf, signature, 8) == 0;
 }
 
-RecordingReader::RecordingReader(const fs::path& file) : impl_(std::make_shared<Impl>()) {
-  h5::quiet_errors();
-  auto& im = *impl_;
-  im.context = file.string();
-  if (!fs::exists(file)) throw FormatError(im.context + ": no such file");
-  if (!is_hdf5_file(file)) throw FormatError(im.context + ": not an HDF5 file");
-  im.file = Handle(h5::check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), im.context,
-                             "open file"),
-                   H5Fclose);
-  hid_t root = im.file;
-  const std::string ctx = im.context;
+namespace {
+
+/// Throws unless the root says format = pdrig's and a format_version this build reads.
+void check_format(hid_t root, const std::string& ctx) {
   if (!h5::has_attr(root, "format") ||
       h5::read_attr_string(root, "format", ctx) != layout::format_name)
     throw FormatError(ctx + ": not a pdrig session (root attribute format != \"" +
@@ -119,109 +113,159 @@ RecordingReader::RecordingReader(const fs::path& file) : impl_(std::make_shared<
     throw FormatError(ctx + ": format_version " + std::to_string(version) +
                       " is not supported (this pdrig reads up to " +
                       std::to_string(layout::format_version) + ")");
-  SessionInfo& s = im.session;
+}
+
+/// The session's root attributes and its /rig group, if any.
+void read_session_attributes(hid_t root, const std::string& ctx, SessionInfo& s) {
   s.session_id = attr_string_or(root, "session_id", ctx);
   s.description = attr_string_or(root, "description", ctx);
   s.source = h5::read_attr_string(root, "source", ctx);
   s.synthetic = h5::has_attr(root, "synthetic") && h5::read_attr_int(root, "synthetic", ctx) != 0;
   s.software_version = attr_string_or(root, "software_version", ctx);
   s.start_utc_ns = h5::has_attr(root, "start_utc_ns") ? h5::read_attr_int(root, "start_utc_ns", ctx) : 0;
-  im.complete = h5::has_attr(root, "complete") && h5::read_attr_int(root, "complete", ctx) == 1;
   if (h5::exists(root, layout::rig_group)) {
     Handle rig = h5::open_group(root, layout::rig_group, ctx);
     s.rig.name = attr_string_or(rig, "name", ctx + ": /rig");
     s.rig.driver_teeth = static_cast<int>(h5::read_attr_int(rig, "driver_teeth", ctx + ": /rig"));
     s.rig.driven_teeth = static_cast<int>(h5::read_attr_int(rig, "driven_teeth", ctx + ": /rig"));
   }
+}
 
-  Handle sensors = h5::open_group(root, layout::sensors_group, ctx);
+/// A sensor group's attributes (sctx = "<file>: /sensors/<id>").
+SensorInfo read_sensor_attributes(hid_t g, const std::string& id, const std::string& sctx) {
+  SensorInfo si;
+  si.id = id;
+  si.location = attr_string_or(g, "location", sctx);
+  si.sample_rate_hz = h5::read_attr_double(g, "sample_rate_hz", sctx);
+  si.unit = h5::read_attr_string(g, "unit", sctx);
+  si.sensitivity = attr_string_or(g, "sensitivity", sctx);
+  si.axis_mapping = attr_string_or(g, "axis_mapping", sctx);
+  si.axes = split_commas(h5::read_attr_string(g, "axes", sctx));
+  si.t0_utc_ns = h5::has_attr(g, "t0_utc_ns") ? h5::read_attr_int(g, "t0_utc_ns", sctx) : 0;
+  if (!(si.sample_rate_hz > 0))
+    throw FormatError(sctx + ": sample_rate_hz = " + detail::format_number(si.sample_rate_hz) + " Hz: must be > 0");
+  return si;
+}
+
+/// Opens the sensor's [frames, axes] sample dataset and checks its shape against the
+/// axes attribute; `frames` gets its extent.
+Handle open_samples(hid_t g, const SensorInfo& si, const std::string& sctx, hsize_t& frames) {
+  if (!h5::exists(g, layout::samples_dataset))
+    throw FormatError(sctx + ": dataset '" + std::string(layout::samples_dataset) + "' is missing");
+  Handle ds(h5::check(H5Dopen2(g, layout::samples_dataset, H5P_DEFAULT), sctx, "open samples"), H5Dclose);
+  Handle space(H5Dget_space(ds), H5Sclose);
+  hsize_t dims[2] = {0, 0};
+  if (H5Sget_simple_extent_ndims(space) != 2)
+    throw FormatError(sctx + "/acceleration: expected a 2-D [frames, axes] dataset");
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  if (dims[1] != si.axes.size() || si.axes.empty())
+    throw FormatError(sctx + "/acceleration: " + std::to_string(dims[1]) +
+                      " columns but attribute axes lists " + std::to_string(si.axes.size()));
+  frames = dims[0];
+  return ds;
+}
+
+/// The sensor's gap table (empty when the group has none).
+std::vector<Gap> read_gaps(hid_t g, const std::string& sctx) {
+  std::vector<Gap> gaps;
+  if (!h5::exists(g, layout::gaps_dataset)) return gaps;
+  Handle gds(h5::check(H5Dopen2(g, layout::gaps_dataset, H5P_DEFAULT), sctx, "open gaps"), H5Dclose);
+  Handle gspace(H5Dget_space(gds), H5Sclose);
+  hssize_t n = H5Sget_simple_extent_npoints(gspace);
+  Handle type(H5Tcreate(H5T_COMPOUND, sizeof(layout::GapRow)), H5Tclose);
+  H5Tinsert(type, "sample_index", HOFFSET(layout::GapRow, sample_index), H5T_NATIVE_INT64);
+  H5Tinsert(type, "lost_samples", HOFFSET(layout::GapRow, lost_samples), H5T_NATIVE_INT64);
+  Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(str, layout::gap_reason_chars);
+  H5Tinsert(type, "reason", HOFFSET(layout::GapRow, reason), str);
+  std::vector<layout::GapRow> rows(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+  if (n > 0) h5::check(H5Dread(gds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), sctx, "read gaps");
+  for (const auto& r : rows) {
+    Gap gp;
+    gp.sample_index = r.sample_index;
+    gp.lost_samples = r.lost_samples;
+    gp.reason.assign(r.reason, strnlen(r.reason, layout::gap_reason_chars));
+    gaps.push_back(gp);
+  }
+  return gaps;
+}
+
+/// A run group's attributes (rctx = "<file>: /runs/<name>"); its range is checked by the caller.
+RunInfo read_run_attributes(hid_t g, const std::string& name, const std::string& rctx) {
+  RunInfo r;
+  r.label = attr_string_or(g, "label", rctx, name);
+  r.sensor_id = h5::read_attr_string(g, "sensor_id", rctx);
+  r.speed_rpm = h5::read_attr_double(g, "speed_rpm", rctx);
+  r.filling_rate = h5::read_attr_double(g, "filling_rate", rctx);
+  r.particle_material = attr_string_or(g, "particle_material", rctx);
+  r.particle_diameter_m =
+      h5::has_attr(g, "particle_diameter_m") ? h5::read_attr_double(g, "particle_diameter_m", rctx) : unknown;
+  r.first_sample = h5::read_attr_int(g, "first_sample", rctx);
+  r.sample_count = h5::read_attr_int(g, "sample_count", rctx);
+  r.start_utc_ns = h5::has_attr(g, "start_utc_ns") ? h5::read_attr_int(g, "start_utc_ns", rctx) : 0;
+  return r;
+}
+
+}  // namespace
+
+RecordingReader::RecordingReader(const fs::path& file) : impl_(std::make_shared<Impl>()) {
+  h5::quiet_errors();
+  auto& im = *impl_;
+  im.context = file.string();
+  if (!fs::exists(file)) throw FormatError(im.context + ": no such file");
+  if (!is_hdf5_file(file)) throw FormatError(im.context + ": not an HDF5 file");
+  im.file = Handle(h5::check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), im.context, "open file"),
+                   H5Fclose);
+  check_format(im.file, im.context);
+  read_session_attributes(im.file, im.context, im.session);
+  im.complete = h5::has_attr(im.file, "complete") && h5::read_attr_int(im.file, "complete", im.context) == 1;
+  read_sensors();
+  read_runs();
+}
+
+void RecordingReader::read_sensors() {
+  auto& im = *impl_;
+  const std::string& ctx = im.context;
+  SessionInfo& s = im.session;
+  Handle sensors = h5::open_group(im.file, layout::sensors_group, ctx);
   for (const std::string& id : member_names(sensors)) {
     const std::string sctx = ctx + ": /sensors/" + id;
     Handle g = h5::open_group(sensors, id, ctx);
-    SensorInfo si;
-    si.id = id;
-    si.location = attr_string_or(g, "location", sctx);
-    si.sample_rate_hz = h5::read_attr_double(g, "sample_rate_hz", sctx);
-    si.unit = h5::read_attr_string(g, "unit", sctx);
-    si.sensitivity = attr_string_or(g, "sensitivity", sctx);
-    si.axis_mapping = attr_string_or(g, "axis_mapping", sctx);
-    si.axes = split_commas(h5::read_attr_string(g, "axes", sctx));
-    si.t0_utc_ns = h5::has_attr(g, "t0_utc_ns") ? h5::read_attr_int(g, "t0_utc_ns", sctx) : 0;
-    if (!(si.sample_rate_hz > 0)) throw FormatError(sctx + ": sample_rate_hz must be > 0");
-    if (!h5::exists(g, layout::samples_dataset))
-      throw FormatError(sctx + ": dataset '" + std::string(layout::samples_dataset) + "' is missing");
-    Handle ds(h5::check(H5Dopen2(g, layout::samples_dataset, H5P_DEFAULT), sctx, "open samples"),
-              H5Dclose);
-    Handle space(H5Dget_space(ds), H5Sclose);
-    hsize_t dims[2] = {0, 0};
-    if (H5Sget_simple_extent_ndims(space) != 2)
-      throw FormatError(sctx + "/acceleration: expected a 2-D [frames, axes] dataset");
-    H5Sget_simple_extent_dims(space, dims, nullptr);
-    if (dims[1] != si.axes.size() || si.axes.empty())
-      throw FormatError(sctx + "/acceleration: " + std::to_string(dims[1]) +
-                        " columns but attribute axes lists " + std::to_string(si.axes.size()));
-    hsize_t valid = dims[0];
+    SensorInfo si = read_sensor_attributes(g, id, sctx);
+    hsize_t valid = 0;
+    Handle ds = open_samples(g, si, sctx, valid);
     if (!im.complete && h5::has_attr(g, "sample_count"))
-      valid = std::min<hsize_t>(valid, static_cast<hsize_t>(std::max<std::int64_t>(0, h5::read_attr_int(g, "sample_count", sctx))));
+      valid = std::min<hsize_t>(
+          valid, static_cast<hsize_t>(std::max<std::int64_t>(0, h5::read_attr_int(g, "sample_count", sctx))));
     im.valid_rows.push_back(valid);
-    std::vector<Gap> gaps;
-    if (h5::exists(g, layout::gaps_dataset)) {
-      Handle gds(h5::check(H5Dopen2(g, layout::gaps_dataset, H5P_DEFAULT), sctx, "open gaps"),
-                 H5Dclose);
-      Handle gspace(H5Dget_space(gds), H5Sclose);
-      hssize_t n = H5Sget_simple_extent_npoints(gspace);
-      Handle type(H5Tcreate(H5T_COMPOUND, sizeof(layout::GapRow)), H5Tclose);
-      H5Tinsert(type, "sample_index", HOFFSET(layout::GapRow, sample_index), H5T_NATIVE_INT64);
-      H5Tinsert(type, "lost_samples", HOFFSET(layout::GapRow, lost_samples), H5T_NATIVE_INT64);
-      Handle str(H5Tcopy(H5T_C_S1), H5Tclose);
-      H5Tset_size(str, layout::gap_reason_chars);
-      H5Tinsert(type, "reason", HOFFSET(layout::GapRow, reason), str);
-      std::vector<layout::GapRow> rows(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
-      if (n > 0) h5::check(H5Dread(gds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), sctx, "read gaps");
-      for (const auto& r : rows) {
-        Gap gp;
-        gp.sample_index = r.sample_index;
-        gp.lost_samples = r.lost_samples;
-        gp.reason.assign(r.reason, strnlen(r.reason, layout::gap_reason_chars));
-        gaps.push_back(gp);
-      }
-    }
+    std::vector<Gap> gaps = read_gaps(g, sctx);
     s.sensors.push_back(si);
     s.gaps.push_back(std::move(gaps));
     im.datasets.push_back(std::move(ds));
   }
   if (s.sensors.empty()) throw FormatError(ctx + ": /sensors holds no sensor");
+}
 
-  if (h5::exists(root, layout::runs_group)) {
-    Handle runs = h5::open_group(root, layout::runs_group, ctx);
-    for (const std::string& name : member_names(runs)) {
-      const std::string rctx = ctx + ": /runs/" + name;
-      Handle g = h5::open_group(runs, name, ctx);
-      RunInfo r;
-      r.label = attr_string_or(g, "label", rctx, name);
-      r.sensor_id = h5::read_attr_string(g, "sensor_id", rctx);
-      r.speed_rpm = h5::read_attr_double(g, "speed_rpm", rctx);
-      r.filling_rate = h5::read_attr_double(g, "filling_rate", rctx);
-      r.particle_material = attr_string_or(g, "particle_material", rctx);
-      r.particle_diameter_m = h5::has_attr(g, "particle_diameter_m")
-                                  ? h5::read_attr_double(g, "particle_diameter_m", rctx)
-                                  : unknown;
-      r.first_sample = h5::read_attr_int(g, "first_sample", rctx);
-      r.sample_count = h5::read_attr_int(g, "sample_count", rctx);
-      r.start_utc_ns = h5::has_attr(g, "start_utc_ns") ? h5::read_attr_int(g, "start_utc_ns", rctx) : 0;
-      std::size_t si = sensor_index(r.sensor_id);  // validates the id
-      hsize_t dims[1] = {im.valid_rows[si]};
-      // A cut file's open run may have been counted past the sensor's sample_count
-      // (the two attributes are not written at once): it ends at the valid rows.
-      if (!im.complete && r.first_sample >= 0 && static_cast<hsize_t>(r.first_sample) <= dims[0])
-        r.sample_count = std::min<std::int64_t>(r.sample_count, static_cast<std::int64_t>(dims[0]) - r.first_sample);
-      if (r.first_sample < 0 || r.sample_count < 0 ||
-          static_cast<hsize_t>(r.first_sample + r.sample_count) > dims[0])
-        throw FormatError(rctx + ": sample range [" + std::to_string(r.first_sample) + ", " +
-                          std::to_string(r.first_sample + r.sample_count) + ") exceeds the " +
-                          std::to_string(dims[0]) + " frames of sensor " + r.sensor_id);
-      s.runs.push_back(r);
-    }
+void RecordingReader::read_runs() {
+  auto& im = *impl_;
+  const std::string& ctx = im.context;
+  if (!h5::exists(im.file, layout::runs_group)) return;
+  Handle runs = h5::open_group(im.file, layout::runs_group, ctx);
+  for (const std::string& name : member_names(runs)) {
+    const std::string rctx = ctx + ": /runs/" + name;
+    Handle g = h5::open_group(runs, name, ctx);
+    RunInfo r = read_run_attributes(g, name, rctx);
+    const std::size_t si = sensor_index(r.sensor_id);  // validates the id
+    const hsize_t frames = im.valid_rows[si];
+    // A cut file's open run may have been counted past the sensor's sample_count
+    // (the two attributes are not written at once): it ends at the valid rows.
+    if (!im.complete && r.first_sample >= 0 && static_cast<hsize_t>(r.first_sample) <= frames)
+      r.sample_count = std::min<std::int64_t>(r.sample_count, static_cast<std::int64_t>(frames) - r.first_sample);
+    if (r.first_sample < 0 || r.sample_count < 0 || static_cast<hsize_t>(r.first_sample + r.sample_count) > frames)
+      throw FormatError(rctx + ": sample range [" + std::to_string(r.first_sample) + ", " +
+                        std::to_string(r.first_sample + r.sample_count) + ") exceeds the " +
+                        std::to_string(frames) + " frames of sensor " + r.sensor_id);
+    im.session.runs.push_back(r);
   }
 }
 

@@ -32,6 +32,8 @@ class RecordingReader {
   std::size_t sensor_index(const std::string& id) const;
 
  private:
+  void read_sensors();  // /sensors/*: attributes, sample datasets, gap tables
+  void read_runs();     // /runs/*, each range checked against its sensor's valid rows
   struct Impl;
   std::shared_ptr<Impl> impl_;  // shared with the sources it opens
 };
