@@ -1,14 +1,11 @@
 #include "compare/session_comparison.hpp"
 
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "daq/analysis/peaks.hpp"
 #include "daq/analysis/window.hpp"
-#include "daq/hdf5_handle.hpp"
 #include "daq/recording_reader.hpp"
 #include "daq/session_input.hpp"
 
@@ -19,77 +16,11 @@ namespace {
 using daq::same_fill_tolerance;
 using daq::same_speed_tolerance_rpm;
 
-std::string attr_text(hid_t attr) {
-  daq::h5::Handle type(H5Aget_type(attr), H5Tclose);
-  daq::h5::Handle space(H5Aget_space(attr), H5Sclose);
-  if (!type.valid() || !space.valid()) return "?";
-  if (H5Sget_simple_extent_npoints(space) != 1) return "(array)";
-  switch (H5Tget_class(type)) {
-    case H5T_STRING: {
-      if (H5Tis_variable_str(type) > 0) {
-        daq::h5::Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-        H5Tset_size(mem, H5T_VARIABLE);
-        H5Tset_cset(mem, H5Tget_cset(type));
-        char* s = nullptr;
-        if (H5Aread(attr, mem, &s) < 0 || !s) return "?";
-        std::string out(s);
-        H5free_memory(s);
-        return out;
-      }
-      const std::size_t n = H5Tget_size(type);
-      std::string buf(n, '\0');
-      if (H5Aread(attr, type, buf.data()) < 0) return "?";
-      return buf.substr(0, buf.find('\0'));
-    }
-    case H5T_INTEGER: {
-      long long v = 0;
-      if (H5Aread(attr, H5T_NATIVE_LLONG, &v) < 0) return "?";
-      return std::to_string(v);
-    }
-    case H5T_FLOAT: {
-      double v = 0;
-      if (H5Aread(attr, H5T_NATIVE_DOUBLE, &v) < 0) return "?";
-      char b[40];
-      std::snprintf(b, sizeof b, "%.10g", v);
-      return b;
-    }
-    default:
-      return "(not shown)";
-  }
-}
-
-struct AttributeSink {
-  std::string prefix;
-  std::vector<std::pair<std::string, std::string>>* out;
-};
-
-herr_t collect_attribute(hid_t obj, const char* name, const H5A_info_t*, void* data) {
-  auto* sink = static_cast<AttributeSink*>(data);
-  daq::h5::Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  sink->out->emplace_back(sink->prefix + name, a.valid() ? attr_text(a) : "?");
-  return 0;
-}
-
-// H5Aiterate2 works the same on HDF5 1.10 (Debian 12) and later.
-void read_attributes(hid_t obj, const std::string& prefix,
-                     std::vector<std::pair<std::string, std::string>>& out) {
-  AttributeSink sink{prefix, &out};
-  hsize_t idx = 0;
-  H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, &collect_attribute, &sink);
-}
-
+/// Every root attribute and /simulation attribute of a pdrig HDF5 session as text
+/// (none for other inputs), for the report's provenance tables.
 std::vector<std::pair<std::string, std::string>> file_metadata(const std::filesystem::path& file) {
-  std::vector<std::pair<std::string, std::string>> out;
-  if (!daq::is_hdf5_file(file)) return out;
-  daq::h5::quiet_errors();
-  daq::h5::Handle f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!f.valid()) return out;
-  read_attributes(f, "", out);
-  if (H5Lexists(f, "simulation", H5P_DEFAULT) > 0) {
-    daq::h5::Handle g(H5Gopen2(f, "simulation", H5P_DEFAULT), H5Gclose);
-    if (g.valid()) read_attributes(g, "simulation/", out);
-  }
-  return out;
+  if (!daq::is_hdf5_file(file)) return {};
+  return daq::RecordingReader(file).attributes_as_text();
 }
 
 bool same_fill_rate(double a, double b) {

@@ -1,6 +1,7 @@
 #include "daq/recording_reader.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -28,6 +29,65 @@ std::vector<std::string> split_commas(const std::string& s) {
 std::string attr_string_or(hid_t obj, const char* name, const std::string& ctx,
                            std::string fallback = "") {
   return h5::has_attr(obj, name) ? h5::read_attr_string(obj, name, ctx) : fallback;
+}
+
+std::string attr_text(hid_t attr) {
+  h5::Handle type(H5Aget_type(attr), H5Tclose);
+  h5::Handle space(H5Aget_space(attr), H5Sclose);
+  if (!type.valid() || !space.valid()) return "?";
+  if (H5Sget_simple_extent_npoints(space) != 1) return "(array)";
+  switch (H5Tget_class(type)) {
+    case H5T_STRING: {
+      if (H5Tis_variable_str(type) > 0) {
+        h5::Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+        H5Tset_size(mem, H5T_VARIABLE);
+        H5Tset_cset(mem, H5Tget_cset(type));
+        char* s = nullptr;
+        if (H5Aread(attr, mem, &s) < 0 || !s) return "?";
+        std::string out(s);
+        H5free_memory(s);
+        return out;
+      }
+      const std::size_t n = H5Tget_size(type);
+      std::string buf(n, '\0');
+      if (H5Aread(attr, type, buf.data()) < 0) return "?";
+      return buf.substr(0, buf.find('\0'));
+    }
+    case H5T_INTEGER: {
+      long long v = 0;
+      if (H5Aread(attr, H5T_NATIVE_LLONG, &v) < 0) return "?";
+      return std::to_string(v);
+    }
+    case H5T_FLOAT: {
+      double v = 0;
+      if (H5Aread(attr, H5T_NATIVE_DOUBLE, &v) < 0) return "?";
+      char b[40];
+      std::snprintf(b, sizeof b, "%.10g", v);
+      return b;
+    }
+    default:
+      return "(not shown)";
+  }
+}
+
+struct AttributeSink {
+  std::string prefix;
+  std::vector<std::pair<std::string, std::string>>* out;
+};
+
+herr_t collect_attribute(hid_t obj, const char* name, const H5A_info_t*, void* data) {
+  auto* sink = static_cast<AttributeSink*>(data);
+  h5::Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  sink->out->emplace_back(sink->prefix + name, a.valid() ? attr_text(a) : "?");
+  return 0;
+}
+
+// H5Aiterate2 works the same on HDF5 1.10 (Debian 12) and later.
+void read_attributes(hid_t obj, const std::string& prefix,
+                     std::vector<std::pair<std::string, std::string>>& out) {
+  AttributeSink sink{prefix, &out};
+  hsize_t idx = 0;
+  H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, &collect_attribute, &sink);
 }
 
 herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
@@ -301,6 +361,16 @@ std::unique_ptr<SampleSource> RecordingReader::open_range(std::size_t sensor, st
   info.frame_count = static_cast<std::uint64_t>(count);
   return std::make_unique<RangeSource>(impl_, impl_->datasets[sensor].get(), std::move(info),
                                        first, count);
+}
+
+std::vector<std::pair<std::string, std::string>> RecordingReader::attributes_as_text() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  read_attributes(impl_->file, "", out);
+  if (H5Lexists(impl_->file, "simulation", H5P_DEFAULT) > 0) {
+    Handle g(H5Gopen2(impl_->file, "simulation", H5P_DEFAULT), H5Gclose);
+    if (g.valid()) read_attributes(g, "simulation/", out);
+  }
+  return out;
 }
 
 std::unique_ptr<SampleSource> RecordingReader::open_run(std::size_t run) const {

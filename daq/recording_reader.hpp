@@ -7,6 +7,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "daq/sample_source.hpp"
 #include "daq/session.hpp"
@@ -30,6 +33,11 @@ class RecordingReader {
   std::unique_ptr<SampleSource> open_run(std::size_t run) const;
   std::unique_ptr<SampleSource> open_sensor(std::size_t sensor) const;
   std::size_t sensor_index(const std::string& id) const;
+  /// Every root attribute, then every attribute of /simulation (if the file has that
+  /// group, named "simulation/<name>"), in name order, as text: strings as they are,
+  /// integers in decimal, floats with 10 significant digits, arrays as "(array)",
+  /// other types as "(not shown)", an unreadable value as "?". For provenance tables.
+  std::vector<std::pair<std::string, std::string>> attributes_as_text() const;
 
  private:
   void read_sensors();  // /sensors/*: attributes, sample datasets, gap tables
