@@ -2,10 +2,12 @@
 add_library(pdrig_daq_formats
   channel_groups.cpp
   import_common.cpp
+  line_reader.cpp
   mat_source.cpp
   open_file.cpp
   tdms.cpp
   tdms_source.cpp
+  text_fields.cpp
   text_source.cpp
   uff58.cpp
   uff58_source.cpp

@@ -16,236 +16,29 @@
 #include <vector>
 
 #include "daq/formats/import_common.hpp"
+#include "daq/formats/line_reader.hpp"
+#include "daq/formats/text_fields.hpp"
 
 namespace pdrig::daq {
 
 namespace {
 
+using detail::Cell;
+using detail::delimiter_name;
+using detail::detect_delimiter;
 using detail::format_number;
+using detail::is_comment_or_blank;
 using detail::join;
+using detail::LineReader;
+using detail::lower_without_spaces;
+using detail::parse_cell;
+using detail::split;
+using detail::starts_like_number;
+using detail::time_header_scale;
+using detail::trim;
 
-constexpr std::size_t block_bytes = 64 * 1024;
-constexpr std::size_t max_line_bytes = 1024 * 1024;
 constexpr std::size_t lookahead_rows = 256;
 constexpr double time_step_tolerance = 0.01;  // 1 % of the nominal step
-
-/// Reads a file line by line in fixed blocks, so memory stays bounded whatever the
-/// file size. Accepts LF, CRLF and bare CR endings and strips a UTF-8 BOM.
-class LineReader {
- public:
-  explicit LineReader(const std::filesystem::path& file) : name_(file.string()), buf_(block_bytes) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(file, ec))
-      throw FormatError(name_ + ": is a directory, expected a text file");
-    in_.open(file, std::ios::binary);
-    if (!in_) throw FormatError(name_ + ": cannot open: " + std::strerror(errno));
-  }
-
-  /// The next line without its terminator; false at the end of the file.
-  bool next(std::string& line) {
-    line.clear();
-    for (;;) {
-      if (pos_ == end_ && !fill()) {
-        if (line.empty()) return false;
-        had_newline_ = false;
-        return finish(line);
-      }
-      if (pending_cr_) {  // "\r\n" split across blocks or calls
-        pending_cr_ = false;
-        if (buf_[pos_] == '\n') {
-          ++pos_;
-          continue;
-        }
-      }
-      const char* b = buf_.data() + pos_;
-      const char* e = buf_.data() + end_;
-      const char* p = b;
-      while (p < e && *p != '\n' && *p != '\r') ++p;
-      if (std::memchr(b, '\0', static_cast<std::size_t>(p - b)))
-        throw FormatError(name_ + ":" + std::to_string(line_no_ + 1) +
-                          ": NUL byte: this is not a text file");
-      line.append(b, p);
-      if (line.size() > max_line_bytes)
-        throw FormatError(name_ + ":" + std::to_string(line_no_ + 1) +
-                          ": line longer than 1 MiB: this is not a text recording");
-      if (p == e) {
-        pos_ = end_;
-        continue;
-      }
-      pending_cr_ = (*p == '\r');
-      pos_ = static_cast<std::size_t>(p - buf_.data()) + 1;
-      had_newline_ = true;
-      return finish(line);
-    }
-  }
-
-  /// 1-based number of the line last returned.
-  std::uint64_t line_number() const { return line_no_; }
-  /// False when the line last returned ended at the end of the file without a newline.
-  bool had_newline() const { return had_newline_; }
-  bool had_bom() const { return had_bom_; }
-
- private:
-  bool fill() {
-    in_.read(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-    end_ = static_cast<std::size_t>(in_.gcount());
-    pos_ = 0;
-    if (end_ == 0 && in_.bad()) throw FormatError(name_ + ": read error");
-    return end_ > 0;
-  }
-
-  bool finish(std::string& line) {
-    ++line_no_;
-    if (line_no_ == 1 && line.starts_with("\xEF\xBB\xBF")) {
-      line.erase(0, 3);
-      had_bom_ = true;
-    }
-    return true;
-  }
-
-  std::string name_;
-  std::ifstream in_;
-  std::vector<char> buf_;
-  std::size_t pos_ = 0;
-  std::size_t end_ = 0;
-  std::uint64_t line_no_ = 0;
-  bool pending_cr_ = false;
-  bool had_newline_ = true;
-  bool had_bom_ = false;
-};
-
-bool is_blank_char(char c) { return c == ' ' || c == '\t'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank_char(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank_char(s.back())) s.remove_suffix(1);
-  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
-  return s;
-}
-
-/// Blank lines and '#' / '%' comments carry no data.
-bool is_comment_or_blank(std::string_view line) {
-  for (char c : line) {
-    if (is_blank_char(c)) continue;
-    return c == '#' || c == '%';
-  }
-  return true;
-}
-
-/// ';' beats tab beats ',' beats whitespace; 0 stands for runs of spaces and tabs.
-/// A tab between space-separated values ("1.5   2\t3") means whitespace too.
-char detect_delimiter(std::string_view line) {
-  for (char d : {';', '\t', ','}) {
-    if (line.find(d) == std::string_view::npos) continue;
-    if (d != '\t') return d;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t p = line.find('\t', start);
-      const std::string_view field = trim(line.substr(start, p == std::string_view::npos ? p : p - start));
-      if (field.find(' ') != std::string_view::npos) return 0;
-      if (p == std::string_view::npos) return d;
-      start = p + 1;
-    }
-  }
-  return 0;
-}
-
-std::string delimiter_name(char d) {
-  switch (d) {
-    case ';': return "semicolon";
-    case '\t': return "tab";
-    case ',': return "comma";
-    default: return "whitespace";
-  }
-}
-
-void split(std::string_view line, char delim, std::vector<std::string_view>& out) {
-  out.clear();
-  if (delim == 0) {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && is_blank_char(line[i])) ++i;
-      if (i == line.size()) break;
-      std::size_t j = i;
-      while (j < line.size() && !is_blank_char(line[j])) ++j;
-      out.push_back(trim(line.substr(i, j - i)));
-      i = j;
-    }
-    return;
-  }
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t p = line.find(delim, start);
-    if (p == std::string_view::npos) {
-      out.push_back(trim(line.substr(start)));
-      break;
-    }
-    out.push_back(trim(line.substr(start, p - start)));
-    start = p + 1;
-  }
-  if (out.size() > 1 && out.back().empty()) out.pop_back();  // "1;2;3;"
-}
-
-enum class Cell { ok, empty, not_number, not_finite };
-
-Cell parse_cell(std::string_view s, double& v) {
-  if (s.empty()) return Cell::empty;
-  const char* b = s.data();
-  const char* e = b + s.size();
-  if (*b == '+' && e - b > 1 && b[1] != '-' && b[1] != '+') ++b;  // from_chars rejects '+'
-  auto r = std::from_chars(b, e, v);
-  if (r.ec == std::errc::result_out_of_range && r.ptr == e) {
-    // Overflow (1e999) or underflow (1e-999): strtod tells which.
-    v = std::strtod(std::string(b, e).c_str(), nullptr);
-    return std::isfinite(v) ? Cell::ok : Cell::not_finite;
-  }
-  if (r.ec != std::errc() || r.ptr != e) return Cell::not_number;
-  return std::isfinite(v) ? Cell::ok : Cell::not_finite;
-}
-
-/// A digit, or a sign or point followed by a digit or point: "0,5" and "1e" count,
-/// "a1" and "nan" do not. Decides whether the first line is a header.
-bool starts_like_number(std::string_view f) {
-  auto digit = [](char c) { return c >= '0' && c <= '9'; };
-  if (f.empty()) return false;
-  if (digit(f[0])) return true;
-  if (f[0] == '+' || f[0] == '-' || f[0] == '.')
-    return f.size() > 1 && (digit(f[1]) || (f[1] == '.' && f[0] != '.'));
-  return false;
-}
-
-std::string lower_without_spaces(std::string_view s) {
-  std::string out;
-  for (char c : s)
-    if (!is_blank_char(c)) out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-/// Seconds per unit of a header name that denotes time ("Time [s]", "t_ms", ...), else none.
-std::optional<double> time_header_scale(std::string_view name) {
-  const std::string n = lower_without_spaces(name);
-  std::string_view rest(n);
-  if (rest.starts_with("time"))
-    rest.remove_prefix(4);
-  else if (rest.starts_with("t"))
-    rest.remove_prefix(1);
-  else
-    return std::nullopt;
-  if (rest.empty()) return 1.0;
-  std::string_view unit;
-  if ((rest.front() == '[' && rest.back() == ']') || (rest.front() == '(' && rest.back() == ')')) {
-    if (rest.size() < 3) return std::nullopt;
-    unit = rest.substr(1, rest.size() - 2);
-  } else if (rest.front() == '_' || rest.front() == '/') {
-    unit = rest.substr(1);
-  } else {
-    return std::nullopt;
-  }
-  if (unit == "s" || unit == "sec") return 1.0;
-  if (unit == "ms") return 1e-3;
-  if (unit == "us" || unit == "\xC2\xB5s" || unit == "\xCE\xBCs") return 1e-6;  // µs, μs
-  return std::nullopt;
-}
 
 class TextSource final : public SampleSource {
  public:
