@@ -106,6 +106,38 @@ std::size_t ChannelVectorSource::read(std::span<float> out) {
   return frames;
 }
 
+double agreed_rate(const ImportOptions& opts, double file_rate_hz, const std::string& where,
+                   const std::string& file_rate_from) {
+  if (!opts.sample_rate_hz) return file_rate_hz;
+  if (!rates_agree(*opts.sample_rate_hz, file_rate_hz))
+    throw FormatError(where + ": wrong rate: --rate " + format_number(*opts.sample_rate_hz) + " Hz, but " +
+                      file_rate_from + " gives " + format_number(file_rate_hz) + " Hz; they must agree within 0.1 %");
+  return *opts.sample_rate_hz;
+}
+
+void fill_channel_run_info(SourceInfo& info, const std::filesystem::path& file, std::string format,
+                           const ImportOptions& opts, std::vector<std::string> axes, std::size_t n_channels,
+                           const std::string& file_unit, double rate_hz, std::uint64_t frames) {
+  ImportOptions o = opts;
+  o.channels.clear();
+  o.axes = std::move(axes);
+  fill_common_info(info, file, std::move(format), o, calibration_for(o), n_channels);
+  if (opts.unit.empty()) info.unit = file_unit;
+  info.sample_rate_hz = rate_hz;
+  info.frame_count = frames;
+}
+
+std::unique_ptr<SampleSource> open_channel_run(std::shared_ptr<const void> owner,
+                                               std::vector<const std::vector<double>*> channels,
+                                               std::vector<double> signs, const SourceInfo& info,
+                                               const ImportOptions& opts) {
+  ImportOptions o = opts;
+  o.channels.clear();
+  o.axes.clear();
+  return std::make_unique<ChannelVectorSource>(std::move(owner), std::move(channels), std::move(signs), info,
+                                               calibration_for(o));
+}
+
 std::string join(const std::vector<std::string>& items, std::string_view separator) {
   std::string out;
   for (std::size_t i = 0; i < items.size(); ++i) {

@@ -4,6 +4,7 @@
 // Internal to pdrig_daq_formats; callers use open_file.hpp.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -64,6 +65,26 @@ class ChannelVectorSource final : public SampleSource {
   config::Calibration cal_;
   std::size_t next_ = 0;
 };
+
+/// The rate to read a file's channels at: the file's own rate, or opts.sample_rate_hz
+/// when given, which must agree with it (rates_agree); else FormatError
+/// "<where>: wrong rate: --rate R Hz, but <file_rate_from> gives F Hz; ...".
+double agreed_rate(const ImportOptions& opts, double file_rate_hz, const std::string& where,
+                   const std::string& file_rate_from);
+
+/// The SourceInfo of one sensor of a parsed multi-channel file (universal file, TDMS):
+/// fill_common_info with the importer's `axes` (it chose the channels, so opts.channels
+/// no longer applies), the file's unit unless --unit is given, the rate and frame count.
+void fill_channel_run_info(SourceInfo& info, const std::filesystem::path& file, std::string format,
+                           const ImportOptions& opts, std::vector<std::string> axes, std::size_t n_channels,
+                           const std::string& file_unit, double rate_hz, std::uint64_t frames);
+
+/// A ChannelVectorSource over a run planned with fill_channel_run_info, calibrated as
+/// opts asks.
+std::unique_ptr<SampleSource> open_channel_run(std::shared_ptr<const void> owner,
+                                               std::vector<const std::vector<double>*> channels,
+                                               std::vector<double> signs, const SourceInfo& info,
+                                               const ImportOptions& opts);
 
 /// "a, b, c".
 std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");

@@ -82,27 +82,15 @@ void fill_info(TdmsRun& run, const std::filesystem::path& file, const TdmsFile& 
     if (!(increment > 0))
       throw FormatError(file.string() + ": channel " + channel_name(c0) + " wf_increment = " +
                         detail::format_number(increment) + " s: must be > 0");
-    rate = 1.0 / increment;
-    if (opts.sample_rate_hz) {
-      if (!detail::rates_agree(*opts.sample_rate_hz, rate))
-        throw FormatError(file.string() + ": wrong rate: --rate " + detail::format_number(*opts.sample_rate_hz) +
-                          " Hz, but " + channel_name(c0) + "'s wf_increment gives " + detail::format_number(rate) +
-                          " Hz; they must agree within 0.1 %");
-      rate = *opts.sample_rate_hz;
-    }
+    rate = detail::agreed_rate(opts, 1.0 / increment, file.string(), channel_name(c0) + "'s wf_increment");
   } else if (opts.sample_rate_hz) {
     rate = *opts.sample_rate_hz;
   } else {
     throw FormatError(file.string() + ": channel " + channel_name(c0) +
                       " has no wf_increment property (no time base): give --rate");
   }
-  ImportOptions o = opts;
-  o.channels.clear();
-  o.axes = std::move(axes);
-  detail::fill_common_info(run.info, file, "tdms", o, detail::calibration_for(o), run.channels.size());
-  if (opts.unit.empty()) run.info.unit = unit.empty() ? "unknown" : unit;
-  run.info.sample_rate_hz = rate;
-  run.info.frame_count = c0.values.size();
+  detail::fill_channel_run_info(run.info, file, "tdms", opts, std::move(axes), run.channels.size(),
+                                unit.empty() ? "unknown" : unit, rate, c0.values.size());
   for (std::size_t c : run.channels) run.info.channels.push_back(channel_name(f.channels[c]));
 }
 
@@ -144,14 +132,10 @@ TdmsImport plan_tdms_import(const std::filesystem::path& file, const ImportOptio
 }
 
 std::unique_ptr<SampleSource> open_tdms_run(const TdmsImport& t, std::size_t i) {
-  ImportOptions o = t.opts;
-  o.channels.clear();
-  o.axes.clear();
   const TdmsRun& run = t.runs.at(i);
   std::vector<const std::vector<double>*> channels;
   for (std::size_t c : run.channels) channels.push_back(&t.file->channels[c].values);
-  return std::make_unique<detail::ChannelVectorSource>(t.file, std::move(channels), std::vector<double>{}, run.info,
-                                                       detail::calibration_for(o));
+  return detail::open_channel_run(t.file, std::move(channels), {}, run.info, t.opts);
 }
 
 std::unique_ptr<SampleSource> open_tdms(const std::filesystem::path& file, const ImportOptions& opts) {

@@ -65,24 +65,11 @@ void fill_run_info(UffRun& run, const std::filesystem::path& file, const std::ve
                         std::to_string(d0.values.size()) + " every " +
                         detail::format_number(d0.abscissa_increment) + " s");
   }
-  double rate = rate_of(file, d0);
-  if (opts.sample_rate_hz) {
-    if (!detail::rates_agree(*opts.sample_rate_hz, rate))
-      throw FormatError(where(file, d0) + ": wrong rate: --rate " + detail::format_number(*opts.sample_rate_hz) +
-                        " Hz, but record 7's increment gives " + detail::format_number(rate) +
-                        " Hz; they must agree within 0.1 %");
-    rate = *opts.sample_rate_hz;
-  }
+  const double rate = detail::agreed_rate(opts, rate_of(file, d0), where(file, d0), "record 7's increment");
   std::string file_unit = id_value(d0.id_lines[4], "unit");
   if (file_unit.empty()) file_unit = d0.ordinate.unit == "NONE" || d0.ordinate.unit.empty() ? "unknown" : d0.ordinate.unit;
-  ImportOptions o = opts;
-  o.axes = axes;
-  o.channels.clear();
-  const config::Calibration cal = detail::calibration_for(o);
-  detail::fill_common_info(run.info, file, "uff58", o, cal, run.datasets.size());
-  if (opts.unit.empty()) run.info.unit = file_unit;
-  run.info.sample_rate_hz = rate;
-  run.info.frame_count = d0.values.size();
+  detail::fill_channel_run_info(run.info, file, "uff58", opts, axes, run.datasets.size(), file_unit, rate,
+                                d0.values.size());
   for (std::size_t i : run.datasets)
     run.info.channels.push_back("dataset " + std::to_string(sets[i].function_id) + " (" +
                                 sets[i].response_entity + " node " + std::to_string(sets[i].response_node) +
@@ -178,14 +165,10 @@ UffImport plan_uff_import(const std::filesystem::path& file, const ImportOptions
 }
 
 std::unique_ptr<SampleSource> open_uff_run(const UffImport& u, std::size_t i) {
-  ImportOptions o = u.opts;
-  o.channels.clear();
-  o.axes.clear();
   const UffRun& run = u.runs.at(i);
   std::vector<const std::vector<double>*> channels;
   for (std::size_t d : run.datasets) channels.push_back(&(*u.datasets)[d].values);
-  return std::make_unique<detail::ChannelVectorSource>(u.datasets, std::move(channels), run.signs, run.info,
-                                                       detail::calibration_for(o));
+  return detail::open_channel_run(u.datasets, std::move(channels), run.signs, run.info, u.opts);
 }
 
 std::unique_ptr<SampleSource> open_uff(const std::filesystem::path& file, const ImportOptions& opts) {
