@@ -10,6 +10,7 @@ add_library(pdrig_daq
   hdf5_handle.cpp
   recording_writer.cpp
   recording_reader.cpp
+  utc_time.cpp
   study_table.cpp
   emulated_session.cpp
   session_input.cpp

@@ -25,6 +25,7 @@
 #include <string>
 
 #include "daq/session.hpp"
+#include "daq/utc_time.hpp"  // utc_now_ns, format_utc: callers took them from here
 
 namespace pdrig::daq {
 
@@ -97,10 +98,5 @@ class RecordingWriter {
 /// convenient for tests and small files.
 void write_recording(const std::filesystem::path& target, const SessionInfo& session,
                      const std::vector<std::vector<float>>& samples_per_sensor);
-
-/// Current UTC time in ns since the Unix epoch.
-std::int64_t utc_now_ns();
-/// ISO 8601 with nanoseconds and a Z suffix, e.g. "2026-12-12T07:47:00.000000000Z".
-std::string format_utc(std::int64_t utc_ns);
 
 }  // namespace pdrig::daq
