@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -130,6 +131,48 @@ TEST(Recording, bad_sensor_id_is_rejected) {
   SensorInfo si = make_session().sensors[0];
   si.id = "cap/1";
   EXPECT_THROW(w.add_sensor(si), FormatError);
+}
+
+TEST(Recording, bad_sample_rate_is_rejected_with_its_value) {
+  pdrig::test::TempDir dir;
+  RecordingWriter w(dir / "x.h5", make_session());
+  SensorInfo si = make_session().sensors[0];
+  si.sample_rate_hz = -6400;
+  try {
+    w.add_sensor(si);
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor cap-1: sample_rate_hz = -6400 Hz: must be finite and > 0"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The report's provenance tables show these (compare::analyze_session's metadata).
+// The /simulation group is written by h5py, as a simulator other than pdrig's would.
+TEST(Recording, reader_lists_root_and_simulation_attributes_as_text) {
+  pdrig::test::TempDir dir;
+  const fs::path file = dir / "session.h5";
+  write_recording(file, make_session(), {make_samples(20000)});
+  pdrig::test::run_command(std::string(PDRIG_PYTHON) +
+                           " -c \"import h5py, numpy, sys; g = h5py.File(sys.argv[1], 'a').create_group('simulation'); "
+                           "g.attrs['case'] = 'quick'; g.attrs['dt_s'] = 2.5e-7; g.attrs['steps'] = numpy.int64(40); "
+                           "g.attrs['modes'] = [1, 2]\" " + file.string());
+  const auto attrs = RecordingReader(file).attributes_as_text();
+  const std::map<std::string, std::string> m(attrs.begin(), attrs.end());
+  EXPECT_EQ(m.at("format"), "pdrig-session");
+  EXPECT_EQ(m.at("format_version"), "1");
+  EXPECT_EQ(m.at("session_id"), "bench-2026-12-12");
+  EXPECT_EQ(m.at("simulation/case"), "quick");
+  EXPECT_EQ(m.at("simulation/dt_s"), "2.5e-07");
+  EXPECT_EQ(m.at("simulation/steps"), "40");
+  EXPECT_EQ(m.at("simulation/modes"), "(array)");
+  // Root attributes first, then /simulation's, each in name order.
+  ASSERT_EQ(attrs.size(), m.size());
+  const std::size_t root = attrs.size() - 4;
+  for (std::size_t i = 0; i < attrs.size(); ++i) EXPECT_EQ(attrs[i].first.rfind("simulation/", 0) == 0, i >= root);
+  for (std::size_t i = 1; i < attrs.size(); ++i)
+    if (i != root) EXPECT_LT(attrs[i - 1].first, attrs[i].first);
 }
 
 TEST(Recording, reader_rejects_files_that_are_not_sessions) {
