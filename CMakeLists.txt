@@ -23,7 +23,8 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+# -Wshadow: a local that hides another name is a bug waiting to happen (issue 16); every project target.
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 
 add_subdirectory(config)
 add_subdirectory(daq)

@@ -247,8 +247,8 @@ class Session : public std::enable_shared_from_this<Session> {
       // Fixed rate, no catching up in bursts after a slow write.
       self->next_tick_ = std::max(self->next_tick_ + HttpServer::Impl::event_interval, std::chrono::steady_clock::now());
       self->timer_.expires_at(self->next_tick_);
-      self->timer_.async_wait([self](beast::error_code ec) {
-        if (ec || self->owner_->stopped) {
+      self->timer_.async_wait([self](beast::error_code timer_ec) {
+        if (timer_ec || self->owner_->stopped) {
           self->end_events();
           return;
         }

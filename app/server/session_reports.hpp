@@ -25,7 +25,7 @@ namespace pdrig::app::server {
 
 /// A refused request: HTTP status and the message for {"error": ...}.
 struct RequestError : std::runtime_error {
-  RequestError(int status, const std::string& message) : std::runtime_error(message), status(status) {}
+  RequestError(int http_status, const std::string& message) : std::runtime_error(message), status(http_status) {}
   int status;
 };
 

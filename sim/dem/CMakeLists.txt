@@ -25,7 +25,7 @@ target_link_libraries(pdrig_sim_dem PUBLIC pdrig::config Eigen3::Eigen OpenMP::O
 # The force loop is the hot path of every damper run. No FMA contraction, so the baseline
 # and the AVX2 clone of the contact kernel give the same bits; no errno from sqrt, so the
 # kernel vectorises.
-target_compile_options(pdrig_sim_dem PRIVATE -O3 -ffp-contract=off -fno-math-errno -Wshadow)
+target_compile_options(pdrig_sim_dem PRIVATE -O3 -ffp-contract=off -fno-math-errno)
 # The batched contact kernel computes both sides of every branch and selects; without
 # trap semantics the compiler may then if-convert (values are the same IEEE results).
 set_source_files_properties(contact/hertz_mindlin.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -104,10 +104,12 @@ TEST(GrafanaFiles, dashboard_and_alert_rules_name_only_metrics_the_daemon_serves
       named.insert(n);
       EXPECT_TRUE(served.count(n)) << n << " (in \"" << e << "\") is not in /metrics";
       // A label a query selects or groups by must be on the metric's series.
-      for (const std::string& label : used_labels(e))
+      for (const std::string& label : used_labels(e)) {
         if ((label == "sensor" || label == "reason") && e.find("label_values") == std::string::npos &&
-            served.count(n))
+            served.count(n)) {
           EXPECT_TRUE(served.at(n).count(label)) << n << " has no label " << label << " (\"" << e << "\")";
+        }
+      }
     }
   }
   // The panels: samples/s per sensor, lost samples, gaps by reason, queue depth, recorder errors.

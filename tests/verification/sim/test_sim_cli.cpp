@@ -45,8 +45,9 @@ TEST(SimCli, gear_baseline_writes_a_simulated_session_with_mesh_harmonics) {
     const bool cap = run["sensor_id"] == "sim-bearing-cap";
     const double fm = 30 * run["speed_rpm"].get<double>() / 60;
     EXPECT_NEAR(run["gear"]["mesh_hz"].get<double>(), fm, 1e-9);
-    if (cap)
+    if (cap) {
       for (int ax = 0; ax < 3; ++ax) EXPECT_GT(run["axes"][ax]["rms"].get<double>(), 1e-4) << run["label"] << " axis " << ax;
+    }
     int mesh_peaks = 0;
     for (const json& p : run["axes"][cap ? 0 : 1]["peaks"])
       if (p["line"].is_string() && p["line"].get<std::string>().find("GMF") != std::string::npos &&

@@ -171,8 +171,11 @@ TEST(Recording, reader_lists_root_and_simulation_attributes_as_text) {
   ASSERT_EQ(attrs.size(), m.size());
   const std::size_t root = attrs.size() - 4;
   for (std::size_t i = 0; i < attrs.size(); ++i) EXPECT_EQ(attrs[i].first.rfind("simulation/", 0) == 0, i >= root);
-  for (std::size_t i = 1; i < attrs.size(); ++i)
-    if (i != root) EXPECT_LT(attrs[i - 1].first, attrs[i].first);
+  for (std::size_t i = 1; i < attrs.size(); ++i) {
+    if (i != root) {
+      EXPECT_LT(attrs[i - 1].first, attrs[i].first);
+    }
+  }
 }
 
 TEST(Recording, reader_rejects_files_that_are_not_sessions) {

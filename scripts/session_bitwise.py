@@ -1,0 +1,66 @@
+#!/usr/bin/python3
+"""Bitwise comparison of two HDF5 sessions (a "behaviour unchanged" check).
+
+usage: /usr/bin/python3 scripts/session_bitwise.py A.h5 B.h5
+
+Every group and dataset must exist in both files; datasets must match in shape, dtype and
+every byte of their data; attributes must match in value except those naming when or by which
+build a file was written (VOLATILE below), which differ between any two runs.
+Exit status 0 when equal, 1 with one line per difference otherwise.
+"""
+import sys
+
+import h5py
+import numpy as np
+
+# Attributes that record the writing run, not the simulated data.
+VOLATILE = {"created_utc", "software_version", "written_utc", "t0_utc_ns", "start_utc", "wall_time_s"}
+
+
+def items(f):
+    out = {}
+    f.visititems(lambda name, obj: out.__setitem__(name, obj))
+    out["/"] = f
+    return out
+
+
+def same_attr(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def main(path_a, path_b):
+    diffs, checked, skipped = [], 0, set()
+    with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
+        ia, ib = items(fa), items(fb)
+        for name in sorted(set(ia) ^ set(ib)):
+            diffs.append(f"{name}: only in {path_a if name in ia else path_b}")
+        for name in sorted(set(ia) & set(ib)):
+            a, b = ia[name], ib[name]
+            if isinstance(a, h5py.Dataset) != isinstance(b, h5py.Dataset):
+                diffs.append(f"{name}: dataset in one file, group in the other")
+                continue
+            if isinstance(a, h5py.Dataset):
+                checked += 1
+                if a.shape != b.shape or a.dtype != b.dtype:
+                    diffs.append(f"{name}: shape/dtype {a.shape} {a.dtype} vs {b.shape} {b.dtype}")
+                elif np.asarray(a[()]).tobytes() != np.asarray(b[()]).tobytes():
+                    diffs.append(f"{name}: data differ")
+            for key in sorted(set(a.attrs) | set(b.attrs)):
+                if key in VOLATILE:
+                    skipped.add(key)
+                elif key not in a.attrs or key not in b.attrs:
+                    diffs.append(f"{name}@{key}: attribute in one file only")
+                elif not same_attr(a.attrs[key], b.attrs[key]):
+                    diffs.append(f"{name}@{key}: {a.attrs[key]!r} vs {b.attrs[key]!r}")
+    for d in diffs:
+        print(d)
+    print(f"{checked} datasets compared, attributes not compared: {', '.join(sorted(skipped)) or 'none'}; "
+          f"{'EQUAL' if not diffs else f'{len(diffs)} difference(s)'}")
+    return 0 if not diffs else 1
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    sys.exit(main(sys.argv[1], sys.argv[2]))
