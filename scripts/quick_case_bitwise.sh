@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Behaviour-unchanged check: the quick case simulated by two pdrig builds must give the
-# same session, bit for bit (every dataset; attributes except the writing run's time and
+# same session, bit for bit (every dataset; attributes except the writing run's times, timings and
 # version, see scripts/session_bitwise.py).
 # usage: scripts/quick_case_bitwise.sh OLD_PDRIG NEW_PDRIG [CASE.json]
 #   e.g. scripts/quick_case_bitwise.sh /tmp/pdrig-325fa65 build/app/pdrig

@@ -13,8 +13,13 @@ import sys
 import h5py
 import numpy as np
 
-# Attributes that record the writing run, not the simulated data.
-VOLATILE = {"created_utc", "software_version", "written_utc", "t0_utc_ns", "start_utc", "wall_time_s"}
+# Attributes that record the writing run (when, by which build, how long it took), not
+# the simulated data: wall-clock times and the wall_time_* timings of /simulation.
+VOLATILE = {"created_utc", "software_version", "written_utc", "t0_utc_ns", "start_utc", "start_utc_ns"}
+
+
+def volatile(key):
+    return key in VOLATILE or key.startswith("wall_time_")
 
 
 def items(f):
@@ -47,7 +52,7 @@ def main(path_a, path_b):
                 elif np.asarray(a[()]).tobytes() != np.asarray(b[()]).tobytes():
                     diffs.append(f"{name}: data differ")
             for key in sorted(set(a.attrs) | set(b.attrs)):
-                if key in VOLATILE:
+                if volatile(key):
                     skipped.add(key)
                 elif key not in a.attrs or key not in b.attrs:
                     diffs.append(f"{name}@{key}: attribute in one file only")
