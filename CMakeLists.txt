@@ -26,6 +26,24 @@ pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 # -Wshadow: a local that hides another name is a bug waiting to happen (issue 16); every project target.
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 
+# pdrig_add_subdirectories(<folder>...): the named sub-folders of the current folder, in
+# order. A named folder without a CMakeLists.txt stops configuration (add_subdirectory),
+# and so does a sub-folder with a CMakeLists.txt that is not named: nothing is left out
+# silently, and adding a folder means adding it to its parent's list.
+function(pdrig_add_subdirectories)
+  file(GLOB _present LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  foreach(d IN LISTS _present)
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${d} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt
+       AND NOT d IN_LIST ARGN)
+      message(FATAL_ERROR "${CMAKE_CURRENT_SOURCE_DIR}/${d} has a CMakeLists.txt but is not in the "
+                          "pdrig_add_subdirectories list of ${CMAKE_CURRENT_LIST_FILE}")
+    endif()
+  endforeach()
+  foreach(d IN LISTS ARGN)
+    add_subdirectory(${d})
+  endforeach()
+endfunction()
+
 add_subdirectory(config)
 add_subdirectory(daq)
 add_subdirectory(sim)

@@ -1,5 +1,20 @@
 # One file per subcommand (cmd_<name>.cpp, self-registering), plus shared CLI plumbing.
-file(GLOB PDRIG_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+set(PDRIG_COMMAND_SOURCES
+  cmd_analyze.cpp
+  cmd_calibrate.cpp
+  cmd_compare.cpp
+  cmd_convert.cpp
+  cmd_dem.cpp
+  cmd_emulate.cpp
+  cmd_export.cpp
+  cmd_fem.cpp
+  cmd_recover.cpp
+  cmd_replay.cpp
+  cmd_report.cpp
+  cmd_serve.cpp
+  cmd_sim.cpp
+  cmd_sim_point.cpp
+  cmd_sweep.cpp)
 add_executable(pdrig
   main.cpp
   commands.cpp
@@ -18,12 +33,7 @@ target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::daq_export pdrig::config B
 # Eigen for the curvature.
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 target_link_libraries(pdrig PRIVATE PkgConfig::NLOPT Eigen3::Eigen)
-# Libraries added by later folders (sim, compare) link here when present.
-foreach(lib IN ITEMS pdrig::sim pdrig::compare)
-  if(TARGET ${lib})
-    target_link_libraries(pdrig PRIVATE ${lib})
-  endif()
-endforeach()
+target_link_libraries(pdrig PRIVATE pdrig::sim pdrig::compare)
 # pdrig sweep across ranks and machines: Debian's OpenMPI (C API); without it a sweep
 # launched under mpirun refuses to run instead of repeating every point on every rank.
 find_package(MPI COMPONENTS C)

@@ -13,9 +13,5 @@ target_compile_definitions(welch_bench PRIVATE
   PDRIG_PYTHON="/usr/bin/python3"
   PDRIG_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
-file(GLOB _bench_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(d IN LISTS _bench_dirs)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${d} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
-    add_subdirectory(${d})
-  endif()
-endforeach()
+# bench/calibrate holds scripts only (no CMakeLists.txt).
+pdrig_add_subdirectories(dem fem sim stream)

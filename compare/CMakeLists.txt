@@ -1,5 +1,12 @@
-# pdrig::compare: pairing of measured and simulated runs, metrics, reports.
-# The library is defined in compare/sources.cmake once it has sources.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
-endif()
+# pdrig::compare: pairing of measured and simulated runs, metrics, SVG figures, reports.
+add_library(pdrig_compare
+  session_comparison.cpp
+  compare_output.cpp
+  svg_plot.cpp
+  report.cpp
+  report_figures.cpp
+  report_html.cpp
+  report_runs.cpp
+  calibration_objective.cpp)
+add_library(pdrig::compare ALIAS pdrig_compare)
+target_link_libraries(pdrig_compare PUBLIC pdrig::daq PRIVATE HDF5::HDF5)

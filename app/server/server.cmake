@@ -1,8 +1,20 @@
-# Included by app/CMakeLists.txt: the daemon's sources (app/server/*.cpp) and the
-# dashboard files of app/web/, embedded into the executable as byte arrays so the
-# daemon serves them without any file or network access at run time.
-file(GLOB PDRIG_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cpp)
-file(GLOB PDRIG_WEB_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*)
+# Included by app/CMakeLists.txt: the daemon's sources (app/server/) and the dashboard
+# files of app/web/, embedded into the executable as byte arrays so the daemon serves
+# them without any file or network access at run time.
+set(PDRIG_SERVER_SOURCES
+  server/acquisition.cpp
+  server/daemon_config.cpp
+  server/http_server.cpp
+  server/log.cpp
+  server/point_figures.cpp
+  server/point_process.cpp
+  server/session_reports.cpp
+  server/sim_twin.cpp
+  server/simulation_config.cpp)
+set(PDRIG_WEB_FILES)
+foreach(_f IN ITEMS app.js index.html plots.js style.css)
+  list(APPEND PDRIG_WEB_FILES ${CMAKE_CURRENT_SOURCE_DIR}/web/${_f})
+endforeach()
 # The dashboard's plots use Debian's libjs-dygraphs (scripts/deps.sh), embedded too.
 find_file(PDRIG_DYGRAPHS_JS dygraph.min.js PATHS /usr/share/javascript/dygraphs NO_DEFAULT_PATH)
 find_file(PDRIG_DYGRAPHS_CSS dygraph.min.css PATHS /usr/share/javascript/dygraphs NO_DEFAULT_PATH)

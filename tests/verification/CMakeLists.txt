@@ -1,7 +1,3 @@
 # Verification cases, one sub-folder per area (each with its own CMakeLists.txt).
-file(GLOB _subdirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(d IN LISTS _subdirs)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${d} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
-    add_subdirectory(${d})
-  endif()
-endforeach()
+pdrig_add_subdirectories(
+  analysis analyze calibrate coupling daemon dem fem flexible_body gear interchange report sim sweep)
