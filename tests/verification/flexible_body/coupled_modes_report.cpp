@@ -123,10 +123,10 @@ int main(int argc, char** argv) {
         const int na = static_cast<int>(body->rim_residual_compliance_m_per_n.size());
         double lo = 1e300, hi = 0, sum = 0;
         for (int j = 0; j < na; ++j) {
-          const double c = modes->mesh_residual_compliance_m_per_n(2 * M_PI * j / na);
-          lo = std::min(lo, c);
-          hi = std::max(hi, c);
-          sum += c;
+          const double compliance = modes->mesh_residual_compliance_m_per_n(2 * M_PI * j / na);
+          lo = std::min(lo, compliance);
+          hi = std::max(hi, compliance);
+          sum += compliance;
         }
         const double km = gp.stiffness.mean_n_per_m();
         std::printf("static correction (%d rim angles, %.1f s): residual compliance along the line of action "
