@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
@@ -118,23 +119,23 @@ void write_text_file(const std::filesystem::path& file, const std::vector<daq::R
   std::fclose(f);
 }
 
-}  // namespace
+const char* const analyze_usage =
+    "usage: pdrig analyze FILE... [--json|--csv] [--out DIR] [--psd FILE] [options]\n\n"
+    "RMS (per axis, vector, band, velocity), peak, crest factor, Welch PSD and peaks of\n"
+    "every run; then the table metric by filling rate (rows) and speed (columns) and the\n"
+    "best filling rate per speed with its reduction against the no-particle run.\n"
+    "FILE: a pdrig session (.h5), a session manifest (.json) or recorded files (.csv,\n"
+    ".mat, .wav: one run each; .uff/.unv (dataset 58/58b): one run per load case;\n"
+    ".tdms: one run per group; described by the input and run options below). A file\n"
+    "with more than 3 channels becomes several sensors of up to 3 axes (--channels).\n"
+    "Examples:\n"
+    "  pdrig analyze recordings/synthetic-bench-session.h5\n"
+    "  pdrig analyze config/examples/adi-cbm-session.json --json\n"
+    "  pdrig analyze ../shared/data/cwru-bearing/IR007_0.mat --rate 12000 --band 500:5000\n"
+    "  pdrig analyze ../shared/data/gfd-spectraquest-gearbox/h30hz90.csv --rate 2560";
 
-int run_analyze(int argc, char** argv) {
-  const std::string usage =
-      "usage: pdrig analyze FILE... [--json|--csv] [--out DIR] [--psd FILE] [options]\n\n"
-      "RMS (per axis, vector, band, velocity), peak, crest factor, Welch PSD and peaks of\n"
-      "every run; then the table metric by filling rate (rows) and speed (columns) and the\n"
-      "best filling rate per speed with its reduction against the no-particle run.\n"
-      "FILE: a pdrig session (.h5), a session manifest (.json) or recorded files (.csv,\n"
-      ".mat, .wav: one run each; .uff/.unv (dataset 58/58b): one run per load case;\n"
-      ".tdms: one run per group; described by the input and run options below). A file\n"
-      "with more than 3 channels becomes several sensors of up to 3 axes (--channels).\n"
-      "Examples:\n"
-      "  pdrig analyze recordings/synthetic-bench-session.h5\n"
-      "  pdrig analyze config/examples/adi-cbm-session.json --json\n"
-      "  pdrig analyze ../shared/data/cwru-bearing/IR007_0.mat --rate 12000 --band 500:5000\n"
-      "  pdrig analyze ../shared/data/gfd-spectraquest-gearbox/h30hz90.csv --rate 2560";
+/// nullopt after --help.
+std::optional<po::variables_map> parse_analyze_options(int argc, char** argv) {
   po::options_description opts;
   opts.add_options()
     ("input", po::value<std::vector<std::string>>()->multitoken(), "input files")
@@ -150,96 +151,133 @@ int run_analyze(int argc, char** argv) {
   opts.add(analysis_options()).add(import_options()).add(run_options());
   po::positional_options_description pos;
   pos.add("input", -1);
-  auto vm = parse(argc, argv, usage, opts, pos);
-  if (!vm) return 0;
+  auto vm = parse(argc, argv, analyze_usage, opts, pos);
+  if (!vm) return std::nullopt;
   if (!vm->count("input")) throw config::ConfigError("no FILE given (see pdrig analyze --help)");
   if ((*vm)["json"].as<bool>() && (*vm)["csv"].as<bool>())
     throw config::ConfigError("--json and --csv exclude each other");
+  return vm;
+}
 
-  const config::AnalysisConfig cfg = analysis_config_from(*vm);
-  std::optional<std::pair<int, int>> teeth;
-  if (vm->count("teeth")) {
-    auto t = number_list((*vm)["teeth"].as<std::string>(), "--teeth");
-    if (t.size() != 2 || t[0] < 1 || t[1] < 1 || t[0] != std::floor(t[0]) || t[1] != std::floor(t[1]))
-      throw config::ConfigError("--teeth: expected two positive integers DRIVER,DRIVEN, e.g. 30,90");
-    teeth = {static_cast<int>(t[0]), static_cast<int>(t[1])};
-  }
+/// --teeth DRIVER,DRIVEN, if given.
+std::optional<std::pair<int, int>> teeth_from(const po::variables_map& vm) {
+  if (!vm.count("teeth")) return std::nullopt;
+  auto t = number_list(vm["teeth"].as<std::string>(), "--teeth");
+  if (t.size() != 2 || t[0] < 1 || t[1] < 1 || t[0] != std::floor(t[0]) || t[1] != std::floor(t[1]))
+    throw config::ConfigError("--teeth: expected two positive integers DRIVER,DRIVEN, e.g. 30,90");
+  return std::pair<int, int>{static_cast<int>(t[0]), static_cast<int>(t[1])};
+}
 
-  const auto import = import_options_from(*vm);
-  const auto defaults = run_defaults_from(*vm);
+/// Every FILE, read with the import and run options; --teeth overrides each file's rig.
+std::vector<daq::SessionInput> open_inputs(const po::variables_map& vm) {
+  const auto teeth = teeth_from(vm);
+  const auto import = import_options_from(vm);
+  const auto defaults = run_defaults_from(vm);
   std::vector<daq::SessionInput> inputs;
-  for (const auto& f : (*vm)["input"].as<std::vector<std::string>>()) {
+  for (const auto& f : vm["input"].as<std::vector<std::string>>()) {
     inputs.push_back(daq::open_session_input(f, import, defaults));
     if (teeth) {
       inputs.back().info.rig.driver_teeth = teeth->first;
       inputs.back().info.rig.driven_teeth = teeth->second;
     }
   }
+  return inputs;
+}
 
-  std::size_t total = 0;
-  for (const auto& in : inputs) total += in.info.runs.size();
-  Progress progress(!(*vm)["quiet"].as<bool>());
+/// The analysed runs of every input, the runs too short to analyse, and the table.
+struct Analysis {
   std::vector<daq::RunResult> results;
   std::vector<daq::SkippedRun> skipped;
+  std::string table_sensor;  ///< empty: every run makes the table
+  daq::StudyTable table;
+};
+
+void analyse_inputs(const std::vector<daq::SessionInput>& inputs, const config::AnalysisConfig& cfg, bool quiet,
+                    Analysis& a) {
+  std::size_t total = 0;
+  for (const auto& in : inputs) total += in.info.runs.size();
+  Progress progress(!quiet);
   std::size_t done = 0;
   for (const auto& in : inputs)
-    daq::analyze_runs(in, cfg, results, skipped, [&](std::size_t i) {
+    daq::analyze_runs(in, cfg, a.results, a.skipped, [&](std::size_t i) {
       progress.update("analysing run " + std::to_string(++done) + "/" + std::to_string(total) + ": " +
                       in.info.runs[i].label);
     });
   progress.done();
-  for (const auto& k : skipped) std::fprintf(stderr, "pdrig analyze: warning: skipped %s\n", k.reason.c_str());
-  if (results.empty())
-    throw daq::FormatError(skipped.empty() ? "the inputs hold no runs"
-                                           : "no run is long enough to analyse (" + skipped[0].reason + ")");
+  for (const auto& k : a.skipped) std::fprintf(stderr, "pdrig analyze: warning: skipped %s\n", k.reason.c_str());
+  if (a.results.empty())
+    throw daq::FormatError(a.skipped.empty() ? "the inputs hold no runs"
+                                             : "no run is long enough to analyse (" + a.skipped[0].reason + ")");
+}
 
-  // A simulated session carries sim-bearing-cap and sim-gear-centre at every point: the
-  // table takes one sensor's runs (docs/analysis-json.md, "table_sensor").
-  std::string table_sensor = vm->count("table-sensor") ? (*vm)["table-sensor"].as<std::string>() : std::string();
-  if (table_sensor.empty())
+// A simulated session carries sim-bearing-cap and sim-gear-centre at every point: the
+// table takes one sensor's runs (docs/analysis-json.md, "table_sensor").
+void make_table(const po::variables_map& vm, const std::vector<daq::SessionInput>& inputs,
+                const config::AnalysisConfig& cfg, Analysis& a) {
+  a.table_sensor = vm.count("table-sensor") ? vm["table-sensor"].as<std::string>() : std::string();
+  if (a.table_sensor.empty())
     for (const auto& in : inputs)
       for (const auto& sensor : in.info.sensors)
-        if (sensor.id == "sim-bearing-cap") table_sensor = sensor.id;
+        if (sensor.id == "sim-bearing-cap") a.table_sensor = sensor.id;
   std::vector<daq::StudyPoint> points;
-  for (const auto& r : results)
-    if (table_sensor.empty() || r.run.sensor_id == table_sensor)
+  for (const auto& r : a.results)
+    if (a.table_sensor.empty() || r.run.sensor_id == a.table_sensor)
       points.push_back({r.run.speed_rpm, r.run.filling_rate, r.metric(cfg.table_metric)});
-  if (points.empty()) throw config::ConfigError("--table-sensor " + table_sensor + ": no analysed run of that sensor");
-  const daq::StudyTable table =
-      daq::make_study_table(points, cfg.table_metric, daq::metric_unit(cfg.table_metric, results[0].unit));
+  if (points.empty())
+    throw config::ConfigError("--table-sensor " + a.table_sensor + ": no analysed run of that sensor");
+  a.table = daq::make_study_table(points, cfg.table_metric, daq::metric_unit(cfg.table_metric, a.results[0].unit));
+}
 
-  auto document = [&] {
-    auto doc = daq::analysis_document(results, table, cfg, skipped);
-    doc["table_sensor"] = table_sensor.empty() ? nlohmann::json(nullptr) : nlohmann::json(table_sensor);
-    return doc;
-  };
-  if (vm->count("out")) {
-    std::filesystem::path dir = (*vm)["out"].as<std::string>();
-    std::filesystem::create_directories(dir);
-    write_text_file(dir / "analysis.txt", results, table);
-    std::ofstream(dir / "analysis.json") << document().dump(1) << "\n";
-    std::ofstream csv(dir / "analysis.csv");
-    daq::write_csv(csv, results);
-    daq::write_spectra(dir / "spectra.h5", results);
-  }
-  if (vm->count("psd")) daq::write_spectra((*vm)["psd"].as<std::string>(), results);
+nlohmann::json document(const Analysis& a, const config::AnalysisConfig& cfg) {
+  auto doc = daq::analysis_document(a.results, a.table, cfg, a.skipped);
+  doc["table_sensor"] = a.table_sensor.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.table_sensor);
+  return doc;
+}
 
+/// --out DIR: analysis.txt, analysis.json, analysis.csv and spectra.h5.
+void write_out_folder(const std::filesystem::path& dir, const Analysis& a, const config::AnalysisConfig& cfg) {
+  std::filesystem::create_directories(dir);
+  write_text_file(dir / "analysis.txt", a.results, a.table);
+  std::ofstream(dir / "analysis.json") << document(a, cfg).dump(1) << "\n";
+  std::ofstream csv(dir / "analysis.csv");
+  daq::write_csv(csv, a.results);
+  daq::write_spectra(dir / "spectra.h5", a.results);
+}
+
+/// The default output: the inputs, the Welch parameters, every run and the table.
+void print_text(const std::vector<daq::SessionInput>& inputs, const Analysis& a) {
+  for (const auto& in : inputs)
+    std::printf("%s: session %s, %zu run(s)%s\n", in.origin.c_str(), in.info.session_id.c_str(),
+                in.info.runs.size(), in.info.synthetic ? " -- SYNTHETIC data (bench emulator)" : "");
+  const auto& p0 = a.results[0].psd;
+  std::printf("Welch: %s window, %zu samples per segment (%.3g Hz resolution), %zu overlap, %s average\n",
+              std::string(daq::window_name(p0.window)).c_str(), p0.nperseg, p0.bin_width_hz(),
+              p0.noverlap, std::string(daq::average_name(p0.average)).c_str());
+  for (const auto& r : a.results) print_run(stdout, r);
+  for (const auto& k : a.skipped) std::printf("\nskipped: %s\n", k.reason.c_str());
+  if (!a.table_sensor.empty()) std::printf("\ntable: the runs of sensor %s\n", a.table_sensor.c_str());
+  print_table(stdout, a.table);
+}
+
+}  // namespace
+
+int run_analyze(int argc, char** argv) {
+  const auto vm = parse_analyze_options(argc, argv);
+  if (!vm) return 0;
+  const config::AnalysisConfig cfg = analysis_config_from(*vm);
+  const std::vector<daq::SessionInput> inputs = open_inputs(*vm);
+  Analysis a;
+  analyse_inputs(inputs, cfg, (*vm)["quiet"].as<bool>(), a);
+  make_table(*vm, inputs, cfg, a);
+
+  if (vm->count("out")) write_out_folder((*vm)["out"].as<std::string>(), a, cfg);
+  if (vm->count("psd")) daq::write_spectra((*vm)["psd"].as<std::string>(), a.results);
   if ((*vm)["json"].as<bool>()) {
-    std::cout << document().dump(1) << "\n";
+    std::cout << document(a, cfg).dump(1) << "\n";
   } else if ((*vm)["csv"].as<bool>()) {
-    daq::write_csv(std::cout, results);
+    daq::write_csv(std::cout, a.results);
   } else {
-    for (const auto& in : inputs)
-      std::printf("%s: session %s, %zu run(s)%s\n", in.origin.c_str(), in.info.session_id.c_str(),
-                  in.info.runs.size(), in.info.synthetic ? " -- SYNTHETIC data (bench emulator)" : "");
-    const auto& p0 = results[0].psd;
-    std::printf("Welch: %s window, %zu samples per segment (%.3g Hz resolution), %zu overlap, %s average\n",
-                std::string(daq::window_name(p0.window)).c_str(), p0.nperseg, p0.bin_width_hz(),
-                p0.noverlap, std::string(daq::average_name(p0.average)).c_str());
-    for (const auto& r : results) print_run(stdout, r);
-    for (const auto& k : skipped) std::printf("\nskipped: %s\n", k.reason.c_str());
-    if (!table_sensor.empty()) std::printf("\ntable: the runs of sensor %s\n", table_sensor.c_str());
-    print_table(stdout, table);
+    print_text(inputs, a);
     if (vm->count("out"))
       std::printf("\nwrote analysis.txt, analysis.json, analysis.csv, spectra.h5 to %s\n",
                   (*vm)["out"].as<std::string>().c_str());

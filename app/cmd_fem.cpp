@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -38,14 +39,16 @@ sim::fem::Material parse_material(const std::string& text) {
   return m;
 }
 
-int run_fem_modal(int argc, char** argv) {
-  const std::string usage =
-      "usage: pdrig fem modal --mesh FILE (.msh|.inp) --fix SET --material E,nu,rho [options]\n\n"
-      "Lowest natural frequencies of a tetrahedral (C3D4/C3D10) mesh: linear elasticity,\n"
-      "consistent mass, shift-invert Lanczos. --fix SET clamps a node set (all three\n"
-      "displacements); --bearing SET --bearing-stiffness KR,KA puts radial/axial bearing\n"
-      "springs [N/m, totals] on a node set instead (axis: z through the origin).\n"
-      "Material in SI: Young's modulus [Pa], Poisson ratio, density [kg/m^3].";
+const char* const fem_modal_usage =
+    "usage: pdrig fem modal --mesh FILE (.msh|.inp) --fix SET --material E,nu,rho [options]\n\n"
+    "Lowest natural frequencies of a tetrahedral (C3D4/C3D10) mesh: linear elasticity,\n"
+    "consistent mass, shift-invert Lanczos. --fix SET clamps a node set (all three\n"
+    "displacements); --bearing SET --bearing-stiffness KR,KA puts radial/axial bearing\n"
+    "springs [N/m, totals] on a node set instead (axis: z through the origin).\n"
+    "Material in SI: Young's modulus [Pa], Poisson ratio, density [kg/m^3].";
+
+/// nullopt after --help.
+std::optional<po::variables_map> parse_fem_modal_options(int argc, char** argv) {
   po::options_description opts;
   opts.add_options()
     ("mesh", po::value<std::string>(), "mesh file (.msh Gmsh v4, .inp Abaqus/CalculiX)")
@@ -60,40 +63,107 @@ int run_fem_modal(int argc, char** argv) {
     ("json", po::bool_switch(), "print JSON instead of a table")
     ("vtk", po::value<std::string>(), "write mode shapes to this legacy .vtk file (ParaView)")
     ("quiet,q", po::bool_switch(), "no progress output");
-  auto vm = parse(argc, argv, usage, opts, {});
-  if (!vm) return 0;
+  auto vm = parse(argc, argv, fem_modal_usage, opts, {});
+  if (!vm) return std::nullopt;
   if (!vm->count("mesh")) throw config::ConfigError("--mesh FILE is required");
   if (!vm->count("material")) throw config::ConfigError("--material E,nu,rho is required (no default material)");
   if (!vm->count("fix") && !vm->count("bearing"))
     throw config::ConfigError("--fix SET or --bearing SET is required (a free body has rigid modes at 0 Hz)");
   if (vm->count("bearing") != vm->count("bearing-stiffness"))
     throw config::ConfigError("--bearing and --bearing-stiffness go together");
+  return vm;
+}
+
+/// K and M with the --fix sets clamped and the --bearing springs added.
+sim::fem::SystemMatrices assemble_modal_system(const po::variables_map& vm, const sim::fem::Mesh& mesh,
+                                       const sim::fem::Material& material, Progress& progress) {
+  std::vector<int> fixed;
+  if (vm.count("fix"))
+    for (const auto& name : split_list(vm["fix"].as<std::string>(), "--fix")) {
+      const auto& s = mesh.node_set(name);
+      fixed.insert(fixed.end(), s.begin(), s.end());
+    }
+  auto sys = sim::fem::assemble(mesh, material, sim::fem::DofMap::fix_nodes(mesh.node_count(), fixed),
+                                [&](std::size_t i, std::size_t n) {
+                                  progress.update("assembling " + std::to_string(i) + "/" + std::to_string(n));
+                                });
+  if (vm.count("bearing")) {
+    const auto k = number_list(vm["bearing-stiffness"].as<std::string>(), "--bearing-stiffness");
+    if (k.size() != 2) throw config::ConfigError("--bearing-stiffness: expected KR,KA [N/m]");
+    sim::fem::add_springs(sys, sim::fem::bearing_springs(mesh, mesh.node_set(vm["bearing"].as<std::string>()), k[0], k[1]));
+  }
+  return sys;
+}
+
+/// Wall-clock seconds of each stage, for the report.
+struct ModalTimes {
+  double read_s, assemble_s, total_s;
+};
+
+/// --vtk: one node field per mode, named mode_<i>_<f>Hz.
+void write_mode_vtk(const std::string& file, const sim::fem::Mesh& mesh, const sim::fem::SystemMatrices& sys,
+                    const sim::fem::ModalResult& r, int modes) {
+  std::vector<sim::fem::NodeField> fields;
+  for (int i = 0; i < modes; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "mode_%d_%.1fHz", i + 1, r.frequencies_hz[i]);
+    fields.push_back({name, sys.dofs.expand(r.shapes.col(i))});
+  }
+  sim::fem::write_vtk(mesh, fields, file);
+}
+
+nlohmann::json modal_json(const sim::fem::Mesh& mesh, const sim::fem::Material& material, const sim::fem::SystemMatrices& sys,
+                          const sim::fem::ModalResult& r, int modes, const ModalTimes& t) {
+  static const char* dir[6] = {"x", "y", "z", "rx", "ry", "rz"};
+  nlohmann::json j;
+  j["mesh"] = {{"file", mesh.source}, {"element_type", sim::fem::element_type_name(mesh.type)},
+               {"nodes", mesh.node_count()}, {"elements", mesh.element_count()},
+               {"free_dofs", sys.dofs.free_count()}};
+  j["material"] = {{"youngs_modulus_pa", material.youngs_modulus_pa}, {"poisson_ratio", material.poisson_ratio},
+                   {"density_kg_per_m3", material.density_kg_per_m3}};
+  j["modes"] = nlohmann::json::array();
+  for (int i = 0; i < modes; ++i) {
+    nlohmann::json m{{"mode", i + 1}, {"frequency_hz", r.frequencies_hz[i]},
+                     {"eigenvalue_rad2_per_s2", r.eigenvalues_rad2_per_s2[i]}};
+    for (int d = 0; d < 6; ++d) m["effective_mass"][dir[d]] = r.effective_mass(i, d);
+    j["modes"].push_back(m);
+  }
+  for (int d = 0; d < 6; ++d) j["total_mass"][dir[d]] = r.total_mass[d];
+  j["effective_mass_unit"] = "kg (x, y, z), kg m^2 (rx, ry, rz about the origin)";
+  j["timing_s"] = {{"read", t.read_s}, {"assemble", t.assemble_s}, {"factor", r.factor_seconds},
+                   {"lanczos", r.lanczos_seconds}, {"total", t.total_s}};
+  return j;
+}
+
+void print_modal_table(const sim::fem::Mesh& mesh, const sim::fem::SystemMatrices& sys, const sim::fem::ModalResult& r,
+                       int modes, const ModalTimes& t) {
+  std::printf("%s: %zu nodes, %zu %s elements, %zu free DOF\n", mesh.source.c_str(), mesh.node_count(),
+              mesh.element_count(), sim::fem::element_type_name(mesh.type), sys.dofs.free_count());
+  std::printf("times [s]: read %.2f, assemble %.2f, factor %.2f, Lanczos %.2f (%d restarts, %d solves), total %.2f\n",
+              t.read_s, t.assemble_s, r.factor_seconds, r.lanczos_seconds, r.iterations, r.operations, t.total_s);
+  std::printf("%5s %14s %9s %9s %9s\n", "mode", "frequency_hz", "m_eff_x", "m_eff_y", "m_eff_z");
+  for (int i = 0; i < modes; ++i)
+    std::printf("%5d %14.4f %8.2f%% %8.2f%% %8.2f%%\n", i + 1, r.frequencies_hz[i],
+                100 * r.effective_mass(i, 0) / r.total_mass[0], 100 * r.effective_mass(i, 1) / r.total_mass[1],
+                100 * r.effective_mass(i, 2) / r.total_mass[2]);
+}
+
+int run_fem_modal(int argc, char** argv) {
+  const auto vm = parse_fem_modal_options(argc, argv);
+  if (!vm) return 0;
   const auto material = parse_material((*vm)["material"].as<std::string>());
   const int modes = (*vm)["modes"].as<int>();
   if (modes < 1) throw config::ConfigError("--modes " + std::to_string(modes) + ": must be >= 1");
 
   Progress progress(!(*vm)["quiet"].as<bool>());
+  ModalTimes t{};
   const auto t0 = Clock::now();
   progress.update("reading mesh");
   const auto mesh = sim::fem::read_mesh((*vm)["mesh"].as<std::string>());
-  const double read_s = since(t0);
-  std::vector<int> fixed;
-  if (vm->count("fix"))
-    for (const auto& name : split_list((*vm)["fix"].as<std::string>(), "--fix")) {
-      const auto& s = mesh.node_set(name);
-      fixed.insert(fixed.end(), s.begin(), s.end());
-    }
+  t.read_s = since(t0);
   const auto t1 = Clock::now();
-  auto sys = sim::fem::assemble(mesh, material, sim::fem::DofMap::fix_nodes(mesh.node_count(), fixed),
-                                [&](std::size_t i, std::size_t n) {
-                                  progress.update("assembling " + std::to_string(i) + "/" + std::to_string(n));
-                                });
-  if (vm->count("bearing")) {
-    const auto k = number_list((*vm)["bearing-stiffness"].as<std::string>(), "--bearing-stiffness");
-    if (k.size() != 2) throw config::ConfigError("--bearing-stiffness: expected KR,KA [N/m]");
-    sim::fem::add_springs(sys, sim::fem::bearing_springs(mesh, mesh.node_set((*vm)["bearing"].as<std::string>()), k[0], k[1]));
-  }
-  const double assemble_s = since(t1);
+  const auto sys = assemble_modal_system(*vm, mesh, material, progress);
+  t.assemble_s = since(t1);
   sim::fem::ModalOptions opt;
   opt.modes = modes;
   opt.solver = sim::fem::linear_solver_from_name((*vm)["solver"].as<std::string>());
@@ -102,48 +172,13 @@ int run_fem_modal(int argc, char** argv) {
   progress.update("solving " + std::to_string(modes) + " modes (" + std::to_string(sys.dofs.free_count()) + " DOF)");
   const auto r = sim::fem::solve_modes(sys, mesh, opt);
   progress.done();
-  const double total_s = since(t0);
+  t.total_s = since(t0);
 
-  if (vm->count("vtk")) {
-    std::vector<sim::fem::NodeField> fields;
-    for (int i = 0; i < modes; ++i) {
-      char name[64];
-      std::snprintf(name, sizeof name, "mode_%d_%.1fHz", i + 1, r.frequencies_hz[i]);
-      fields.push_back({name, sys.dofs.expand(r.shapes.col(i))});
-    }
-    sim::fem::write_vtk(mesh, fields, (*vm)["vtk"].as<std::string>());
-  }
-  static const char* dir[6] = {"x", "y", "z", "rx", "ry", "rz"};
-  if ((*vm)["json"].as<bool>()) {
-    nlohmann::json j;
-    j["mesh"] = {{"file", mesh.source}, {"element_type", sim::fem::element_type_name(mesh.type)},
-                 {"nodes", mesh.node_count()}, {"elements", mesh.element_count()},
-                 {"free_dofs", sys.dofs.free_count()}};
-    j["material"] = {{"youngs_modulus_pa", material.youngs_modulus_pa}, {"poisson_ratio", material.poisson_ratio},
-                     {"density_kg_per_m3", material.density_kg_per_m3}};
-    j["modes"] = nlohmann::json::array();
-    for (int i = 0; i < modes; ++i) {
-      nlohmann::json m{{"mode", i + 1}, {"frequency_hz", r.frequencies_hz[i]},
-                       {"eigenvalue_rad2_per_s2", r.eigenvalues_rad2_per_s2[i]}};
-      for (int d = 0; d < 6; ++d) m["effective_mass"][dir[d]] = r.effective_mass(i, d);
-      j["modes"].push_back(m);
-    }
-    for (int d = 0; d < 6; ++d) j["total_mass"][dir[d]] = r.total_mass[d];
-    j["effective_mass_unit"] = "kg (x, y, z), kg m^2 (rx, ry, rz about the origin)";
-    j["timing_s"] = {{"read", read_s}, {"assemble", assemble_s}, {"factor", r.factor_seconds},
-                     {"lanczos", r.lanczos_seconds}, {"total", total_s}};
-    std::cout << j.dump(2) << "\n";
-    return 0;
-  }
-  std::printf("%s: %zu nodes, %zu %s elements, %zu free DOF\n", mesh.source.c_str(), mesh.node_count(),
-              mesh.element_count(), sim::fem::element_type_name(mesh.type), sys.dofs.free_count());
-  std::printf("times [s]: read %.2f, assemble %.2f, factor %.2f, Lanczos %.2f (%d restarts, %d solves), total %.2f\n",
-              read_s, assemble_s, r.factor_seconds, r.lanczos_seconds, r.iterations, r.operations, total_s);
-  std::printf("%5s %14s %9s %9s %9s\n", "mode", "frequency_hz", "m_eff_x", "m_eff_y", "m_eff_z");
-  for (int i = 0; i < modes; ++i)
-    std::printf("%5d %14.4f %8.2f%% %8.2f%% %8.2f%%\n", i + 1, r.frequencies_hz[i],
-                100 * r.effective_mass(i, 0) / r.total_mass[0], 100 * r.effective_mass(i, 1) / r.total_mass[1],
-                100 * r.effective_mass(i, 2) / r.total_mass[2]);
+  if (vm->count("vtk")) write_mode_vtk((*vm)["vtk"].as<std::string>(), mesh, sys, r, modes);
+  if ((*vm)["json"].as<bool>())
+    std::cout << modal_json(mesh, material, sys, r, modes, t).dump(2) << "\n";
+  else
+    print_modal_table(mesh, sys, r, modes, t);
   return 0;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "app/server/steady_clock.hpp"
 #include "config/params.hpp"
 #include "config/version.hpp"
 #include "daq/json_number.hpp"
@@ -37,10 +38,6 @@ namespace {
 
 using daq::stream::gap_reason_count;
 using daq::stream::gap_reason_names;
-
-double steady_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 using daq::json_number;
 

@@ -10,6 +10,8 @@ set(PDRIG_SERVER_SOURCES
   server/point_process.cpp
   server/session_reports.cpp
   server/sim_twin.cpp
+  server/sim_twin_analysis.cpp
+  server/sim_twin_json.cpp
   server/simulation_config.cpp)
 set(PDRIG_WEB_FILES)
 foreach(_f IN ITEMS app.js index.html plots.js style.css)

@@ -101,7 +101,10 @@ class SimTwin {
   void enqueue(std::size_t i, bool front);  // mutex_ held
   void set_state(Point& p, State s, const std::string& error = "");  // mutex_ held
   void analyse_points_once();       // analyst
-  void analyse_runs_once();         // analyst
+  void analyse_runs_once();         // analyst: runs_due, measure_runs, compare_runs
+  std::vector<std::size_t> runs_due() const;                // analyst
+  void measure_runs(const std::vector<std::size_t>& todo);  // analyst
+  void compare_runs();                                      // analyst
   nlohmann::json study_json() const;  // mutex_ held
   nlohmann::json point_state_json(const Point& p, double now_s) const;  // mutex_ held
   std::string point_note(std::size_t i) const;  // mutex_ held

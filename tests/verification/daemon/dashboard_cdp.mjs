@@ -6,47 +6,11 @@
 // of the page it leads to; finally opens the dashboard once more without EventSource
 // to see the polling fallback at work. Prints one JSON line with what it saw; exits non-zero on failure.
 // usage: node --experimental-websocket dashboard_cdp.mjs URL USER_DATA_DIR
-import { spawn } from 'node:child_process';
+import { launch } from './cdp.mjs';
 
 const [url, profile] = process.argv.slice(2);
-const chrome = spawn('/usr/bin/chromium', [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--no-first-run', '--disable-extensions', '--remote-debugging-port=0',
-  '--user-data-dir=' + profile, 'about:blank'], { stdio: ['ignore', 'ignore', 'pipe'] });
-const fail = (msg) => { console.log(JSON.stringify({ ok: false, error: msg })); chrome.kill('SIGKILL'); process.exit(1); };
-setTimeout(() => fail('timeout'), 60000).unref();
-
-const wsUrl = await new Promise((resolve) => {
-  let buf = '';
-  chrome.stderr.on('data', (d) => {
-    buf += d;
-    const m = buf.match(/DevTools listening on (ws:\/\/\S+)/);
-    if (m) resolve(m[1]);
-  });
-});
-const ws = new WebSocket(wsUrl);
-await new Promise((r) => ws.addEventListener('open', r));
-let nextId = 1;
-const pending = new Map();
-ws.addEventListener('message', (ev) => {
-  const msg = JSON.parse(ev.data);
-  if (msg.id && pending.has(msg.id)) {
-    const { resolve, reject } = pending.get(msg.id);
-    pending.delete(msg.id);
-    msg.error ? reject(new Error(JSON.stringify(msg.error))) : resolve(msg.result);
-  }
-});
-const send = (method, params = {}, sessionId) => new Promise((resolve, reject) => {
-  const id = nextId++;
-  pending.set(id, { resolve, reject });
-  ws.send(JSON.stringify({ id, method, params, sessionId }));
-});
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-const { targetId } = await send('Target.createTarget', { url: 'about:blank' });
-const { sessionId } = await send('Target.attachToTarget', { targetId, flatten: true });
-const page = (m, p) => send(m, p, sessionId);
-const evaluate = async (expr) => (await page('Runtime.evaluate', { expression: expr, returnByValue: true })).result.value;
+const { chrome, fail, sleep, openPage } = await launch({ profile, timeoutMs: 60000 });
+const { page, evaluate } = await openPage();
 await page('Page.enable');
 await page('Page.navigate', { url });
 
@@ -102,13 +66,10 @@ const reportFigures = await evaluate(`[...document.querySelectorAll('figure')].m
 
 // Fallback: a page without EventSource (removed before the page's script runs) polls
 // and still shows live numbers that change.
-const { targetId: plainTarget } = await send('Target.createTarget', { url: 'about:blank' });
-const { sessionId: plainSession } = await send('Target.attachToTarget', { targetId: plainTarget, flatten: true });
-const plain = async (expr) =>
-  (await send('Runtime.evaluate', { expression: expr, returnByValue: true }, plainSession)).result.value;
-await send('Page.enable', {}, plainSession);
-await send('Page.addScriptToEvaluateOnNewDocument', { source: 'delete window.EventSource;' }, plainSession);
-await send('Page.navigate', { url }, plainSession);
+const { page: plainPage, evaluate: plain } = await openPage();
+await plainPage('Page.enable');
+await plainPage('Page.addScriptToEvaluateOnNewDocument', { source: 'delete window.EventSource;' });
+await plainPage('Page.navigate', { url });
 let pollFrames1 = NaN, pollFrames2 = NaN, pollTransport = '';
 for (let end = Date.now() + 15000; !(pollFrames1 > 0) && Date.now() < end; await sleep(100))
   pollFrames1 = Number(await plain(`(document.getElementById('live-frames') || {}).textContent`));

@@ -6,47 +6,13 @@
 // page shows (legend, axis labels, plot box in CSS pixels, table texts). The pixels of
 // the screenshot are checked by the C++ test (inspect_dashboard_png.py).
 // usage: node --experimental-websocket dashboard_twin_cdp.mjs URL USER_DATA_DIR SCREENSHOT.png
-import { spawn } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
+import { launch } from './cdp.mjs';
 
 const [url, profile, shot] = process.argv.slice(2);
-const chrome = spawn('/usr/bin/chromium', [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--no-first-run', '--disable-extensions', '--hide-scrollbars', '--remote-debugging-port=0',
-  '--window-size=1400,1000', '--user-data-dir=' + profile, 'about:blank'], { stdio: ['ignore', 'ignore', 'pipe'] });
-const fail = (msg) => { console.log(JSON.stringify({ ok: false, error: msg })); chrome.kill('SIGKILL'); process.exit(1); };
-setTimeout(() => fail('timeout'), 170000).unref();
-
-const wsUrl = await new Promise((resolve) => {
-  let buf = '';
-  chrome.stderr.on('data', (d) => {
-    buf += d;
-    const m = buf.match(/DevTools listening on (ws:\/\/\S+)/);
-    if (m) resolve(m[1]);
-  });
-});
-const ws = new WebSocket(wsUrl);
-await new Promise((r) => ws.addEventListener('open', r));
-let nextId = 1;
-const pending = new Map();
-ws.addEventListener('message', (ev) => {
-  const msg = JSON.parse(ev.data);
-  if (msg.id && pending.has(msg.id)) {
-    const { resolve, reject } = pending.get(msg.id);
-    pending.delete(msg.id);
-    msg.error ? reject(new Error(JSON.stringify(msg.error))) : resolve(msg.result);
-  }
-});
-const send = (method, params = {}, sessionId) => new Promise((resolve, reject) => {
-  const id = nextId++;
-  pending.set(id, { resolve, reject });
-  ws.send(JSON.stringify({ id, method, params, sessionId }));
-});
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-const { targetId } = await send('Target.createTarget', { url: 'about:blank' });
-const { sessionId } = await send('Target.attachToTarget', { targetId, flatten: true });
-const page = (m, p) => send(m, p, sessionId);
-const evaluate = async (expr) => (await page('Runtime.evaluate', { expression: expr, returnByValue: true })).result.value;
+const { chrome, fail, sleep, openPage } = await launch({
+  profile, args: ['--hide-scrollbars', '--window-size=1400,1000'], timeoutMs: 170000 });
+const { page, evaluate } = await openPage();
 await page('Page.enable');
 await page('Emulation.setDeviceMetricsOverride', { width: 1400, height: 1000, deviceScaleFactor: 1, mobile: false });
 await page('Page.navigate', { url });

@@ -20,16 +20,13 @@
 
 #include "sim/gear/dormand_prince.hpp"
 #include "sim/gear/gear_pair_model.hpp"
+#include "tests/verification/gear/gear_test_rig.hpp"
 
 using namespace pdrig::sim::gear;
 
 TEST(FlexibleDriver, mesh_in_contact_with_the_elastic_rim_conserves_energy) {
   GearPairParams p;
-  p.geometry.module_m = 0.01;
-  p.geometry.driver_teeth = 30;
-  p.geometry.driven_teeth = 90;
-  p.geometry.pressure_angle_rad = 20 * M_PI / 180;
-  p.geometry.face_width_m = 0.13;
+  p.geometry = test::paper_pair_geometry();
   const double km = 1.5e9, kb1 = 5e8, kb2 = 1e9, kmot = 2e4;
   p.stiffness = MeshStiffness::constant(km);
   p.driver = {53.5, 0.643, kb1, 0, false};

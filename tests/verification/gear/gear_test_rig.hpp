@@ -1,7 +1,7 @@
 #pragma once
-// A small spur pair for the gear-dynamics verification cases, and a driver that
-// integrates the model over whole excitation periods and returns the dynamic
-// transmission error sampled along the way.
+// Spur pairs for the gear-dynamics verification cases (a small one, and the paper rig's
+// geometry), and a driver that integrates the model over whole excitation periods and
+// returns the dynamic transmission error sampled along the way.
 
 #include <cmath>
 #include <vector>
@@ -10,6 +10,18 @@
 #include "sim/gear/gear_pair_model.hpp"
 
 namespace pdrig::sim::gear::test {
+
+/// The paper rig's spur pair (m = 10 mm, 30:90 teeth, 20 deg, 130 mm face): the geometry
+/// of the cases that model the full-size gearbox (flexible driver, housing response).
+inline GearPairGeometry paper_pair_geometry() {
+  GearPairGeometry g;
+  g.module_m = 0.01;
+  g.driver_teeth = 30;
+  g.driven_teeth = 90;
+  g.pressure_angle_rad = 20 * M_PI / 180;
+  g.face_width_m = 0.13;
+  return g;
+}
 
 inline GearPairParams torsional_pair(double k_n_per_m) {
   GearPairParams p;

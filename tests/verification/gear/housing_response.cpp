@@ -17,6 +17,7 @@
 
 #include "sim/gear/dormand_prince.hpp"
 #include "sim/gear/gear_pair_model.hpp"
+#include "tests/verification/gear/gear_test_rig.hpp"
 #include "sim/gear/housing.hpp"
 
 using namespace pdrig::sim::gear;
@@ -104,11 +105,7 @@ TEST(LumpedHousing, harmonic_bearing_force_gives_the_closed_form_accelerance_in_
 // bearing-cap sensor on it reads that motion in its mounted axes.
 TEST(LumpedHousing, tilted_cavity_load_reaches_the_sensor_z_with_the_closed_form_static_gain) {
   GearPairParams p;
-  p.geometry.module_m = 0.01;
-  p.geometry.driver_teeth = 30;
-  p.geometry.driven_teeth = 90;
-  p.geometry.pressure_angle_rad = 20 * M_PI / 180;
-  p.geometry.face_width_m = 0.13;
+  p.geometry = test::paper_pair_geometry();
   p.stiffness = MeshStiffness::constant(1e9);
   p.backlash_half_m = 1e-3;
   p.driver = {72.2, 0.812, 5e8, 2 * 0.03 * std::sqrt(5e8 * 72.2), false};
