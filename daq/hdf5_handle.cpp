@@ -35,13 +35,26 @@ bool exists(hid_t parent, const std::string& name) {
 
 namespace {
 
+// "<file>: <object path>: attribute '<name>'", for error messages only.
+std::string attr_context(hid_t obj, const char* name) {
+  auto text = [obj](ssize_t (*get)(hid_t, char*, size_t)) {
+    const ssize_t n = get(obj, nullptr, 0);
+    if (n <= 0) return std::string("?");
+    std::vector<char> buf(static_cast<std::size_t>(n) + 1, '\0');
+    get(obj, buf.data(), buf.size());
+    return std::string(buf.data());
+  };
+  return text(H5Fget_name) + ": " + text(H5Iget_name) + ": attribute '" + name + "'";
+}
+
 void write_scalar(hid_t obj, const char* name, hid_t type, const void* data) {
   if (H5Aexists(obj, name) > 0) H5Adelete(obj, name);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), name,
-                    "create attribute"),
-              H5Aclose);
-  check(H5Awrite(attr, type, data), name, "write attribute");
+  const hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  if (a < 0) throw FormatError(attr_context(obj, name) + ": HDF5 create attribute failed");
+  Handle attr(a, H5Aclose);
+  if (H5Awrite(attr, type, data) < 0)
+    throw FormatError(attr_context(obj, name) + ": HDF5 write attribute failed");
 }
 
 Handle open_attr(hid_t obj, const char* name, const std::string& context) {
@@ -59,6 +72,14 @@ void write_attr(hid_t obj, const char* name, const std::string& value) {
   H5Tset_cset(type, H5T_CSET_UTF8);
   const char* p = value.c_str();
   write_scalar(obj, name, type, &p);
+}
+
+void write_attr_fixed_length(hid_t obj, const char* name, const std::string& value) {
+  // H5T_C_S1 is NUL-terminated ASCII; its size is fixed to the text plus the NUL.
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (!type.valid() || H5Tset_size(type, value.size() + 1) < 0)
+    throw FormatError(attr_context(obj, name) + ": HDF5 fixed-length string type failed");
+  write_scalar(obj, name, type, value.c_str());
 }
 
 void write_attr(hid_t obj, const char* name, double value) {

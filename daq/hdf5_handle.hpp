@@ -1,6 +1,7 @@
 #pragma once
-// RAII for HDF5 C-API identifiers, and the few attribute helpers the recorder and
-// reader share. Every failing HDF5 call becomes a FormatError naming the object.
+// RAII for HDF5 C-API identifiers, and the few attribute helpers the recorder, the
+// reader and pdrig's result writers share. Every failing HDF5 call becomes a FormatError
+// naming the object.
 
 #include <hdf5.h>
 
@@ -51,9 +52,18 @@ Handle open_group(hid_t parent, const std::string& name, const std::string& cont
 Handle create_group(hid_t parent, const std::string& name, const std::string& context);
 bool exists(hid_t parent, const std::string& name);
 
+/// Scalar attributes (replacing one of the same name). Strings are variable-length UTF-8.
+/// A failing call throws FormatError naming the file, the object and the attribute.
 void write_attr(hid_t obj, const char* name, const std::string& value);
 void write_attr(hid_t obj, const char* name, double value);
 void write_attr(hid_t obj, const char* name, std::int64_t value);
+
+/// A scalar FIXED-length string attribute: NUL-terminated ASCII, H5T_C_S1 of size
+/// value.size() + 1 (h5py reads it as bytes, not str). It exists for one format only:
+/// `pdrig dem` result files have had fixed-length string attributes since their first
+/// version (docs/dem-config.md), and scripts reading them call .decode(). New formats use
+/// write_attr(std::string).
+void write_attr_fixed_length(hid_t obj, const char* name, const std::string& value);
 
 bool has_attr(hid_t obj, const char* name);
 std::string read_attr_string(hid_t obj, const char* name, const std::string& context);
