@@ -27,6 +27,7 @@ add_executable(pdrig
   calibration_problem.cpp
   calibration_fit.cpp
   calibration_output.cpp
+  dem_result_writer.cpp
   ${PDRIG_COMMAND_SOURCES})
 target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::daq_export pdrig::config Boost::program_options HDF5::HDF5)
 # pdrig calibrate: NLopt's bounded global and local optimisers (Debian libnlopt-cxx-dev),

@@ -33,6 +33,18 @@ with h5py.File(h5_path, "r") as f:
                 fail(f"{name} lacks attribute {a}")
     if f["damper/force_n"].attrs["unit"].decode() != "N":
         fail("damper/force_n unit is not N")
+    # docs/dem-config.md: string attributes are fixed-length NUL-terminated ASCII of size
+    # length + 1 (h5py gives bytes), as in every earlier result file.
+    for obj, key in [(f, "pdrig_kind"), (f, "contact_model"), (f, "frame"), (f["time_s"], "axis"),
+                     (f["particles/position_m"], "unit")]:
+        tid = obj.attrs.get_id(key).get_type()
+        value = obj.attrs[key]
+        if (tid.get_class() != h5py.h5t.STRING or tid.is_variable_str() or tid.get_cset() != h5py.h5t.CSET_ASCII
+                or tid.get_strpad() != h5py.h5t.STR_NULLTERM or tid.get_size() != len(value) + 1
+                or not isinstance(value, bytes)):
+            fail(f"{obj.name} attribute {key} is not a fixed-length NUL-terminated ASCII string of its length + 1")
+    if f.attrs["pdrig_kind"] != b"dem_result" or f.attrs["frame"] != b"co_rotating":
+        fail(f"pdrig_kind {f.attrs['pdrig_kind']!r}, frame {f.attrs['frame']!r}")
     pos = f["particles/position_m"][:]
     if pos.shape[1] != n_expected:
         fail(f"{pos.shape[1]} particles in HDF5, expected {n_expected}")
