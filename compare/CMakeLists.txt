@@ -9,4 +9,4 @@ add_library(pdrig_compare
   report_runs.cpp
   calibration_objective.cpp)
 add_library(pdrig::compare ALIAS pdrig_compare)
-target_link_libraries(pdrig_compare PUBLIC pdrig::daq PRIVATE HDF5::HDF5)
+target_link_libraries(pdrig_compare PUBLIC pdrig::daq)
