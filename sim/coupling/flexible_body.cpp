@@ -141,37 +141,15 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(const Flexibl
   return model;
 }
 
-std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mesh, const FlexibleBodySpec& spec,
-                                                                   const FlexibleBodyProgress& progress) {
-  if (spec.modes < 1) throw std::invalid_argument("flexible body: modes = " + std::to_string(spec.modes) + ": must be >= 1");
-  if (!(spec.damping_ratio >= 0)) throw std::invalid_argument("flexible body: damping_ratio must be >= 0");
-  spec.material.check();
-  auto out = std::make_shared<FlexibleBodyModel>();
-  FlexibleBodyModel& m = *out;
-  m.spec = spec;
-  m.mesh = std::move(mesh);
+namespace {
+
+// The steps of build_flexible_body_model, in order; each fills its part of the model.
+
+// Hub participation with the unreduced mass: free-free part from ModalResult, plus
+// phi^T (M_fc r_c) from the elements that touch clamped nodes.
+void set_hub_participation(FlexibleBodyModel& m, const fem::ModalResult& modes) {
   const fem::Mesh& me = m.mesh;
-  const std::vector<int>& clamp = me.node_set(spec.clamp_set);
-  m.dofs = fem::DofMap::fix_nodes(me.node_count(), clamp);
-
-  if (progress) progress("assembling K and M (" + std::to_string(m.dofs.free_count()) + " free DOFs)");
-  auto t0 = clock_type::now();
-  const fem::SystemMatrices sys = fem::assemble(me, spec.material, m.dofs);
-  m.assembly_seconds = seconds_since(t0);
-
-  if (progress) progress("solving the lowest " + std::to_string(spec.modes) + " clamped modes");
-  t0 = clock_type::now();
-  fem::ModalOptions mo;
-  mo.modes = spec.modes;
-  const fem::ModalResult modes = fem::solve_modes(sys, me, mo);
-  m.modal_seconds = seconds_since(t0);
-  m.basis = fem::ModalBasis::from(modes, m.dofs);
-  m.omega_rad_per_s = m.basis.omega_rad_per_s;
-  m.zeta = Eigen::VectorXd::Constant(spec.modes, spec.damping_ratio);
-  const int n = spec.modes;
-
-  // Hub participation with the unreduced mass: free-free part from ModalResult, plus
-  // phi^T (M_fc r_c) from the elements that touch clamped nodes.
+  const int n = m.spec.modes;
   m.free_participation.resize(n, 3);
   m.free_participation.col(0) = modes.participation.col(0);
   m.free_participation.col(1) = modes.participation.col(1);
@@ -192,7 +170,7 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     for (int a = 0; a < npe; ++a) touches |= m.dofs.free_of_full[3 * en[a]] < 0;
     if (!touches) continue;
     for (int a = 0; a < npe; ++a) x[a] = me.nodes_m[en[a]];
-    fem::element_matrices(me.type, x.data(), spec.material, ke, mel, me.element_labels[e]);
+    fem::element_matrices(me.type, x.data(), m.spec.material, ke, mel, me.element_labels[e]);
     for (int d = 0; d < 3; ++d)
       for (int b = 0; b < npe; ++b) {
         if (m.dofs.free_of_full[3 * en[b]] >= 0) continue;  // only the clamped columns
@@ -204,65 +182,72 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
       }
   }
   m.hub_participation = m.free_participation + m.basis.shapes_full.transpose() * mfc_r;
-  m.body_mass_kg = spec.material.density_kg_per_m3 * fem::volume_m3(me);
-  m.body_inertia_kg_m2 = modes.total_mass[5];
+}
 
-  // Cavity wall and its lookup grid.
-  if (progress) progress("preparing the load mapping");
-  m.cavity = fem::extract_wall_surface(me, spec.cavity_set);
-  m.cavity_nodes = me.node_set(spec.cavity_set);
+// The cavity wall (the DEM's triangles), its axial extent and its nodes' mode shapes.
+void set_cavity_wall(FlexibleBodyModel& m) {
+  const fem::Mesh& me = m.mesh;
+  m.cavity = fem::extract_wall_surface(me, m.spec.cavity_set);
+  m.cavity_nodes = me.node_set(m.spec.cavity_set);
   m.cavity_z_lo_m = std::numeric_limits<double>::infinity();
   m.cavity_z_hi_m = -m.cavity_z_lo_m;
   for (int v : m.cavity_nodes) {
     m.cavity_z_lo_m = std::min(m.cavity_z_lo_m, me.nodes_m[v].z());
     m.cavity_z_hi_m = std::max(m.cavity_z_hi_m, me.nodes_m[v].z());
   }
-  m.cavity_shapes.resize(3 * m.cavity_nodes.size(), n);
+  m.cavity_shapes.resize(3 * m.cavity_nodes.size(), m.spec.modes);
   for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i)
     m.cavity_shapes.middleRows(3 * i, 3) = m.basis.shapes_full.middleRows(3 * m.cavity_nodes[i], 3);
-  {
-    const auto& w = m.cavity.wall;
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    double edge = 0;
-    for (const auto& tri : w.triangles)
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d& a = w.vertices_m[tri[k]];
-        lo = lo.cwiseMin(a);
-        hi = hi.cwiseMax(a);
-        edge = std::max(edge, (a - w.vertices_m[tri[(k + 1) % 3]]).norm());
-      }
-    m.grid_cell_m = edge;
-    m.grid_lo_m = lo - Eigen::Vector3d::Constant(edge);
-    for (int k = 0; k < 3; ++k) m.grid_n[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k] + 2 * edge) / edge)));
-    const std::size_t cells = static_cast<std::size_t>(m.grid_n[0]) * m.grid_n[1] * m.grid_n[2];
-    std::vector<std::vector<int>> bins(cells);
-    for (std::size_t t = 0; t < w.triangles.size(); ++t) {
-      Eigen::Vector3d tlo = w.vertices_m[w.triangles[t][0]], thi = tlo;
-      for (int k = 1; k < 3; ++k) {
-        tlo = tlo.cwiseMin(w.vertices_m[w.triangles[t][k]]);
-        thi = thi.cwiseMax(w.vertices_m[w.triangles[t][k]]);
-      }
-      std::array<int, 3> c0{}, c1{};
-      for (int k = 0; k < 3; ++k) {
-        c0[k] = std::clamp(static_cast<int>((tlo[k] - m.grid_lo_m[k]) / edge), 0, m.grid_n[k] - 1);
-        c1[k] = std::clamp(static_cast<int>((thi[k] - m.grid_lo_m[k]) / edge), 0, m.grid_n[k] - 1);
-      }
-      for (int i = c0[0]; i <= c1[0]; ++i)
-        for (int j = c0[1]; j <= c1[1]; ++j)
-          for (int k = c0[2]; k <= c1[2]; ++k)
-            bins[(static_cast<std::size_t>(k) * m.grid_n[1] + j) * m.grid_n[0] + i].push_back(static_cast<int>(t));
-    }
-    m.grid_offset.assign(cells + 1, 0);
-    for (std::size_t c = 0; c < cells; ++c) m.grid_offset[c + 1] = m.grid_offset[c] + static_cast<int>(bins[c].size());
-    m.grid_triangles.reserve(m.grid_offset.back());
-    for (const auto& b : bins) m.grid_triangles.insert(m.grid_triangles.end(), b.begin(), b.end());
-  }
+}
 
-  // Load nodes: the cavity faces' nodes, then the rim.
+// Uniform grid over the cavity wall (cell = longest edge), each cell listing the triangles
+// whose bounding box meets it, in CSR form: locate_cavity_triangle searches 3x3x3 cells.
+void set_cavity_triangle_grid(FlexibleBodyModel& m) {
+  const auto& w = m.cavity.wall;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  double edge = 0;
+  for (const auto& tri : w.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = w.vertices_m[tri[k]];
+      lo = lo.cwiseMin(a);
+      hi = hi.cwiseMax(a);
+      edge = std::max(edge, (a - w.vertices_m[tri[(k + 1) % 3]]).norm());
+    }
+  m.grid_cell_m = edge;
+  m.grid_lo_m = lo - Eigen::Vector3d::Constant(edge);
+  for (int k = 0; k < 3; ++k) m.grid_n[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k] + 2 * edge) / edge)));
+  const std::size_t cells = static_cast<std::size_t>(m.grid_n[0]) * m.grid_n[1] * m.grid_n[2];
+  std::vector<std::vector<int>> bins(cells);
+  for (std::size_t t = 0; t < w.triangles.size(); ++t) {
+    Eigen::Vector3d tlo = w.vertices_m[w.triangles[t][0]], thi = tlo;
+    for (int k = 1; k < 3; ++k) {
+      tlo = tlo.cwiseMin(w.vertices_m[w.triangles[t][k]]);
+      thi = thi.cwiseMax(w.vertices_m[w.triangles[t][k]]);
+    }
+    std::array<int, 3> c0{}, c1{};
+    for (int k = 0; k < 3; ++k) {
+      c0[k] = std::clamp(static_cast<int>((tlo[k] - m.grid_lo_m[k]) / edge), 0, m.grid_n[k] - 1);
+      c1[k] = std::clamp(static_cast<int>((thi[k] - m.grid_lo_m[k]) / edge), 0, m.grid_n[k] - 1);
+    }
+    for (int i = c0[0]; i <= c1[0]; ++i)
+      for (int j = c0[1]; j <= c1[1]; ++j)
+        for (int k = c0[2]; k <= c1[2]; ++k)
+          bins[(static_cast<std::size_t>(k) * m.grid_n[1] + j) * m.grid_n[0] + i].push_back(static_cast<int>(t));
+  }
+  m.grid_offset.assign(cells + 1, 0);
+  for (std::size_t c = 0; c < cells; ++c) m.grid_offset[c + 1] = m.grid_offset[c] + static_cast<int>(bins[c].size());
+  m.grid_triangles.reserve(m.grid_offset.back());
+  for (const auto& b : bins) m.grid_triangles.insert(m.grid_triangles.end(), b.begin(), b.end());
+}
+
+// Load nodes: the cavity faces' nodes, then the rim, whose nodes are sorted by angle in
+// axial bands of one mesh size (the mesh force is spread over the bands equally).
+void set_load_nodes(FlexibleBodyModel& m) {
+  const fem::Mesh& me = m.mesh;
   m.load_index_of_node.assign(me.node_count(), -1);
   for (const auto& fn : m.cavity.face_nodes)
     for (int k = 0; k < m.cavity.nodes_per_face; ++k) index_of_load_node(m.load_nodes, m.load_index_of_node, fn[k]);
-  const std::vector<int>& rim = me.node_set(spec.rim_set);
+  const std::vector<int>& rim = me.node_set(m.spec.rim_set);
   double rim_r = 0;
   double zlo = std::numeric_limits<double>::infinity(), zhi = -zlo;
   for (int v : rim) {
@@ -271,7 +256,7 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     zhi = std::max(zhi, me.nodes_m[v].z());
   }
   m.rim_radius_m = rim_r / static_cast<double>(rim.size());
-  const int bands = std::max(1, static_cast<int>(std::lround((zhi - zlo) / spec.gear.mesh_size_m)));
+  const int bands = std::max(1, static_cast<int>(std::lround((zhi - zlo) / m.spec.gear.mesh_size_m)));
   std::vector<std::vector<std::pair<double, int>>> by_band(bands);
   for (int v : rim) {
     const Eigen::Vector3d& xv = me.nodes_m[v];
@@ -279,7 +264,7 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     by_band[b].push_back({std::atan2(xv.y(), xv.x()), index_of_load_node(m.load_nodes, m.load_index_of_node, v)});
   }
   for (auto& b : by_band) {
-    if (b.size() < 2) throw fem::MeshError("flexible body: rim set '" + spec.rim_set + "' has an axial band with < 2 nodes");
+    if (b.size() < 2) throw fem::MeshError("flexible body: rim set '" + m.spec.rim_set + "' has an axial band with < 2 nodes");
     std::sort(b.begin(), b.end());
     RimBand rb;
     for (const auto& [a, i] : b) {
@@ -288,23 +273,30 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     }
     m.rim_bands.push_back(std::move(rb));
   }
-  m.load_shapes.resize(3 * m.load_nodes.size(), n);
+  m.load_shapes.resize(3 * m.load_nodes.size(), m.spec.modes);
   for (std::size_t i = 0; i < m.load_nodes.size(); ++i)
     m.load_shapes.middleRows(3 * i, 3) = m.basis.shapes_full.middleRows(3 * m.load_nodes[i], 3);
+}
 
-  // Sensor: the nearest node to the given point.
+// Sensor: the nearest node to the given point.
+void set_sensor(FlexibleBodyModel& m) {
+  const fem::Mesh& me = m.mesh;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t v = 0; v < me.node_count(); ++v) {
-    const double d = (me.nodes_m[v] - spec.sensor_point_m).squaredNorm();
+    const double d = (me.nodes_m[v] - m.spec.sensor_point_m).squaredNorm();
     if (d < best) {
       best = d;
       m.sensor_node = static_cast<int>(v);
     }
   }
   m.sensor_shapes = m.basis.shapes_full.middleRows(3 * m.sensor_node, 3);
+}
 
-  // Rigid part of the cavity wall's elastic motion: area-weighted least squares over the
-  // cavity nodes (each face's area shared equally by its nodes).
+// Rigid part of the cavity wall's elastic motion: area-weighted least squares over the
+// cavity nodes (each face's area shared equally by its nodes), and what the DEM walls do
+// not follow (the tilt about x, y and the deformation).
+void set_cavity_rigid_fit(FlexibleBodyModel& m) {
+  const fem::Mesh& me = m.mesh;
   std::vector<int> cavity_index(me.node_count(), -1);
   for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) cavity_index[m.cavity_nodes[i]] = static_cast<int>(i);
   m.cavity_node_weight_m2.assign(m.cavity_nodes.size(), 0.0);
@@ -323,7 +315,7 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     wsum += m.cavity_node_weight_m2[i];
     m.cavity_centroid_m += m.cavity_node_weight_m2[i] * me.nodes_m[m.cavity_nodes[i]];
   }
-  if (!(wsum > 0)) throw fem::MeshError("flexible body: cavity set '" + spec.cavity_set + "' has no face area");
+  if (!(wsum > 0)) throw fem::MeshError("flexible body: cavity set '" + m.spec.cavity_set + "' has no face area");
   m.cavity_centroid_m /= wsum;
   Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
   for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) {
@@ -331,9 +323,9 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     normal += m.cavity_node_weight_m2[i] * g.transpose() * g;
   }
   m.cavity_fit_inverse = normal.inverse();
+  const Eigen::Index n = m.spec.modes;
   m.cavity_rigid_shapes.resize(6, n);
   for (Eigen::Index r = 0; r < n; ++r) m.cavity_rigid_shapes.col(r) = m.fit_cavity_rigid_motion(m.cavity_shapes.col(r));
-  // What the DEM walls do not follow: the tilt (rotation about x, y) and the deformation.
   m.cavity_unfollowed_shapes = m.cavity_shapes;
   for (std::size_t i = 0; i < m.cavity_nodes.size(); ++i) {
     const auto g = m.cavity_rigid_influence(me.nodes_m[m.cavity_nodes[i]]);
@@ -342,11 +334,55 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
     followed.row(4).setZero();
     m.cavity_unfollowed_shapes.middleRows(3 * i, 3) -= g * followed;
   }
+}
+
+void check_spec(const FlexibleBodySpec& spec) {
+  if (spec.modes < 1) throw std::invalid_argument("flexible body: modes = " + std::to_string(spec.modes) + ": must be >= 1");
+  if (!(spec.damping_ratio >= 0))
+    throw std::invalid_argument("flexible body: damping_ratio = " + nlohmann::json(spec.damping_ratio).dump() + ": must be >= 0");
+  if (spec.static_correction && spec.static_correction_angles < 4)
+    throw std::invalid_argument("flexible body: static_correction_angles = " +
+                                std::to_string(spec.static_correction_angles) + ": must be >= 4");
+  spec.material.check();
+}
+
+}  // namespace
+
+std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mesh, const FlexibleBodySpec& spec,
+                                                                   const FlexibleBodyProgress& progress) {
+  check_spec(spec);
+  auto out = std::make_shared<FlexibleBodyModel>();
+  FlexibleBodyModel& m = *out;
+  m.spec = spec;
+  m.mesh = std::move(mesh);
+  m.dofs = fem::DofMap::fix_nodes(m.mesh.node_count(), m.mesh.node_set(spec.clamp_set));
+
+  if (progress) progress("assembling K and M (" + std::to_string(m.dofs.free_count()) + " free DOFs)");
+  auto t0 = clock_type::now();
+  const fem::SystemMatrices sys = fem::assemble(m.mesh, spec.material, m.dofs);
+  m.assembly_seconds = seconds_since(t0);
+
+  if (progress) progress("solving the lowest " + std::to_string(spec.modes) + " clamped modes");
+  t0 = clock_type::now();
+  fem::ModalOptions mo;
+  mo.modes = spec.modes;
+  const fem::ModalResult modes = fem::solve_modes(sys, m.mesh, mo);
+  m.modal_seconds = seconds_since(t0);
+  m.basis = fem::ModalBasis::from(modes, m.dofs);
+  m.omega_rad_per_s = m.basis.omega_rad_per_s;
+  m.zeta = Eigen::VectorXd::Constant(spec.modes, spec.damping_ratio);
+  set_hub_participation(m, modes);
+  m.body_mass_kg = spec.material.density_kg_per_m3 * fem::volume_m3(m.mesh);
+  m.body_inertia_kg_m2 = modes.total_mass[5];
+
+  if (progress) progress("preparing the load mapping");
+  set_cavity_wall(m);
+  set_cavity_triangle_grid(m);
+  set_load_nodes(m);
+  set_sensor(m);
+  set_cavity_rigid_fit(m);
 
   if (spec.static_correction) {
-    if (spec.static_correction_angles < 4)
-      throw std::invalid_argument("flexible body: static_correction_angles = " +
-                                  std::to_string(spec.static_correction_angles) + ": must be >= 4");
     if (progress) progress("static correction at the mesh contact (" + std::to_string(spec.static_correction_angles) +
                            " rim angles)");
     t0 = clock_type::now();
