@@ -1,4 +1,4 @@
-# One file per subcommand (cmd_<name>.cpp, self-registering), plus shared CLI plumbing.
+# One file per subcommand (cmd_<name>.cpp, a row of the table in commands.cpp), plus shared CLI plumbing.
 set(PDRIG_COMMAND_SOURCES
   cmd_analyze.cpp
   cmd_calibrate.cpp

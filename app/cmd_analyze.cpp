@@ -285,6 +285,4 @@ int run_analyze(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_analyze{{"analyze", "RMS, spectra and the filling-rate table of sessions or recorded files", &run_analyze}};
-
 }  // namespace pdrig::app

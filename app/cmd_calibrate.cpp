@@ -156,6 +156,8 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   return fo;
 }
 
+}  // namespace
+
 int run_calibrate(int argc, char** argv) {
   const po::options_description opts = calibrate_options();
   po::positional_options_description pos;
@@ -246,10 +248,5 @@ int run_calibrate(int argc, char** argv) {
     std::fprintf(stderr, "pdrig calibrate: %zu evaluations in %.1f s wall\n", r.evaluations, wall);
   return 0;
 }
-
-}  // namespace
-
-const Registration register_calibrate{
-    {"calibrate", "fit a case's uncertain parameters to the measured no-particle runs", &run_calibrate}};
 
 }  // namespace pdrig::app

@@ -143,6 +143,4 @@ int run_compare(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_compare{{"compare", "simulated against measured session: paired runs, errors, best fill", &run_compare}};
-
 }  // namespace pdrig::app

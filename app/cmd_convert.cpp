@@ -54,6 +54,4 @@ int run_convert(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_convert{{"convert", "recorded files or a manifest -> one HDF5 session file", &run_convert}};
-
 }  // namespace pdrig::app

@@ -86,6 +86,4 @@ int run_dem(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_dem{{"dem", "run the discrete-element damper model alone (JSON config -> HDF5, VTK)", &run_dem}};
-
 }  // namespace pdrig::app

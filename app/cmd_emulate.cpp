@@ -51,6 +51,4 @@ int run_emulate(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_emulate{{"emulate", "write a synthetic bench session (sample data, demos)", &run_emulate}};
-
 }  // namespace pdrig::app

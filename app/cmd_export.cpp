@@ -77,6 +77,4 @@ int run_export(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_export{{"export", "a session -> UFF58, MAT, WAV or CSV files for other tools", &run_export}};
-
 }  // namespace pdrig::app

@@ -262,6 +262,8 @@ int run_fem_surface(int argc, char** argv) {
   return 0;
 }
 
+}  // namespace
+
 int run_fem(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig fem <action> [options]   (pdrig fem <action> --help)\n\n"
@@ -279,9 +281,5 @@ int run_fem(int argc, char** argv) {
   if (action == "surface") return run_fem_surface(argc - 1, argv + 1);
   throw config::ConfigError("fem: unknown action '" + action + "'\n" + usage);
 }
-
-}  // namespace
-
-const Registration register_fem{{"fem", "finite-element gear body: meshing, cavity surfaces, modal analysis", &run_fem}};
 
 }  // namespace pdrig::app

@@ -114,6 +114,4 @@ int run_recover(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_recover{{"recover", "rebuild a live session cut short from its journal", &run_recover}};
-
 }  // namespace pdrig::app

@@ -342,8 +342,4 @@ int run_replay(int argc, char** argv) {
   return 0;
 }
 
-namespace {
-const Registration register_replay{{"replay", "stream a recorded session into a daemon as a sensor would", &run_replay}};
-}  // namespace
-
 }  // namespace pdrig::app

@@ -152,6 +152,4 @@ int run_report(int argc, char** argv) {
   return 0;
 }
 
-const Registration register_report{{"report", "HTML report of a session (optionally against a simulation)", &run_report}};
-
 }  // namespace pdrig::app

@@ -236,8 +236,4 @@ int run_serve(int argc, char** argv) {
   return 0;
 }
 
-namespace {
-const Registration register_serve{{"serve", "live acquisition daemon: sensor streams -> session file, HTTP API", &run_serve}};
-}  // namespace
-
 }  // namespace pdrig::app

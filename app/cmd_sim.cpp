@@ -12,8 +12,6 @@
 
 namespace pdrig::app {
 
-namespace {
-
 int run_sim(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sim --config CASE.json [--speed-rpm N[,N...]] [--fill F[,F...]] [--set K.P=V ...] --out SIM.h5\n\n"
@@ -69,9 +67,5 @@ int run_sim(int argc, char** argv) {
               out.c_str(), points.size(), simulated, c.output.sample_rate_hz, wall, wall / simulated);
   return 0;
 }
-
-}  // namespace
-
-const Registration register_sim{{"sim", "simulate a case (gear pair, DEM damper) into a simulated session", &run_sim}};
 
 }  // namespace pdrig::app

@@ -15,8 +15,6 @@
 
 namespace pdrig::app {
 
-namespace {
-
 int run_sim_point(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sim-point --config CASE.json [--set K.P=V ...] --speed-rpm N --fill F --points-dir DIR\n"
@@ -59,10 +57,5 @@ int run_sim_point(int argc, char** argv) {
   std::printf("stored %s\n", store.file(rpm, phi).string().c_str());
   return 0;
 }
-
-}  // namespace
-
-const Registration register_sim_point{
-    {"sim-point", "simulate one point of a case into a point store (the daemon's live twin)", &run_sim_point}};
 
 }  // namespace pdrig::app

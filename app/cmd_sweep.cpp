@@ -42,6 +42,8 @@ void print_dissipation_table(const std::vector<sim::PointResult>& all) {
   }
 }
 
+}  // namespace
+
 int run_sweep(int argc, char** argv) {
   const std::string usage =
       "usage: pdrig sweep --config CASE.json [--fill F,F,...] [--speed-rpm N,N,...] --out SWEEP.h5\n"
@@ -126,9 +128,5 @@ int run_sweep(int argc, char** argv) {
               out.string().c_str(), all.size(), simulated, wall, cpu, cpu / simulated, out.string().c_str());
   return 0;
 }
-
-}  // namespace
-
-const Registration register_sweep{{"sweep", "filling-rate study of a simulation case: parallel, MPI, resumable", &run_sweep}};
 
 }  // namespace pdrig::app
