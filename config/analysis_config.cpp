@@ -1,5 +1,7 @@
 #include "config/analysis_config.hpp"
 
+#include "config/value_text.hpp"
+
 namespace pdrig::config {
 
 AnalysisConfig AnalysisConfig::load(const Params& p) {
@@ -18,7 +20,7 @@ AnalysisConfig AnalysisConfig::load(const Params& p) {
     for (const Params& b : p.children("bands_hz")) {
       double lo = b.number_in("low_hz", 0.0, 1e9);
       double hi = b.positive("high_hz");
-      if (!(hi > lo)) b.fail("high_hz", "must be > low_hz (" + std::to_string(lo) + ")");
+      if (!(hi > lo)) b.fail("high_hz", "must be > low_hz (" + value_text(lo) + ")");
       c.bands.push_back({lo, hi});
       b.finish();
     }

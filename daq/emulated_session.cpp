@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "config/params.hpp"
+#include "config/value_text.hpp"
 #include "config/version.hpp"
 #include "daq/recording_writer.hpp"
 
@@ -12,7 +13,7 @@ namespace pdrig::daq {
 void write_emulated_session(const std::filesystem::path& out, const EmulatedSessionSpec& spec,
                             const std::function<void(std::size_t, std::size_t)>& progress) {
   if (!(spec.run_duration_s > 0))
-    throw config::ConfigError("run duration " + std::to_string(spec.run_duration_s) + " s: must be > 0");
+    throw config::ConfigError("run duration " + config::value_text(spec.run_duration_s) + " s: must be > 0");
   if (spec.speeds_rpm.empty() || spec.filling_rates.empty())
     throw config::ConfigError("emulated session needs at least one speed and one filling rate");
   const double fs = spec.base.sample_rate_hz;

@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include "config/overrides.hpp"
+#include "config/value_text.hpp"
 #include "sim/coupling/coupled_simulation.hpp"
 #include "sim/coupling/dem_damper.hpp"
 #include "sim/coupling/flexible_gear.hpp"
@@ -159,11 +160,11 @@ void check_points(const SimCase& c, const std::vector<double>& speeds, const std
   if (speeds.empty()) throw ConfigError(what + ": no speeds");
   if (fills.empty()) throw ConfigError(what + ": no filling rates");
   for (double s : speeds)
-    if (!(s > 0 && s < 1e5)) throw ConfigError(what + ": speed " + std::to_string(s) + " rpm: must be in (0, 1e5)");
+    if (!(s > 0 && s < 1e5)) throw ConfigError(what + ": speed " + config::value_text(s) + " rpm: must be in (0, 1e5)");
   for (double f : fills) {
-    if (!(f >= 0 && f <= 1)) throw ConfigError(what + ": filling rate " + std::to_string(f) + ": must be in [0, 1]");
+    if (!(f >= 0 && f <= 1)) throw ConfigError(what + ": filling rate " + config::value_text(f) + ": must be in [0, 1]");
     if (f > 0 && !c.damper)
-      throw ConfigError(what + ": filling rate " + std::to_string(f) + ": the case " + c.file +
+      throw ConfigError(what + ": filling rate " + config::value_text(f) + ": the case " + c.file +
                         " has no \"damper\" object (particles need the DEM coupling); simulate the "
                         "no-particle baseline with fill 0");
   }

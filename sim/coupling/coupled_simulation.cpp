@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/value_text.hpp"
 #include "sim/gear/dormand_prince.hpp"
 
 namespace pdrig::sim::coupling {
@@ -50,11 +51,14 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
                           const std::function<void(double, double)>& progress) {
   const double dtc = o.coupling_interval_s;
   if (!(dtc > 0) || !(o.sample_rate_hz > 0) || !(o.duration_s > 0) || o.warmup_s < 0)
-    throw std::invalid_argument("coupled simulation: interval, rate and duration must be > 0");
+    throw std::invalid_argument("coupled simulation: coupling interval " + config::value_text(dtc) + " s, sample rate " +
+                                config::value_text(o.sample_rate_hz) + " Hz, duration " + config::value_text(o.duration_s) +
+                                " s, warm-up " + config::value_text(o.warmup_s) + " s: all must be > 0 (warm-up >= 0)");
   const double per_sample = 1.0 / (o.sample_rate_hz * dtc);
   const long long intervals_per_sample = std::llround(per_sample);
   if (intervals_per_sample < 1 || std::abs(per_sample - intervals_per_sample) > 1e-9 * per_sample)
-    throw std::invalid_argument("coupled simulation: the output period must be a whole number of coupling intervals");
+    throw std::invalid_argument("coupled simulation: the output period (" + config::value_text(1.0 / o.sample_rate_hz) +
+                                " s) must be a whole number of coupling intervals (" + config::value_text(dtc) + " s)");
 
   DamperLoad load;  // of the previous interval
   const double sense = damper_sense(m);  // DamperLoad::torque_n_m is about +z: into the gear's sense

@@ -4,19 +4,21 @@
 #include <stdexcept>
 
 #include "config/params.hpp"
+#include "config/value_text.hpp"
 #include "sim/dem/scenario.hpp"
 
 namespace pdrig::sim::coupling {
 
 DemDamper::DemDamper(std::unique_ptr<dem::Engine> engine, double load_scale)
     : engine_(std::move(engine)), scale_(load_scale) {
-  if (!(scale_ > 0)) throw std::invalid_argument("DEM damper: load scale must be > 0");
+  if (!(scale_ > 0)) throw std::invalid_argument("DEM damper: load scale " + config::value_text(scale_) + ": must be > 0");
 }
 
 DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   const double dtc = e.t_s - s.t_s;
   const long long n = std::llround(dtc / engine_->dt_s());
-  if (n < 1) throw std::invalid_argument("DEM damper: coupling interval shorter than one DEM step");
+  if (n < 1) throw std::invalid_argument("DEM damper: coupling interval " + config::value_text(dtc) + " s is shorter than one DEM step (" +
+                                config::value_text(engine_->dt_s()) + " s)");
   dem::FrameMotion f = engine_->frame();
   f.kind = dem::FrameKind::co_rotating;
   f.prescribed = true;
@@ -92,7 +94,7 @@ DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& 
   if (!damper.contains("particles") || damper["particles"].value("source", "") != "fill")
     throw config::ConfigError(origin + ": damper.particles: must be a \"fill\" (the run sets its filling rate)");
   if (!(filling_rate > 0 && filling_rate <= 1))
-    throw config::ConfigError(origin + ": filling rate " + std::to_string(filling_rate) + ": must be in (0, 1]");
+    throw config::ConfigError(origin + ": filling rate " + config::value_text(filling_rate) + ": must be in (0, 1]");
   if (steps < 1) throw config::ConfigError(origin + ": coupling.dem_steps_per_interval: must be >= 1");
 
   nlohmann::json j = damper;
@@ -121,8 +123,8 @@ DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& 
   const auto& eo = s.engine->options();
   const double modelled = eo.periodic_z ? eo.z_hi_m - eo.z_lo_m : cavity_length_m;
   if (!(cavity_length_m > 0) || modelled > cavity_length_m * (1 + 1e-9))
-    throw config::ConfigError(origin + ": coupling.cavity_length_m = " + std::to_string(cavity_length_m) +
-                              ": must be > 0 and at least the modelled slice (" + std::to_string(modelled) + " m)");
+    throw config::ConfigError(origin + ": coupling.cavity_length_m = " + config::value_text(cavity_length_m) +
+                              ": must be > 0 and at least the modelled slice (" + config::value_text(modelled) + " m)");
   out.load_scale = cavity_length_m / modelled;
   out.damper = std::make_unique<DemDamper>(std::move(s.engine), out.load_scale);
   return out;

@@ -4,17 +4,14 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
+#include "config/value_text.hpp"
 #include "sim/dem/contact/kernels.hpp"
 
 namespace pdrig::sim::dem {
 
 namespace {
-// Shortest text that reads back as v (as config::Params prints values).
-std::string text(double v) { return nlohmann::json(v).dump(); }
 [[noreturn]] void bad(const std::string& where, const std::string& key, double v, const std::string& what) {
-  throw config::ConfigError(where + "." + key + " = " + text(v) + ": " + what);
+  throw config::ConfigError(where + "." + key + " = " + config::value_text(v) + ": " + what);
 }
 }  // namespace
 
@@ -51,7 +48,7 @@ void MaterialTable::set_pair(int a, int b, PairCoefficients c, const std::string
 
 void MaterialTable::set_stiffness_scale(double scale) {
   if (!(scale > 0 && std::isfinite(scale)))
-    throw config::ConfigError("stiffness_scale = " + text(scale) + ": must be > 0 and finite");
+    throw config::ConfigError("stiffness_scale = " + config::value_text(scale) + ": must be > 0 and finite");
   stiffness_scale_ = scale;
   rebuild();
 }

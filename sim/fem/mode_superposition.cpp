@@ -4,15 +4,17 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::sim::fem {
 
 ModalIntegrator::ModalIntegrator(const Eigen::VectorXd& w, const Eigen::VectorXd& zeta, double h)
     : w_(w), z_(zeta), h_(h) {
   if (w.size() != zeta.size()) throw std::invalid_argument("ModalIntegrator: omega and zeta sizes differ");
-  if (!(h > 0)) throw std::invalid_argument("ModalIntegrator: step_s = " + std::to_string(h) + ": must be > 0");
+  if (!(h > 0)) throw std::invalid_argument("ModalIntegrator: step_s = " + config::value_text(h) + ": must be > 0");
   for (Eigen::Index r = 0; r < w.size(); ++r) {
-    if (!(w[r] > 0)) throw std::invalid_argument("ModalIntegrator: omega of mode " + std::to_string(r + 1) + " must be > 0");
-    if (!(zeta[r] >= 0)) throw std::invalid_argument("ModalIntegrator: zeta of mode " + std::to_string(r + 1) + " must be >= 0");
+    if (!(w[r] > 0)) throw std::invalid_argument("ModalIntegrator: mode " + std::to_string(r + 1) + ": omega " + config::value_text(w[r]) + " rad/s: must be > 0");
+    if (!(zeta[r] >= 0)) throw std::invalid_argument("ModalIntegrator: mode " + std::to_string(r + 1) + ": zeta " + config::value_text(zeta[r]) + ": must be >= 0");
     Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
     a(0, 1) = 1;
     a(1, 0) = -w[r] * w[r];

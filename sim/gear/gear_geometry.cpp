@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::sim::gear {
 
 double GearPairGeometry::pitch_radius_m(int gear) const {
@@ -37,14 +39,14 @@ double GearPairGeometry::contact_ratio() const {
 }
 
 void GearPairGeometry::validate() const {
-  if (!(module_m > 0)) throw std::invalid_argument("module must be > 0");
-  if (driver_teeth < 6 || driven_teeth < 6) throw std::invalid_argument("tooth counts must be >= 6");
+  if (!(module_m > 0)) throw std::invalid_argument("module " + config::value_text(module_m) + " m: must be > 0");
+  if (driver_teeth < 6 || driven_teeth < 6) throw std::invalid_argument("tooth counts " + std::to_string(driver_teeth) + " and " + std::to_string(driven_teeth) + ": must be >= 6");
   if (!(pressure_angle_rad > 0 && pressure_angle_rad < M_PI / 4))
-    throw std::invalid_argument("pressure angle must be in (0, 45) degrees");
-  if (!(face_width_m > 0)) throw std::invalid_argument("face width must be > 0");
+    throw std::invalid_argument("pressure angle " + config::value_text(pressure_angle_rad * 180 / M_PI) + " deg: must be in (0, 45)");
+  if (!(face_width_m > 0)) throw std::invalid_argument("face width " + config::value_text(face_width_m) + " m: must be > 0");
   const double eps = contact_ratio();
   if (!(eps >= 1.0) || !(eps < 3.0))
-    throw std::invalid_argument("contact ratio " + std::to_string(eps) + " is outside [1, 3)");
+    throw std::invalid_argument("contact ratio " + config::value_text(eps) + ": outside [1, 3)");
 }
 
 GearPairGeometry GearPairGeometry::load(const config::Params& p) {

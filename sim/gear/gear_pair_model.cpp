@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::sim::gear {
 
 GearPairModel::GearPairModel(GearPairParams p) : p_(std::move(p)) {
@@ -12,19 +14,24 @@ GearPairModel::GearPairModel(GearPairParams p) : p_(std::move(p)) {
   rb1_ = p_.geometry.base_radius_m(1);
   rb2_ = p_.geometry.base_radius_m(2);
   for (const GearBody* b : {&p_.driver, &p_.driven}) {
+    const std::string which = b == &p_.driver ? "driver" : "driven gear";
     if (!(b->mass_kg > 0) || !(b->inertia_kg_m2 > 0))
-      throw std::invalid_argument("gear mass and inertia must be > 0");
+      throw std::invalid_argument(which + ": mass " + config::value_text(b->mass_kg) + " kg, inertia " +
+                                  config::value_text(b->inertia_kg_m2) + " kg m^2: both must be > 0");
     if (!b->rigid_bearings && !(b->bearing_stiffness_n_per_m > 0))
-      throw std::invalid_argument("bearing stiffness must be > 0 unless bearings are rigid");
+      throw std::invalid_argument(which + ": bearing stiffness " + config::value_text(b->bearing_stiffness_n_per_m) +
+                                  " N/m: must be > 0 unless bearings are rigid");
   }
-  if (p_.backlash_half_m < 0) throw std::invalid_argument("backlash must be >= 0");
+  if (!(p_.backlash_half_m >= 0))
+    throw std::invalid_argument("half backlash " + config::value_text(p_.backlash_half_m) + " m: must be >= 0");
   p_.driver_housing.validate("driver housing");
   p_.driven_housing.validate("driven housing");
-  if (p_.sensor.housing != 1 && p_.sensor.housing != 2) throw std::invalid_argument("bearing-cap sensor housing must be 1 or 2");
+  if (p_.sensor.housing != 1 && p_.sensor.housing != 2) throw std::invalid_argument("bearing-cap sensor housing " + std::to_string(p_.sensor.housing) + ": must be 1 or 2");
   if (!(p_.sensor.axes * p_.sensor.axes.transpose()).isIdentity(1e-6))
     throw std::invalid_argument("bearing-cap sensor axes must be orthonormal");
   if (!std::isfinite(p_.misalignment_rad) || std::abs(p_.misalignment_rad) > 0.1 || !std::isfinite(p_.load_offset_m))
-    throw std::invalid_argument("misalignment must be finite and below 0.1 rad");
+    throw std::invalid_argument("misalignment " + config::value_text(p_.misalignment_rad) + " rad, load offset " +
+                                config::value_text(p_.load_offset_m) + " m: must be finite, misalignment below 0.1 rad");
   const double aw = p_.geometry.working_pressure_angle_rad();
   pitch1_ = p_.geometry.pitch_radius_m(1) * Eigen::Vector2d(std::cos(aw), std::sin(aw));
   pitch2_ = -p_.geometry.pitch_radius_m(2) * Eigen::Vector2d(std::cos(aw), std::sin(aw));
@@ -198,7 +205,8 @@ void GearPairModel::set_flexible_driver(std::shared_ptr<const FlexibleDriverMode
                                 "and the mesh modal force");
   for (Eigen::Index r = 0; r < n; ++r)
     if (!(f.omega_rad_per_s[r] > 0) || !(f.zeta[r] >= 0))
-      throw std::invalid_argument("flexible driver: mode " + std::to_string(r) + " needs omega > 0 and zeta >= 0");
+      throw std::invalid_argument("flexible driver: mode " + std::to_string(r) + ": omega " + config::value_text(f.omega_rad_per_s[r]) +
+                                  " rad/s, zeta " + config::value_text(f.zeta[r]) + ": needs omega > 0 and zeta >= 0");
   const Eigen::Matrix3d added = f.hub_participation.transpose() * f.hub_participation;
   Eigen::Matrix3d a = Eigen::Vector3d(p_.driver.mass_kg, p_.driver.mass_kg, p_.driver.inertia_kg_m2).asDiagonal();
   a -= added;

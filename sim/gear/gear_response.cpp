@@ -3,15 +3,19 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/value_text.hpp"
 #include "sim/gear/dormand_prince.hpp"
 
 namespace pdrig::sim::gear {
 
 GearResponse simulate_gear_response(const GearPairModel& m, const GearResponseOptions& opt,
                                     const std::function<void(double, double)>& progress) {
-  if (!(opt.sample_rate_hz > 0) || !(opt.duration_s > 0) || opt.warmup_revolutions < 0)
-    throw std::invalid_argument("gear response: rate and duration must be > 0, warm-up >= 0");
-  if (opt.sensor_gear != 1 && opt.sensor_gear != 2) throw std::invalid_argument("sensor gear must be 1 or 2");
+  if (!(opt.sample_rate_hz > 0) || !(opt.duration_s > 0) || !(opt.warmup_revolutions >= 0))
+    throw std::invalid_argument("gear response: sample rate " + config::value_text(opt.sample_rate_hz) + " Hz, duration " +
+                                config::value_text(opt.duration_s) + " s, warm-up " +
+                                config::value_text(opt.warmup_revolutions) + " rev: rate and duration must be > 0, warm-up >= 0");
+  if (opt.sensor_gear != 1 && opt.sensor_gear != 2)
+    throw std::invalid_argument("gear response: sensor gear " + std::to_string(opt.sensor_gear) + ": must be 1 or 2");
   const double fm = m.mesh_frequency_hz();
   DormandPrince dp([&m](double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { m.rhs(t, y, dy); },
                    {opt.rtol, 1e-15, 0.125 / fm});

@@ -3,12 +3,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::sim::gear {
 
 MeshStiffness MeshStiffness::rectangular(double mean, double eps, double ratio) {
-  if (!(mean > 0)) throw std::invalid_argument("mean mesh stiffness must be > 0");
-  if (!(eps >= 1 && eps < 2)) throw std::invalid_argument("rectangular mesh stiffness needs 1 <= contact ratio < 2");
-  if (!(ratio >= 1)) throw std::invalid_argument("double/single contact stiffness ratio must be >= 1");
+  if (!(mean > 0)) throw std::invalid_argument("mean mesh stiffness " + config::value_text(mean) + " N/m: must be > 0");
+  if (!(eps >= 1 && eps < 2)) throw std::invalid_argument("rectangular mesh stiffness: contact ratio " + config::value_text(eps) + ": needs 1 <= ratio < 2");
+  if (!(ratio >= 1)) throw std::invalid_argument("double/single contact stiffness ratio " + config::value_text(ratio) + ": must be >= 1");
   MeshStiffness m;
   m.single_ = mean / ((2 - eps) + ratio * (eps - 1));
   m.double_ = ratio * m.single_;
@@ -25,7 +27,7 @@ MeshStiffness MeshStiffness::iso6336(const GearPairGeometry& g) {
   const double c_th = 1.0 / q;                       // N/(mm um)
   const double c_single = 0.8 * c_th * 1e9;          // N/m per m of face width
   const double eps = g.contact_ratio();
-  if (eps >= 2) throw std::invalid_argument("iso6336 mesh stiffness here supports contact ratio < 2");
+  if (eps >= 2) throw std::invalid_argument("iso6336 mesh stiffness: contact ratio " + config::value_text(eps) + ": supported below 2 only");
   const double k_single = c_single * g.face_width_m;
   const double k_mean = c_single * (0.75 * eps + 0.25) * g.face_width_m;
   MeshStiffness m = rectangular(k_mean, eps, 1.75);
@@ -34,7 +36,7 @@ MeshStiffness MeshStiffness::iso6336(const GearPairGeometry& g) {
 }
 
 MeshStiffness MeshStiffness::constant(double k) {
-  if (!(k > 0)) throw std::invalid_argument("mesh stiffness must be > 0");
+  if (!(k > 0)) throw std::invalid_argument("mesh stiffness " + config::value_text(k) + " N/m: must be > 0");
   MeshStiffness m;
   m.mean_ = m.single_ = m.double_ = k;
   m.switch_ = 0;

@@ -2,6 +2,7 @@
 
 #include "config/params.hpp"
 #include "config/units.hpp"
+#include "config/value_text.hpp"
 
 using namespace pdrig::config;
 
@@ -47,4 +48,15 @@ TEST(Units, bad_sensitivity_is_rejected_with_its_text) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("100 mV/furlong"), std::string::npos);
   }
+}
+
+// Error messages print a value as the shortest text that reads back as it; std::to_string
+// would print 1e-7 as "0.000000".
+TEST(Units, value_text_reads_back_and_names_non_finite_values) {
+  EXPECT_EQ(value_text(1e-7), "1e-07");
+  EXPECT_EQ(value_text(-1), "-1.0");
+  EXPECT_EQ(value_text(2.5e9), "2500000000.0");
+  EXPECT_EQ(std::stod(value_text(0.1)), 0.1);
+  EXPECT_EQ(value_text(std::nan("")), "nan");
+  EXPECT_EQ(value_text(-HUGE_VAL), "-inf");
 }
