@@ -20,8 +20,16 @@ SampleBlock block(std::uint64_t first, std::size_t frames, double rate = 100) {
 std::string describe(const std::vector<TrackedItem>& items) {
   std::string s;
   for (const auto& it : items) {
-    if (it.is_gap) s += "G" + it.reason + ":" + std::to_string(it.lost_samples) + " ";
-    else s += "B" + std::to_string(it.block.first_sample_index) + ":" + std::to_string(it.block.samples.size()) + " ";
+    // append() rather than a chain of operator+: the chain trips GCC 12's -Wrestrict false
+    // positive.
+    if (it.is_gap)
+      s.append("G").append(it.reason).append(":").append(std::to_string(it.lost_samples)).append(" ");
+    else
+      s.append("B")
+          .append(std::to_string(it.block.first_sample_index))
+          .append(":")
+          .append(std::to_string(it.block.samples.size()))
+          .append(" ");
   }
   return s;
 }

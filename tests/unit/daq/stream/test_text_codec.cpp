@@ -9,6 +9,14 @@
 using namespace pdrig::daq::stream;
 
 namespace {
+// The header of sensor "a". Built with std::string(1, 'a'): assigning the one-character
+// literal trips GCC 12's known -Wrestrict false positive once inlined.
+TextHeader header_a() {
+  TextHeader h;
+  h.sensor_id = std::string(1, 'a');
+  return h;
+}
+
 TextDecodeResult decode(const std::string& s, const TextHeader* h, TextItem& it) {
   return decode_text_line(std::span<const char>(s.data(), s.size()), h, it);
 }
@@ -26,8 +34,7 @@ TEST(TextDecoder, parses_the_header_line) {
 }
 
 TEST(TextDecoder, parses_sample_lines_bit_exactly) {
-  TextHeader h;
-  h.sensor_id = "a";
+  TextHeader h = header_a();
   h.sample_rate_hz = 6400;
   TextItem it;
   auto r = decode(" 0.5 , 1.00000012, -3.4028235e38 ,1e-45\n", &h, it);
@@ -40,8 +47,7 @@ TEST(TextDecoder, parses_sample_lines_bit_exactly) {
 }
 
 TEST(TextDecoder, encoder_output_round_trips_every_float) {
-  TextHeader h;
-  h.sensor_id = "a";
+  TextHeader h = header_a();
   h.sample_rate_hz = 25600;
   const float vals[] = {0.1f, -1e-30f, 12345.678f, 3.14159274f, -0.0f, 7e-40f};
   for (std::size_t k = 0; k < 2; ++k) {
@@ -68,8 +74,7 @@ TEST(TextDecoder, needs_a_header_first_and_waits_for_the_newline) {
 }
 
 TEST(TextDecoder, rejects_garbage_with_a_reason_and_consumes_the_line) {
-  TextHeader h;
-  h.sensor_id = "a";
+  TextHeader h = header_a();
   h.sample_rate_hz = 100;
   TextItem it;
   struct Case { const char* line; const char* expect; };
@@ -92,8 +97,7 @@ TEST(TextDecoder, rejects_garbage_with_a_reason_and_consumes_the_line) {
 TEST(TextDecoder, rejects_overlong_lines_without_waiting_forever) {
   std::string s(2000, '1');
   TextItem it;
-  TextHeader h;
-  h.sensor_id = "a";
+  TextHeader h = header_a();
   h.sample_rate_hz = 1;
   auto r = decode(s, &h, it);
   EXPECT_EQ(r.status, DecodeStatus::malformed);
@@ -101,8 +105,7 @@ TEST(TextDecoder, rejects_overlong_lines_without_waiting_forever) {
 }
 
 TEST(TextDecoder, control_lines_carry_json) {
-  TextHeader h;
-  h.sensor_id = "a";
+  TextHeader h = header_a();
   h.sample_rate_hz = 1;
   TextItem it;
   ASSERT_EQ(decode("!{\"run\":\"stop\"}\n", &h, it).status, DecodeStatus::complete);
