@@ -8,6 +8,8 @@
 #include <limits>
 #include <optional>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::app {
 
 namespace {
@@ -257,6 +259,21 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
       p.note = "poorly constrained: the std spans more than a quarter of its bounds (or it trades off against "
                "another parameter)";
     }
+  }
+  // On a bound the value is the bound's, not the data's: the well lies beyond it, and the
+  // std (a one-sided curvature there) says nothing about where. A sensitive parameter only:
+  // one without effect keeps its initial value whatever the optimiser did with it.
+  constexpr double on_bound_u = 1e-3;
+  for (const Eigen::Index jk : keep) {
+    const std::size_t j = static_cast<std::size_t>(jk);
+    auto& p = r.parameters[j];
+    if (u[j] <= on_bound_u) p.at_bound = "lower";
+    else if (u[j] >= 1 - on_bound_u) p.at_bound = "upper";
+    else continue;
+    p.identifiable = false;
+    p.note = "on its " + p.at_bound + " bound: the data pull it beyond [" + config::value_text(params[j].lower) +
+             ", " + config::value_text(params[j].upper) +
+             "]; widen the bounds if such a value is physical, else the model lacks what the data show";
   }
 }
 

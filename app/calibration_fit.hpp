@@ -19,9 +19,10 @@
 // inflation of a lag-1 autocorrelation rho of the residuals within each group
 // (neighbouring spectral bins are not independent: window leakage, Welch overlap);
 // std_j = |d value / d u_j| sqrt(Cov_u,jj) in the parameter's unit (delta method).
-// Not identifiable: S_j < 1e-3 dB or S_j < 1e-3 max_k S_k (near-zero sensitivity), or
-// std_u,j > 0.25 (the data do not pin it within a quarter of its bounds); such a
-// parameter keeps its initial value in the written case.
+// Not identifiable: S_j < 1e-3 dB or S_j < 1e-3 max_k S_k (near-zero sensitivity: the
+// written case keeps the initial value), std_u,j > 0.25 (the data do not pin it within a
+// quarter of its bounds), or the optimum within 1e-3 of a bound in u (the bound, not the
+// data, set the value: the fit wants it beyond); the last two write the optimum, flagged.
 #include <functional>
 #include <string>
 #include <vector>
@@ -47,6 +48,7 @@ struct ParameterFit {
   double std_u = 0;             ///< in normalised coordinates
   double sensitivity_db = 0;    ///< S_j
   bool identifiable = true;
+  std::string at_bound;         ///< "lower" or "upper" when the optimum is on that bound, else ""
   std::string note;             ///< why not, when not
 };
 

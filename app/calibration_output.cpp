@@ -89,6 +89,7 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
                      {"upper", q.upper},      {"std", number_or_null(f.std)},
                      {"identifiable", f.identifiable}, {"sensitivity", number_or_null(f.sensitivity_db)},
                      {"optimum", f.optimum},  {"scale", q.log_scale ? "log" : "linear"}};
+    e["at_bound"] = f.at_bound.empty() ? nlohmann::json() : nlohmann::json(f.at_bound);
     if (!f.note.empty()) e["note"] = f.note;
     params.push_back(e);
   }

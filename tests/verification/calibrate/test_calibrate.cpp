@@ -17,6 +17,7 @@
 // objective is a smooth well around the truth. A parameter with no effect on the
 // no-particle runs (the damper's stiffness scale: the DEM runs only with particles) must be
 // reported as not identifiable, with a near-zero sensitivity and no std, and keep its value.
+// A parameter whose optimum is stopped by a bound is flagged, not called identified.
 // Bad input: each case exits 1 naming the run or key, and writes no output.
 #include <gtest/gtest.h>
 
@@ -167,6 +168,33 @@ TEST(Calibrate, recovers_known_parameters_with_covering_std_and_flags_the_one_wi
   for (std::size_t i = 0; i < 2; ++i)
     EXPECT_LT(std::abs(vector_rms("simulated", i) - vector_rms("measured", i)),
               std::abs(vector_rms("uncalibrated", i) - vector_rms("measured", i))) << "run " << i;
+}
+
+// A bound that excludes the truth: the mesh damping ratio is 0.03 in the "measured" session
+// and the bounds start at 0.04. Less damping raises every mesh-harmonic response (at 1200 N m
+// the pair stays in contact, so the objective falls monotonically towards the truth), so
+// the fit must end on the lower bound and say so (identifiable false, at_bound "lower", a
+// note naming the bounds), not report the bound as a fitted value with a small std.
+TEST(Calibrate, a_parameter_stopped_by_its_bound_is_flagged_not_identified) {
+  pdrig::test::TempDir dir;
+  json truth = short_case();
+  truth["gear_pair"]["mesh_damping_ratio"] = zeta_true;
+  const std::string measured = measured_session(dir, truth);
+  const std::string nominal = write(dir, "nominal.json", short_case());  // 0.05: inside the bounds
+  const std::string out = (dir / "calibrated.json").string();
+  const json r = json::parse(run_command(pdrig_exe + " calibrate --quiet --json " + measured + " --config " +
+                                         nominal + " --out " + out + " --parameter " + zeta_key + "=0.04:0.2"));
+  ASSERT_EQ(r["parameters"].size(), 1u) << r.dump(1);
+  const json& p = r["parameters"][0];
+  EXPECT_NEAR(p["optimum"].get<double>(), 0.04, 0.04 * 1e-2) << p.dump();
+  EXPECT_FALSE(p["identifiable"].get<bool>()) << p.dump();
+  EXPECT_EQ(p["at_bound"], "lower") << p.dump();
+  EXPECT_NE(p.value("note", std::string()).find("lower bound"), std::string::npos) << p.dump();
+  // The written case holds the optimum (the bound); its provenance says why it is not identifiable.
+  const json written = json::parse(std::ifstream(out));
+  EXPECT_DOUBLE_EQ(written["gear_pair"]["mesh_damping_ratio"].get<double>(), p["fitted"].get<double>());
+  EXPECT_NE(written["case"]["description"].get<std::string>().find("not identifiable: on its lower bound"),
+            std::string::npos);
 }
 
 namespace {
