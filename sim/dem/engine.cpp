@@ -54,7 +54,10 @@ int Engine::add_particle(const ParticleState& p) {
   id_.push_back(id);
   wall_slots_.emplace_back();
   wall_count_.push_back(0);
-  max_radius_ = std::max(max_radius_, p.radius_m);
+  if (p.radius_m > max_radius_) {
+    max_radius_ = p.radius_m;
+    tri_grid_.clear();  // its triangles were grown by the old largest reach: rebuild at the next list build
+  }
   lists_valid_ = forces_valid_ = false;
   energy_.clear_reference();
   return id;

@@ -212,6 +212,24 @@ TEST(DemEngine, resultant_wall_load_is_the_sum_of_element_loads) {
   EXPECT_NEAR((g - total).norm(), 0, 1e-12 * total.norm());
 }
 
+// The wall-candidate grid grows each triangle by the largest radius plus the skin. A
+// particle larger than any before, added after the grid was built, must still find the wall
+// it overlaps: a 5 mm sphere 10 um into the cavity's 16 mm side wall, added after a 1 mm one
+// built the grid (reach 1.2 mm), must touch it and be pushed inwards (-x).
+TEST(DemEngine, a_larger_particle_added_later_still_finds_the_walls) {
+  auto eng = cavity(Vec3::Zero(), 20, FrameMotion{});
+  eng->add_particle({Vec3(0, 0, 0.015), Vec3::Zero(), Vec3::Zero(), kR, 0});
+  eng->prepare();
+  EXPECT_TRUE(eng->wall_contacts().empty());
+  const double big = 5 * kR;
+  const int id = eng->add_particle({Vec3(0.016 - big + 1e-5, 0, 0.015), Vec3::Zero(), Vec3::Zero(), big, 0});
+  eng->step(1);
+  bool touches = false;
+  for (const WallContact& c : eng->wall_contacts()) touches |= c.id == id;
+  EXPECT_TRUE(touches);
+  EXPECT_LT(eng->velocity(eng->index_of(id)).x(), 0.0);
+}
+
 TEST(DemEngine, energies_need_the_forces_of_the_current_state) {
   FrameMotion fm;
   auto eng = cavity(Vec3(0, -9.81, 0), 20, fm);
