@@ -3,12 +3,14 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "daq/hdf5_handle.hpp"
+#include "daq/sample_source.hpp"  // FormatError
 
 namespace pdrig::app {
 
@@ -165,13 +167,34 @@ void write_contact_history(const ResultFile& f, const sim::dem::DemResult& r) {
 
 void write_dem_result(const std::string& path, const sim::dem::Scenario& s, const sim::dem::DemResult& r,
                       const std::string& config_file) {
-  h5::Handle file(h5::check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path, "create file"),
-                  H5Fclose);
-  const ResultFile f{file, path, 1.0 / s.output_interval_s};
-  write_root_attributes(f.root, s, config_file);
-  write_time_series(f, r);
-  write_particle_histories(f, r, s.engine->size());
-  write_contact_history(f, r);
+  h5::quiet_errors();  // failures come back as FormatError naming the file and the object
+  // Written under a hidden name in the same folder and renamed once complete, so a failed
+  // write leaves no half-written file under the name asked for (nor replaces one there).
+  const std::filesystem::path target(path);
+  std::string hidden = ".";  // built step by step: GCC 12 warns falsely on "." + string
+  hidden += target.filename().string();
+  hidden += ".partial";
+  const std::filesystem::path partial = target.parent_path() / hidden;
+  try {
+    {
+      h5::Handle file(
+          h5::check(H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path, "create file"),
+          H5Fclose);
+      const ResultFile f{file, path, 1.0 / s.output_interval_s};
+      write_root_attributes(f.root, s, config_file);
+      write_time_series(f, r);
+      write_particle_histories(f, r, s.engine->size());
+      write_contact_history(f, r);
+      h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), path, "flush file");
+    }
+    std::error_code ec;
+    std::filesystem::rename(partial, target, ec);
+    if (ec) throw daq::FormatError(path + ": cannot replace it with the finished result (" + ec.message() + ")");
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    throw;
+  }
 }
 
 }  // namespace pdrig::app

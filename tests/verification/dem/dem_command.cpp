@@ -37,5 +37,23 @@ TEST(DemCommand, rejects_a_misspelt_key_naming_file_and_key) {
   EXPECT_FALSE(std::filesystem::exists(dir / "r.h5"));
 }
 
+// The result is written under a hidden name and renamed when complete: when the rename cannot
+// happen (RESULT.h5 is a non-empty folder here), the run fails naming the path, the folder
+// and its contents stay, and no .partial file is left behind.
+TEST(DemCommand, a_result_that_cannot_be_put_in_place_fails_and_leaves_nothing_half_written) {
+  TempDir dir;
+  const auto target = dir / "r.h5";
+  std::filesystem::create_directories(target / "inside");
+  int code = 0;
+  const std::string cfg = std::string(PDRIG_SOURCE_DIR) + "/config/dem/small_fill.json";
+  const std::string out =
+      run_command(std::string(PDRIG_BINARY) + " dem " + cfg + " --out " + target.string() + " --quiet 2>&1", &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find(target.string() + ": cannot replace it"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::is_directory(target / "inside"));
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
 }  // namespace
 }  // namespace pdrig::test
