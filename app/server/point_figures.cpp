@@ -37,8 +37,9 @@ config::AnalysisConfig live_analysis_config(const config::AnalysisConfig& base, 
 }
 
 std::size_t simulated_run(const daq::SessionInfo& s) {
+  const std::string sensor = compare::default_sensor(s);  // the one rule, shared with `pdrig compare`
   for (std::size_t i = 0; i < s.runs.size(); ++i)
-    if (s.runs[i].sensor_id == "sim-bearing-cap") return i;
+    if (s.runs[i].sensor_id == sensor) return i;
   return 0;
 }
 

@@ -26,8 +26,8 @@ struct PointFigures {
 /// The analysis settings of the live view (daq::LiveAnalysis): Hann, nperseg, 50 %.
 config::AnalysisConfig live_analysis_config(const config::AnalysisConfig& base, std::size_t nperseg);
 
-/// Index of the run of a simulated session compare pairs with a measured sensor: the
-/// bearing-cap sensor when the session has one, else its first run.
+/// Index of the run of a simulated session compare pairs with a measured sensor: the first
+/// run of compare::default_sensor() (the bearing cap when the session has it), else its first run.
 std::size_t simulated_run(const daq::SessionInfo& s);
 
 /// Analyses a stored point. Throws (FormatError, ConfigError, ShortRunError).
