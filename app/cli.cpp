@@ -6,15 +6,16 @@
 #include <sstream>
 
 #include "config/params.hpp"
+#include "config/value_text.hpp"
 
 namespace pdrig::app {
 
 using config::ConfigError;
 
-po::options_description import_options() {
+po::options_description import_options(const std::string& format_option) {
   po::options_description d("Input file options");
   d.add_options()
-    ("format", po::value<std::string>()->default_value("auto"), "auto | csv | mat | wav | uff58 | tdms | hdf5")
+    (format_option.c_str(), po::value<std::string>()->default_value("auto"), "auto | csv | mat | wav | uff58 | tdms | hdf5")
     ("rate", po::value<double>(), "sample rate [Hz]; required without a time column (MAT, headerless CSV); checked against it otherwise")
     ("channels", po::value<std::string>(), "source channels in axis order: CSV column numbers (1-based) or header names, MAT variables (name or name:col), WAV channel numbers; e.g. 2,3,4. Groups of 1-3 separated by '/' become one sensor each: a1,a2/a3,a4. Default: all data channels; more than 3 are split into sensors of up to 3 (4 -> 2+2, 5 -> 3+2, 6 -> 3+3)")
     ("axes", po::value<std::string>(), "axis names for the channels (default x,y,z); per sensor separated by '/' like --channels, e.g. x,y/x,y")
@@ -25,16 +26,16 @@ po::options_description import_options() {
   return d;
 }
 
-daq::ImportOptions import_options_from(const po::variables_map& vm) {
+daq::ImportOptions import_options_from(const po::variables_map& vm, const std::string& format_option) {
   daq::ImportOptions o;
-  o.format = vm["format"].as<std::string>();
+  o.format = vm[format_option].as<std::string>();
   static const std::vector<std::string> formats{"auto", "csv", "mat", "wav", "uff58", "tdms", "hdf5"};
   if (std::find(formats.begin(), formats.end(), o.format) == formats.end())
-    throw ConfigError("--format " + o.format + ": expected one of auto, csv, mat, wav, uff58, tdms, hdf5");
+    throw ConfigError("--" + format_option + " " + o.format + ": expected one of auto, csv, mat, wav, uff58, tdms, hdf5");
   if (vm.count("rate")) {
     o.sample_rate_hz = vm["rate"].as<double>();
     if (!(*o.sample_rate_hz > 0) || !std::isfinite(*o.sample_rate_hz))
-      throw ConfigError("--rate " + std::to_string(*o.sample_rate_hz) + ": must be > 0 Hz");
+      throw ConfigError("--rate " + config::value_text(*o.sample_rate_hz) + ": must be > 0 Hz");
   }
   if (vm.count("channels")) o.channel_groups = split_groups(vm["channels"].as<std::string>(), "--channels");
   if (vm.count("axes")) o.axis_groups = split_groups(vm["axes"].as<std::string>(), "--axes");

@@ -17,9 +17,10 @@ namespace pdrig::app {
 
 namespace po = boost::program_options;
 
-/// --format --rate --channels --axes --time-column --unit --sensitivity --offset
-po::options_description import_options();
-daq::ImportOptions import_options_from(const po::variables_map& vm);
+/// --format --rate --channels --axes --time-column --unit --sensitivity --offset. A command
+/// whose --format means its output (export) names the input's format option otherwise.
+po::options_description import_options(const std::string& format_option = "format");
+daq::ImportOptions import_options_from(const po::variables_map& vm, const std::string& format_option = "format");
 
 /// --speed-rpm --fill --material --particle-diameter-mm --sensor-id --location
 po::options_description run_options();

@@ -25,10 +25,12 @@ int run_export(int argc, char** argv) {
       "  csv    PATH is a folder: one CSV per run (time_s and axes); --spectra adds\n"
       "         <run>.spectra.csv.\n"
       "Spectra use pdrig's analysis settings (--config, --window, --nperseg, ...), as\n"
-      "`pdrig analyze` does. SESSION may also be a manifest (or a recorded file that needs\n"
-      "no import options; convert others first).\n"
+      "`pdrig analyze` does. SESSION may also be a manifest or recorded files, read with the\n"
+      "input file and run options as `pdrig analyze` and `pdrig convert` read them (their\n"
+      "--format is --input-format here).\n"
       "Examples:\n"
       "  pdrig export recordings/synthetic-bench-session.h5 --format uff58 --out bench.uff\n"
+      "  pdrig export run.csv --rate 25600 --unit g --speed-rpm 600 --fill 88% --format uff58 --out run.uff\n"
       "  pdrig export session.h5 --format mat --mat-version v7.3 --spectra --out s.mat\n"
       "  pdrig export session.h5 --format wav --runs 600rpm-88% --out wav/";
   po::options_description opts;
@@ -41,7 +43,7 @@ int run_export(int argc, char** argv) {
     ("binary", po::bool_switch(), "uff58: write binary dataset 58b")
     ("mat-version", po::value<std::string>()->default_value("v5"), "mat: v5 | v7.3")
     ("quiet,q", po::bool_switch(), "no progress output");
-  opts.add(analysis_options(false));
+  opts.add(analysis_options(false)).add(import_options("input-format")).add(run_options());
   po::positional_options_description pos;
   pos.add("input", -1);
   auto vm = parse(argc, argv, usage, opts, pos);
@@ -65,7 +67,7 @@ int run_export(int argc, char** argv) {
   std::vector<std::filesystem::path> inputs;
   for (const auto& s : (*vm)["input"].as<std::vector<std::string>>()) inputs.emplace_back(s);
   const daq::SessionInput input =
-      daq::open_session_files(inputs, daq::ImportOptions{}, daq::RunDefaults{});
+      daq::open_session_files(inputs, import_options_from(*vm, "input-format"), run_defaults_from(*vm));
   const std::filesystem::path out = (*vm)["out"].as<std::string>();
   Progress progress(!(*vm)["quiet"].as<bool>());
   const auto sum = daq::export_session(input, out, eo, [&](std::size_t k, std::size_t n) {

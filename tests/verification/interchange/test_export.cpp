@@ -204,7 +204,16 @@ TEST(Export, real_files_round_trip_through_uff58) {
       EXPECT_GT(r["checked_samples"].get<long>(), 0);
       EXPECT_TRUE(r["problems"].empty()) << r["problems"].dump();
     }
+    // The recorded file exported directly, with the same input options: the converted
+    // session's samples, as the independent reader sees them.
+    const fs::path direct = dir / "direct.uff";
+    run_command(pdrig_exe + " export --quiet " + c.input + " " + c.args + " --format uff58 --out " + direct.string());
+    expect_uff_matches_session(direct, h5);
+    const json r = oracle("uff58_reference.py", "check " + direct.string() + " " + h5.string());
+    EXPECT_EQ(r["differing_samples"], 0);
+    EXPECT_TRUE(r["problems"].empty()) << r["problems"].dump();
     fs::remove(h5);
+    fs::remove(direct);
   }
 }
 
@@ -219,6 +228,7 @@ TEST(Export, bad_options_fail_clearly_and_leave_nothing) {
       {"--format xls", "--format xls: expected uff58, mat, wav or csv"},
       {"--format mat --mat-version v4", "--mat-version v4"},
       {"--format csv --binary", "--binary: only for --format uff58"},
+      {"--format csv --input-format xls", "--input-format xls: expected one of auto, csv"},
   };
   const fs::path out = dir / "out";
   for (const Case& c : cases) {
