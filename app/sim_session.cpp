@@ -80,6 +80,10 @@ void write_simulation_group(const std::string& file, const sim::SimCase& c, cons
     h5::write_attr(rg, "stiffness_scale", r.stiffness_scale);
     h5::write_attr(rg, "coupling_interval_s", r.coupling_interval_s);
     h5::write_attr(rg, "load_scale", r.load_scale);
+    if (r.anti_alias_oversampling > 1) {  // absent: point samples (the format before the option)
+      h5::write_attr(rg, "anti_alias_oversampling", static_cast<std::int64_t>(r.anti_alias_oversampling));
+      h5::write_attr(rg, "energy_window_s", r.energy_window_s);
+    }
     h5::write_attr(rg, "dissipated_j", r.dissipated_j);
     h5::write_attr(rg, "dissipated_power_w", r.dissipated_power_w());
     h5::write_attr(rg, "work_on_gear_j", r.work_on_gear_j);
@@ -294,6 +298,10 @@ std::vector<sim::PointResult> read_sim_session(const std::filesystem::path& file
     r.stiffness_scale = h5::read_attr_double(rg, "stiffness_scale", where);
     r.coupling_interval_s = h5::read_attr_double(rg, "coupling_interval_s", where);
     r.load_scale = h5::read_attr_double(rg, "load_scale", where);
+    if (h5::has_attr(rg, "anti_alias_oversampling")) {
+      r.anti_alias_oversampling = static_cast<int>(h5::read_attr_int(rg, "anti_alias_oversampling", where));
+      r.energy_window_s = h5::read_attr_double(rg, "energy_window_s", where);
+    }
     r.dissipated_j = h5::read_attr_double(rg, "dissipated_j", where);
     r.work_on_gear_j = h5::read_attr_double(rg, "work_on_gear_j", where);
     r.stored_change_j = h5::read_attr_double(rg, "stored_change_j", where);

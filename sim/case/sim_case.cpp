@@ -5,12 +5,14 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <omp.h>
 
 #include "config/overrides.hpp"
 #include "config/value_text.hpp"
+#include "sim/case/anti_alias.hpp"
 #include "sim/coupling/coupled_simulation.hpp"
 #include "sim/coupling/dem_damper.hpp"
 #include "sim/coupling/flexible_gear.hpp"
@@ -110,6 +112,9 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
   c.output.warmup_revolutions = o.number_in("warmup_revolutions", 0, 1e4);
   c.output.sensor_gear = o.choice("sensor_gear", {"driver", "driven"}) == "driver" ? 1 : 2;
   c.output.location = o.text_or("location", "gear centre (simulated)");
+  c.output.anti_alias_oversampling = static_cast<int>(o.has("anti_alias_oversampling")
+                                                          ? o.integer_in("anti_alias_oversampling", 1, 64)
+                                                          : 1);
   o.finish();
 
   config::Params runs = root.child("runs");
@@ -170,6 +175,140 @@ void check_points(const SimCase& c, const std::vector<double>& speeds, const std
   }
 }
 
+namespace {
+
+// How the model is sampled for a point: at the output rate, or (output.anti_alias_oversampling
+// N > 1) at N times it, from M samples before the first output instant to M after the last
+// (the anti-alias filter's reach, anti_alias.hpp).
+struct ModelSampling {
+  double rate_hz = 0;
+  double duration_s = 0;  ///< recorded by the model
+  double warmup_s = 0;    ///< simulated before the model's first recorded sample
+  std::optional<AntiAliasFilter> filter;
+};
+
+ModelSampling model_sampling(const SimCase& c, double rpm, double duration_s) {
+  ModelSampling m;
+  const int n = c.output.anti_alias_oversampling;
+  const double warmup_s = c.output.warmup_revolutions * 60.0 / rpm;
+  if (n <= 1) {
+    m.rate_hz = c.output.sample_rate_hz;
+    m.duration_s = duration_s;
+    m.warmup_s = warmup_s;
+    return m;
+  }
+  m.filter = design_anti_alias(n);
+  m.rate_hz = n * c.output.sample_rate_hz;
+  const double lead_s = m.filter->half_length() / m.rate_hz;
+  if (lead_s > warmup_s)
+    throw ConfigError(c.file + ": output.anti_alias_oversampling = " + std::to_string(n) + ": the filter needs " +
+                      config::value_text(lead_s) + " s of warm-up before the first recorded sample, " +
+                      "output.warmup_revolutions gives " + config::value_text(warmup_s) + " s at " +
+                      config::value_text(rpm) + " rpm");
+  m.duration_s = duration_s + 2 * lead_s;
+  m.warmup_s = warmup_s - lead_s;
+  return m;
+}
+
+// The recorded series at the output rate: unchanged for point samples, else decimated.
+void to_output_rate(PointResult& r, const ModelSampling& m, double duration_s) {
+  if (!m.filter) return;
+  const auto n_out = static_cast<std::size_t>(std::llround(duration_s * r.sample_rate_hz));
+  const AntiAliasFilter& f = *m.filter;
+  r.acceleration_xyz = decimate(r.acceleration_xyz, 3, n_out, f);
+  r.bearing_cap_xyz = decimate(r.bearing_cap_xyz, 3, n_out, f);
+  r.bearing_force_n = decimate(r.bearing_force_n, 6, n_out, f);
+  if (!r.damper_force_n.empty()) r.damper_force_n = decimate(r.damper_force_n, 2, n_out, f);
+  if (!r.damper_torque_n_m.empty()) r.damper_torque_n_m = decimate(r.damper_torque_n_m, 1, n_out, f);
+}
+
+// The lumped gear pair alone (no particles, no FE body): the gear model's response.
+void simulate_gear_only(const SimCase& c, const gear::GearPairModel& model, double rpm, const ModelSampling& m,
+                        const PointProgress& progress, PointResult& r) {
+  gear::GearResponseOptions ro;
+  ro.sample_rate_hz = m.rate_hz;
+  ro.duration_s = m.duration_s;
+  ro.warmup_revolutions = m.filter ? m.warmup_s * rpm / 60.0 : c.output.warmup_revolutions;
+  ro.sensor_gear = c.output.sensor_gear;
+  auto resp = gear::simulate_gear_response(model, ro, progress);
+  r.acceleration_xyz = std::move(resp.sensors.gear_centre_xyz);
+  r.bearing_cap_xyz = std::move(resp.sensors.bearing_cap_xyz);
+  r.bearing_force_n = std::move(resp.sensors.bearing_force_n);
+}
+
+// The coupling loop: the gear model with the DEM damper (phi > 0) and/or the FE body.
+void simulate_coupled(const SimCase& c, gear::GearPairParams& gp, gear::GearPairModel& model, double rpm, double phi,
+                      const ModelSampling& m, const PointProgress& progress, PointResult& r) {
+  std::unique_ptr<coupling::DemDamper> dem;
+  const int per_sample = std::max(1, static_cast<int>(std::lround(static_cast<double>(c.flexible_intervals_per_sample) /
+                                                                  c.output.anti_alias_oversampling)));
+  double interval_s = 1.0 / (m.rate_hz * per_sample);
+  if (phi > 0) {
+    // The DEM frame starts at the damper gear's nominal speed about +z (the driven gear
+    // turns the other way at rpm z1 / z2).
+    const double frame_rpm =
+        c.damper_gear == 2 ? -rpm * static_cast<double>(gp.geometry.driver_teeth) / gp.geometry.driven_teeth : rpm;
+    auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, frame_rpm, phi, 1.0 / m.rate_hz,
+                                           c.dem_steps_per_interval, c.cavity_length_m);
+    interval_s = setup.coupling_interval_s;
+    r.particles = setup.particles;
+    r.n_full = setup.n_full;
+    r.dem_dt_s = setup.dt_s;
+    r.rayleigh_time_s = setup.rayleigh_time_s;
+    r.stiffness_scale = setup.stiffness_scale;
+    r.load_scale = setup.load_scale;
+    dem = std::move(setup.damper);
+  }
+  coupling::FlexibleGear* flexible = nullptr;
+  std::unique_ptr<coupling::DamperSubsystem> damper;
+  if (c.flexible_body) {
+    auto fg = coupling::make_flexible_gear(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
+                                           c.base_dir, std::move(dem), interval_s, gp.geometry, flexible_model(c));
+    flexible = fg.get();
+    if (fg->coupling() == coupling::FlexibleCoupling::two_way)  // the modes ride in the gear ODE
+      model.set_flexible_driver(
+          coupling::flexible_driver_modes(flexible_model(c), gp.geometry.working_pressure_angle_rad()));
+    damper = std::move(fg);
+  } else {
+    damper = std::move(dem);
+  }
+  r.coupling_interval_s = interval_s;
+  coupling::CoupledOptions co;
+  co.coupling_interval_s = interval_s;
+  co.sample_rate_hz = m.rate_hz;
+  co.duration_s = m.duration_s;
+  co.warmup_s = m.warmup_s;
+  co.sensor_gear = c.output.sensor_gear;
+  auto cr = coupling::run_coupled(model, *damper, co, progress);
+  r.acceleration_xyz = std::move(cr.sensors.gear_centre_xyz);
+  r.bearing_cap_xyz = std::move(cr.sensors.bearing_cap_xyz);
+  r.bearing_force_n = std::move(cr.sensors.bearing_force_n);
+  if (phi > 0) {
+    r.damper_force_n = std::move(cr.damper_force_n);
+    r.damper_torque_n_m = std::move(cr.damper_torque_n_m);
+  }
+  r.dissipated_j = cr.dissipated_j;
+  r.work_on_gear_j = cr.work_on_gear_j;
+  r.stored_change_j = cr.stored_change_j;
+  r.wall_time_gear_s = cr.gear_seconds;
+  r.wall_time_dem_s = cr.damper_seconds;
+  if (flexible) {
+    r.flexible = true;
+    r.wall_time_flexible_s = flexible->flexible_seconds();
+    r.wall_time_dem_s -= r.wall_time_flexible_s;  // damper_seconds covered both
+    r.cavity_displacement_peak_m = flexible->cavity_displacement_peak_m();
+    r.cavity_followed_peak_m = flexible->cavity_followed_peak_m();
+    r.cavity_unfollowed_peak_m = flexible->cavity_unfollowed_peak_m();
+    r.modal_dissipated_j = flexible->modal_dissipated_j();
+    r.body_mass_kg = flexible->model().body_mass_kg;
+    r.body_inertia_kg_m2 = flexible->model().body_inertia_kg_m2;
+    r.driver_mass_kg = gp.driver.mass_kg;
+    r.driver_inertia_kg_m2 = gp.driver.inertia_kg_m2;
+  }
+}
+
+}  // namespace
+
 PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads, const PointProgress& progress) {
   if (threads > 0) omp_set_num_threads(threads);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -181,83 +320,13 @@ PointResult simulate_point(const SimCase& c, double rpm, double phi, int threads
   r.speed_rpm = rpm;
   r.filling_rate = phi;
   r.sample_rate_hz = c.output.sample_rate_hz;
+  r.anti_alias_oversampling = c.output.anti_alias_oversampling;
   const double duration = c.output.duration_at(rpm);
-  if (phi == 0 && !c.flexible_body) {
-    gear::GearResponseOptions ro;
-    ro.sample_rate_hz = c.output.sample_rate_hz;
-    ro.duration_s = duration;
-    ro.warmup_revolutions = c.output.warmup_revolutions;
-    ro.sensor_gear = c.output.sensor_gear;
-    auto resp = gear::simulate_gear_response(model, ro, progress);
-    r.acceleration_xyz = std::move(resp.sensors.gear_centre_xyz);
-    r.bearing_cap_xyz = std::move(resp.sensors.bearing_cap_xyz);
-    r.bearing_force_n = std::move(resp.sensors.bearing_force_n);
-  } else {
-    std::unique_ptr<coupling::DemDamper> dem;
-    double interval_s = 1.0 / (c.output.sample_rate_hz * c.flexible_intervals_per_sample);
-    if (phi > 0) {
-      // The DEM frame starts at the damper gear's nominal speed about +z (the driven gear
-      // turns the other way at rpm z1 / z2).
-      const double frame_rpm =
-          c.damper_gear == 2 ? -rpm * static_cast<double>(gp.geometry.driver_teeth) / gp.geometry.driven_teeth : rpm;
-      auto setup = coupling::make_dem_damper(*c.damper, c.file, c.base_dir, frame_rpm, phi, 1.0 / c.output.sample_rate_hz,
-                                             c.dem_steps_per_interval, c.cavity_length_m);
-      interval_s = setup.coupling_interval_s;
-      r.particles = setup.particles;
-      r.n_full = setup.n_full;
-      r.dem_dt_s = setup.dt_s;
-      r.rayleigh_time_s = setup.rayleigh_time_s;
-      r.stiffness_scale = setup.stiffness_scale;
-      r.load_scale = setup.load_scale;
-      dem = std::move(setup.damper);
-    }
-    coupling::FlexibleGear* flexible = nullptr;
-    std::unique_ptr<coupling::DamperSubsystem> damper;
-    if (c.flexible_body) {
-      auto fg = coupling::make_flexible_gear(config::Params::from_json(*c.flexible_body, c.file + ": flexible_body"),
-                                             c.base_dir, std::move(dem), interval_s, gp.geometry, flexible_model(c));
-      flexible = fg.get();
-      if (fg->coupling() == coupling::FlexibleCoupling::two_way)  // the modes ride in the gear ODE
-        model.set_flexible_driver(
-            coupling::flexible_driver_modes(flexible_model(c), gp.geometry.working_pressure_angle_rad()));
-      damper = std::move(fg);
-    } else {
-      damper = std::move(dem);
-    }
-    r.coupling_interval_s = interval_s;
-    coupling::CoupledOptions co;
-    co.coupling_interval_s = interval_s;
-    co.sample_rate_hz = c.output.sample_rate_hz;
-    co.duration_s = duration;
-    co.warmup_s = c.output.warmup_revolutions * 60.0 / rpm;
-    co.sensor_gear = c.output.sensor_gear;
-    auto cr = coupling::run_coupled(model, *damper, co, progress);
-    r.acceleration_xyz = std::move(cr.sensors.gear_centre_xyz);
-    r.bearing_cap_xyz = std::move(cr.sensors.bearing_cap_xyz);
-    r.bearing_force_n = std::move(cr.sensors.bearing_force_n);
-    if (phi > 0) {
-      r.damper_force_n = std::move(cr.damper_force_n);
-      r.damper_torque_n_m = std::move(cr.damper_torque_n_m);
-    }
-    r.dissipated_j = cr.dissipated_j;
-    r.work_on_gear_j = cr.work_on_gear_j;
-    r.stored_change_j = cr.stored_change_j;
-    r.wall_time_gear_s = cr.gear_seconds;
-    r.wall_time_dem_s = cr.damper_seconds;
-    if (flexible) {
-      r.flexible = true;
-      r.wall_time_flexible_s = flexible->flexible_seconds();
-      r.wall_time_dem_s -= r.wall_time_flexible_s;  // damper_seconds covered both
-      r.cavity_displacement_peak_m = flexible->cavity_displacement_peak_m();
-      r.cavity_followed_peak_m = flexible->cavity_followed_peak_m();
-      r.cavity_unfollowed_peak_m = flexible->cavity_unfollowed_peak_m();
-      r.modal_dissipated_j = flexible->modal_dissipated_j();
-      r.body_mass_kg = flexible->model().body_mass_kg;
-      r.body_inertia_kg_m2 = flexible->model().body_inertia_kg_m2;
-      r.driver_mass_kg = gp.driver.mass_kg;
-      r.driver_inertia_kg_m2 = gp.driver.inertia_kg_m2;
-    }
-  }
+  const ModelSampling m = model_sampling(c, rpm, duration);
+  if (phi == 0 && !c.flexible_body) simulate_gear_only(c, model, rpm, m, progress, r);
+  else simulate_coupled(c, gp, model, rpm, phi, m, progress, r);
+  to_output_rate(r, m, duration);
+  if (m.filter) r.energy_window_s = m.duration_s;
   r.wall_time_total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

@@ -27,6 +27,9 @@ struct CaseOutput {
   double warmup_revolutions = 0;
   int sensor_gear = 1;                ///< 1 driver, 2 driven
   std::string location;
+  /// N > 1: the model is sampled at N x sample_rate_hz and every recorded series
+  /// anti-alias filtered down to sample_rate_hz (anti_alias.hpp); 1: point samples.
+  int anti_alias_oversampling = 1;
   /// Recorded duration at a driver speed: duration_s, or `revolutions` revolutions
   /// rounded to whole samples.
   double duration_at(double speed_rpm) const;
@@ -92,6 +95,7 @@ struct PointResult {
   double dissipated_j = 0, work_on_gear_j = 0, stored_change_j = 0;
   long long particles = 0, n_full = 0;
   double dem_dt_s = 0, rayleigh_time_s = 0, stiffness_scale = 1, coupling_interval_s = 0, load_scale = 1;
+  int anti_alias_oversampling = 1;            ///< the case's output.anti_alias_oversampling
   double wall_time_gear_s = 0, wall_time_dem_s = 0, wall_time_total_s = 0;
   // With a flexible body (docs/flexible-body.md): its share of the wall time, peak elastic
   // displacement of the cavity wall (all of it; the part the DEM walls follow; the part
@@ -102,9 +106,15 @@ struct PointResult {
   /// The FE body's rigid mass and inertia about the gear axis next to the lumped driver's:
   /// they should agree (the lumped driver is the hub of the same body).
   double body_mass_kg = 0, body_inertia_kg_m2 = 0, driver_mass_kg = 0, driver_inertia_kg_m2 = 0;
+  /// With anti_alias_oversampling > 1: the stretch the model recorded and the energy figures
+  /// cover [s], the output's duration plus the filter's reach at both ends; else 0.
+  double energy_window_s = 0;
   double duration_s() const;
-  /// Mean power dissipated by the damper over the recorded stretch [W].
-  double dissipated_power_w() const { return duration_s() > 0 ? dissipated_j / duration_s() : 0; }
+  /// Mean power dissipated by the damper over the stretch its energy figures cover [W].
+  double dissipated_power_w() const {
+    const double window = energy_window_s > 0 ? energy_window_s : duration_s();
+    return window > 0 ? dissipated_j / window : 0;
+  }
 };
 
 /// progress(simulated_s, recorded_total_s), called from the simulating thread.

@@ -1,2 +1,2 @@
 # Sub-folders per area; each adds its own test executables.
-pdrig_add_subdirectories(dem fem gear)
+pdrig_add_subdirectories(case dem fem gear)
