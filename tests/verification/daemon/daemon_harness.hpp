@@ -59,12 +59,19 @@ class Daemon {
                             " --ephemeral-ports --port-file " + port_file_.string() + " 2>>" + log_.string();
     const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
     if (posix_spawn(&pid_, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) pid_ = -1;
-    for (int i = 0; i < 500 && !std::filesystem::exists(port_file_); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // Up to 60 s for the port file: pdrig serve writes it within 0.2 s on an idle machine
+    // but took 2.5 s at load 13 on 2 cores (a 5 s window was too short there).
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (pid_ > 0 && !std::filesystem::exists(port_file_)) {
       int st;
       if (waitpid(pid_, &st, WNOHANG) == pid_) {
         pid_ = -1;
+        startup_ = "[harness] pdrig serve exited before writing its port file\n";
+      } else if (std::chrono::steady_clock::now() > end) {
+        startup_ = "[harness] pdrig serve wrote no port file " + port_file_.string() + " in 60 s\n";
         break;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
     }
     if (std::filesystem::exists(port_file_)) std::ifstream(port_file_) >> ports_;
@@ -75,10 +82,11 @@ class Daemon {
   bool running() const { return pid_ > 0 && !ports_.is_null(); }
   int port(const char* name) const { return ports_.at(name).get<int>(); }
   std::string session_file() const { return ports_.at("session_file").get<std::string>(); }
+  /// The daemon's stderr so far, after the harness's note when the start failed.
   std::string log() const {
     std::ifstream in(log_);
     std::stringstream ss;
-    ss << in.rdbuf();
+    ss << startup_ << in.rdbuf();
     return ss.str();
   }
   /// SIGTERM and wait; returns the exit status (0 = clean).
@@ -144,6 +152,7 @@ class Daemon {
 
  private:
   pid_t pid_ = -1;
+  std::string startup_;  ///< why the start failed ("" when it did not)
   std::filesystem::path port_file_, log_;
   nlohmann::json ports_;
 };

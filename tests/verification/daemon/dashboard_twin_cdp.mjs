@@ -10,32 +10,30 @@ import { writeFileSync } from 'node:fs';
 import { launch } from './cdp.mjs';
 
 const [url, profile, shot] = process.argv.slice(2);
-const { chrome, fail, sleep, openPage } = await launch({
-  profile, args: ['--hide-scrollbars', '--window-size=1400,1000'], timeoutMs: 170000 });
-const { page, evaluate } = await openPage();
+const { chrome, openPage } = await launch({
+  profile, args: ['--hide-scrollbars', '--window-size=1400,1000'], timeoutMs: 300000 });
+const { page, evaluate, waitFor } = await openPage();
 await page('Page.enable');
 await page('Emulation.setDeviceMetricsOverride', { width: 1400, height: 1000, deviceScaleFactor: 1, mobile: false });
 await page('Page.navigate', { url });
-async function waitFor(expr, what, ms = 30000) {
-  const end = Date.now() + ms;
-  while (Date.now() < end) {
-    const v = await evaluate(expr);
-    if (v) return v;
-    await sleep(150);
-  }
-  const page = await evaluate(`JSON.stringify({ runs: [...document.querySelectorAll('#runs tbody tr')].map(r => r.textContent),
-    study: [...document.querySelectorAll('#study td')].map(c => c.textContent),
-    queue: [...document.querySelectorAll('#sim-queue tbody tr')].map(r => r.textContent) })`);
-  fail('waiting for ' + what + ': ' + page);
-}
+// What the page shows of the runs, the study and the queue, for a wait's failure message.
+const tables = `JSON.stringify({ runs: [...document.querySelectorAll('#runs tbody tr')].map(r => r.textContent),
+  study: [...document.querySelectorAll('#study td')].map(c => c.textContent),
+  queue: [...document.querySelectorAll('#sim-queue tbody tr')].map(r => r.textContent) })`;
 
 // The simulated series has values: the overlay is drawn.
 await waitFor(`(() => { const g = window.pdrigPlots.psd.graph; if (!g) return false;
-  let n = 0; for (let r = 0; r < g.numRows(); r++) if (g.getValue(r, 2) > 0) n++; return n > 10; })()`, 'simulated PSD');
-await waitFor(`[...document.querySelectorAll('#sim-queue tbody tr')].filter(r => r.classList.contains('done')).length >= 2`, 'done points');
+  let n = 0; for (let r = 0; r < g.numRows(); r++) if (g.getValue(r, 2) > 0) n++; return n > 10; })()`, 'simulated PSD',
+  { seen: tables });
+await waitFor(`[...document.querySelectorAll('#sim-queue tbody tr')].filter(r => r.classList.contains('done')).length >= 2`,
+  'done points', { seen: tables });
 await waitFor(`[...document.querySelectorAll('#study td.study-cell')].some(c => /^[0-9.e+-]+ \\/ [0-9.e+-]+$/.test(c.textContent.trim()))`,
-  'a study cell measured / simulated', 90000);
-await sleep(600);
+  'a study cell measured / simulated', { ms: 90000, seen: tables });
+// The simulated RMS and the note that names the run come with the same live update as
+// the overlay: wait for them rather than for a fixed time.
+await waitFor(`document.querySelectorAll('#rms td.sim-rms').length === 3 &&
+  document.getElementById('sim-note').textContent.includes('(run ')`, 'the simulated RMS and its note',
+  { seen: `document.getElementById('sim-note').textContent` });
 const seen = await evaluate(`(() => {
   const g = window.pdrigPlots.psd.graph, box = document.getElementById('psd').getBoundingClientRect();
   let measured = 0, simulated = 0;

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "tests/support/temp_dir.hpp"
 #include "tests/verification/daemon/daemon_harness.hpp"
@@ -14,6 +16,14 @@
 using pdrig::test::Daemon;
 using pdrig::test::TempDir;
 namespace fs = std::filesystem;
+
+namespace {
+/// The text of a file ("" when there is none): the driver's stderr, for a failure message.
+std::string text_of(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
 
 TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   if (!std::filesystem::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed";
@@ -30,11 +40,12 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   int code = 0;
   const std::string out = pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
                                                        "/tests/verification/daemon/dashboard_cdp.mjs " + url + " " +
-                                                       (dir / "chromium-profile").string() + " 2>/dev/null",
+                                                       (dir / "chromium-profile").string() + " 2>" +
+                                                       (dir / "driver-stderr.txt").string(),
                                                    &code);
   kill(rp, SIGKILL);
   waitpid(rp, nullptr, 0);
-  ASSERT_EQ(code, 0) << out;
+  ASSERT_EQ(code, 0) << out << "\ndriver's stderr: " << text_of(dir / "driver-stderr.txt");
   const auto seen = nlohmann::json::parse(out);
   EXPECT_TRUE(seen["ok"].get<bool>());
   EXPECT_GT(seen["frames2"].get<double>(), seen["frames1"].get<double>());
@@ -113,11 +124,11 @@ TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
   const std::string out = pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
                                                        "/tests/verification/daemon/dashboard_twin_cdp.mjs " + url + " " +
                                                        (dir / "chromium-profile").string() + " " + png.string() +
-                                                       " 2>/dev/null",
+                                                       " 2>" + (dir / "driver-stderr.txt").string(),
                                                    &code);
   kill(rp, SIGKILL);
   waitpid(rp, nullptr, 0);
-  ASSERT_EQ(code, 0) << out;
+  ASSERT_EQ(code, 0) << out << "\ndriver's stderr: " << text_of(dir / "driver-stderr.txt");
   const auto seen = nlohmann::json::parse(out);
   EXPECT_EQ(seen["labels"], nlohmann::json({"frequency [Hz]", "measured", "simulated"}));
   EXPECT_NE(seen["legend"].get<std::string>().find("simulated"), std::string::npos) << seen.dump();
