@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "compare/compare_output.hpp"
 #include "compare/report_runs.hpp"
@@ -56,6 +59,23 @@ struct Html {
     return *this;
   }
 };
+
+/// A table of class `cls`: the header row `head`, then one row per entry of `rows`; the
+/// first `text_columns` columns are text (class "text": left-aligned), the others numbers.
+/// Cells are written as given: the callers escape (esc()) what comes from the files.
+void table_html(Html& h, std::string_view cls, std::size_t text_columns, const std::vector<std::string>& head,
+                const std::vector<std::vector<std::string>>& rows) {
+  const auto row = [&](const std::vector<std::string>& cells, std::string_view tag) {
+    h << "<tr>";
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      h << "<" << tag << (i < text_columns ? " class=\"text\">" : ">") << cells[i] << "</" << tag << ">";
+    h << "</tr>\n";
+  };
+  h << "<table class=\"" << cls << "\">";
+  row(head, "th");
+  for (const auto& r : rows) row(r, "td");
+  h << "</table>\n";
+}
 
 void study_table_html(Html& h, const daq::StudyTable& t, const std::string& caption) {
   h << "<table class=\"study-table\"><caption>" << esc(caption) << "</caption><tr><th class=\"text\">filling rate</th>";
@@ -138,17 +158,16 @@ void pairs_table(Html& h, const Comparison& c, const SessionAnalysis& m, const S
     << fmt(c.options.band_low_hz, "%g") << " Hz to "
     << (std::isfinite(c.options.band_high_hz) ? fmt(c.options.band_high_hz, "%g") + " Hz" : std::string("the common Nyquist frequency"))
     << " on the common grid.</p>\n";
-  h << "<table class=\"pairs\"><tr><th class=\"text\">measured run</th><th class=\"text\">simulated run</th>"
-       "<th class=\"text\">match</th><th>&Delta;speed [rpm]</th><th>&Delta;filling rate [%]</th><th>grid [Hz]</th>"
-       "<th>vector RMS measured</th><th>vector RMS simulated</th><th>error [%]</th><th>level [dB]</th></tr>\n";
+  std::vector<std::vector<std::string>> rows;
   for (const auto& p : c.pairs)
-    h << "<tr><td class=\"text\">" << esc(m.runs[p.measured].run.label) << "</td><td class=\"text\">"
-      << esc(s.runs[p.simulated].run.label) << "</td><td class=\"text\">" << match_name(p.match) << "</td><td>"
-      << fmt(p.speed_difference_rpm, "%.3g") << "</td><td>" << fmt(p.filling_rate_difference * 100, "%.3g")
-      << "</td><td>" << fmt(p.common_bin_width_hz, "%.3g") << "</td><td>" << fmt(p.vector_rms_measured) << "</td><td>"
-      << fmt(p.vector_rms_simulated) << "</td><td>" << fmt(p.vector_rms_error_percent, "%.2f") << "</td><td>"
-      << fmt(p.vector_level_difference_db, "%.2f") << "</td></tr>\n";
-  h << "</table>\n";
+    rows.push_back({esc(m.runs[p.measured].run.label), esc(s.runs[p.simulated].run.label), match_name(p.match),
+                    fmt(p.speed_difference_rpm, "%.3g"), fmt(p.filling_rate_difference * 100, "%.3g"),
+                    fmt(p.common_bin_width_hz, "%.3g"), fmt(p.vector_rms_measured), fmt(p.vector_rms_simulated),
+                    fmt(p.vector_rms_error_percent, "%.2f"), fmt(p.vector_level_difference_db, "%.2f")});
+  table_html(h, "pairs", 3,
+             {"measured run", "simulated run", "match", "&Delta;speed [rpm]", "&Delta;filling rate [%]", "grid [Hz]",
+              "vector RMS measured", "vector RMS simulated", "error [%]", "level [dB]"},
+             rows);
   if (!c.unpaired_measured.empty()) {
     h << "<p class=\"note\">Measured runs without a simulated partner: ";
     for (std::size_t i = 0; i < c.unpaired_measured.size(); ++i)
@@ -165,38 +184,37 @@ void pairs_table(Html& h, const Comparison& c, const SessionAnalysis& m, const S
 
 /// Metrics per pair and axis.
 void axis_metrics_table(Html& h, const Comparison& c, const SessionAnalysis& m) {
-  h << "<h3 id=\"axis-metrics\">Metrics per pair and axis</h3>\n<table class=\"axis-metrics\"><tr>"
-       "<th class=\"text\">measured run</th><th class=\"text\">axis</th><th>RMS measured</th><th>RMS simulated</th>"
-       "<th>RMS error [%]</th><th>level [dB]</th><th>log-spectrum correlation</th><th>spectrum offset [dB]</th>"
-       "<th>FRAC</th></tr>\n";
+  std::vector<std::vector<std::string>> rows;
   for (const auto& p : c.pairs)
     for (const auto& a : p.axes)
-      h << "<tr><td class=\"text\">" << esc(m.runs[p.measured].run.label) << "</td><td class=\"text\">" << esc(a.axis)
-        << "</td><td>" << fmt(a.rms_measured) << "</td><td>" << fmt(a.rms_simulated) << "</td><td>"
-        << fmt(a.rms_error_percent, "%.2f") << "</td><td>" << fmt(a.level_difference_db, "%.2f") << "</td><td>"
-        << fmt(a.log_spectrum_correlation, "%.4f") << "</td><td>" << fmt(a.spectrum_offset_db, "%.2f") << "</td><td>"
-        << fmt(a.frac, "%.4f") << "</td></tr>\n";
-  h << "</table>\n";
+      rows.push_back({esc(m.runs[p.measured].run.label), esc(a.axis), fmt(a.rms_measured), fmt(a.rms_simulated),
+                      fmt(a.rms_error_percent, "%.2f"), fmt(a.level_difference_db, "%.2f"),
+                      fmt(a.log_spectrum_correlation, "%.4f"), fmt(a.spectrum_offset_db, "%.2f"), fmt(a.frac, "%.4f")});
+  h << "<h3 id=\"axis-metrics\">Metrics per pair and axis</h3>\n";
+  table_html(h, "axis-metrics", 2,
+             {"measured run", "axis", "RMS measured", "RMS simulated", "RMS error [%]", "level [dB]",
+              "log-spectrum correlation", "spectrum offset [dB]", "FRAC"},
+             rows);
 }
 
 /// Peaks at the mesh harmonics, per pair and axis.
 void harmonics_table(Html& h, const Comparison& c, const SessionAnalysis& m) {
-  h << "<h3 id=\"harmonics\">Peaks at the mesh harmonics</h3>\n<table class=\"harmonics\"><tr>"
-       "<th class=\"text\">measured run</th><th class=\"text\">axis</th><th>k</th><th>f measured [Hz]</th>"
-       "<th>f simulated [Hz]</th><th>&Delta;f [Hz]</th><th>amplitude measured</th><th>amplitude simulated</th>"
-       "<th>amplitude error [%]</th></tr>\n";
+  std::vector<std::vector<std::string>> rows;
   for (const auto& p : c.pairs)
     for (const auto& a : p.axes)
       for (const auto& hc : a.harmonics)
-        h << "<tr><td class=\"text\">" << esc(m.runs[p.measured].run.label) << "</td><td class=\"text\">"
-          << esc(a.axis) << "</td><td>" << std::to_string(hc.harmonic) << "</td><td>"
-          << (hc.measured ? fmt(hc.measured->frequency_hz, "%.2f") : "&ndash;") << "</td><td>"
-          << (hc.simulated ? fmt(hc.simulated->frequency_hz, "%.2f") : "&ndash;") << "</td><td>"
-          << fmt(hc.frequency_error_hz, "%.3f") << "</td><td>"
-          << (hc.measured ? fmt(hc.measured->amplitude) : "&ndash;") << "</td><td>"
-          << (hc.simulated ? fmt(hc.simulated->amplitude) : "&ndash;") << "</td><td>"
-          << fmt(hc.amplitude_error_percent, "%.2f") << "</td></tr>\n";
-  h << "</table>\n";
+        rows.push_back({esc(m.runs[p.measured].run.label), esc(a.axis), std::to_string(hc.harmonic),
+                        hc.measured ? fmt(hc.measured->frequency_hz, "%.2f") : "&ndash;",
+                        hc.simulated ? fmt(hc.simulated->frequency_hz, "%.2f") : "&ndash;",
+                        fmt(hc.frequency_error_hz, "%.3f"),
+                        hc.measured ? fmt(hc.measured->amplitude) : "&ndash;",
+                        hc.simulated ? fmt(hc.simulated->amplitude) : "&ndash;",
+                        fmt(hc.amplitude_error_percent, "%.2f")});
+  h << "<h3 id=\"harmonics\">Peaks at the mesh harmonics</h3>\n";
+  table_html(h, "harmonics", 2,
+             {"measured run", "axis", "k", "f measured [Hz]", "f simulated [Hz]", "&Delta;f [Hz]", "amplitude measured",
+              "amplitude simulated", "amplitude error [%]"},
+             rows);
 }
 
 void comparison_tables(Html& h, const Comparison& c, const SessionAnalysis& m, const SessionAnalysis& s) {
