@@ -237,7 +237,10 @@ struct WelchAccumulator::Impl {
     std::copy(w.begin(), w.end(), window.get());
     in = fftw_array<double>(n);
     out = fftw_array<fftw_complex>(nbins);
-    plan.plan_r2c(static_cast<int>(n), in.get(), out.get(), FFTW_MEASURE);
+    // FFTW_ESTIMATE: the plan follows from n alone. FFTW_MEASURE times candidate algorithms
+    // and keeps the fastest, so two runs could pick different ones and the same input gave
+    // spectra differing in the last digit from run to run.
+    plan.plan_r2c(static_cast<int>(n), in.get(), out.get(), FFTW_ESTIMATE);
     if (plan.get() == nullptr) throw std::runtime_error("welch: FFTW could not plan a real DFT of " +
                                                   std::to_string(n) + " points");
     auto dft_of = [&](auto&& value_at) {

@@ -101,6 +101,22 @@ TEST(AnalyzeCli, sample_session_matches_scipy_and_finds_88_percent) {
 
 // Real data: ADI CbM three-axis CSVs (PROVENANCE: 20 kHz, 40000 rows, first row has 3
 // extra fields that are not samples) through the shipped manifest.
+// The same input gives the same numbers, to the last digit, run after run (FFTW plans that
+// time candidate algorithms made the spectra, and the band RMS from them, vary in the last
+// digit between runs). Three runs of the sample session, compared as text but for the time
+// of writing.
+TEST(AnalyzeCli, the_same_input_gives_the_same_numbers_every_run) {
+  const std::string file = source_dir + "/recordings/synthetic-bench-session.h5";
+  std::string first;
+  for (int k = 0; k < 3; ++k) {
+    json j = analyze_json(file);
+    j.erase("created_utc");
+    const std::string text = j.dump();
+    if (k == 0) first = text;
+    else EXPECT_EQ(text, first) << "run " << k + 1;
+  }
+}
+
 TEST(AnalyzeCli, adi_triaxial_csv_session_matches_numpy) {
   json mine = analyze_json(source_dir + "/config/examples/adi-cbm-session.json");
   ASSERT_EQ(mine["runs"].size(), 4u);
