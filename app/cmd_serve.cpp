@@ -102,7 +102,10 @@ daq::stream::ListenerOptions listener_options(const server::DaemonConfig& cfg) {
 /// The bound ports and the session file (waiting up to 2 s for the recorder to name it).
 nlohmann::json ports_json(const server::DaemonConfig& cfg, server::Acquisition& acq,
                           const daq::stream::StreamListener& listener, const server::HttpServer& http) {
-  for (int i = 0; i < 200 && acq.session_file().empty() && acq.status()["recorder"] == "not started"; ++i)
+  // The recorder was started before: wait until it has named its file (or failed), so the
+  // port file names the session. Creating the file takes well under a second idle but
+  // seconds on a loaded machine; 60 s is only the bound of a recorder that never answers.
+  for (int i = 0; i < 6000 && acq.session_file().empty() && acq.status()["recorder"] == "not started"; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   return {{"pid", static_cast<long long>(::getpid())},
           {"address", cfg.address},
