@@ -10,6 +10,8 @@
 #include <mutex>
 #include <stdexcept>
 #include <utility>
+
+#include "config/value_text.hpp"
 #include <vector>
 
 namespace pdrig::daq {
@@ -223,7 +225,7 @@ struct WelchAccumulator::Impl {
       : opt(o), fs(sample_rate_hz), n_axes(axes), sample_unit(std::move(unit)) {
     validate(opt);
     if (!(fs > 0) || !std::isfinite(fs))
-      throw std::invalid_argument("welch: sample_rate_hz = " + std::to_string(fs) +
+      throw std::invalid_argument("welch: sample_rate_hz = " + config::value_text(fs) + " Hz" +
                                   ": must be > 0 and finite");
     if (n_axes == 0) throw std::invalid_argument("welch: n_axes = 0: must be >= 1");
     n = opt.nperseg;

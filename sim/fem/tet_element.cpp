@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "config/value_text.hpp"
+
 namespace pdrig::sim::fem {
 
 namespace {
@@ -133,10 +135,10 @@ void shape_functions(ElementType type, const Eigen::Vector3d& xi, Eigen::VectorX
 
 void Material::check() const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("material: " + what); };
-  if (!(youngs_modulus_pa > 0)) fail("youngs_modulus_pa = " + std::to_string(youngs_modulus_pa) + ": must be > 0");
+  if (!(youngs_modulus_pa > 0)) fail("youngs_modulus_pa = " + config::value_text(youngs_modulus_pa) + " Pa: must be > 0");
   if (!(poisson_ratio > -1 && poisson_ratio < 0.5))
-    fail("poisson_ratio = " + std::to_string(poisson_ratio) + ": must be in (-1, 0.5)");
-  if (!(density_kg_per_m3 > 0)) fail("density_kg_per_m3 = " + std::to_string(density_kg_per_m3) + ": must be > 0");
+    fail("poisson_ratio = " + config::value_text(poisson_ratio) + ": must be in (-1, 0.5)");
+  if (!(density_kg_per_m3 > 0)) fail("density_kg_per_m3 = " + config::value_text(density_kg_per_m3) + " kg/m^3: must be > 0");
 }
 
 void element_matrices(ElementType type, const Eigen::Vector3d* x, const Material& mat, Eigen::MatrixXd& ke,
