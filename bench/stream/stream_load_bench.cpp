@@ -217,7 +217,8 @@ int main(int argc, char** argv) {
           std::this_thread::sleep_until(t0 + std::chrono::duration_cast<clk::duration>(
                                                  std::chrono::duration<double>(static_cast<double>(first) / rate)));
         for (std::size_t k = 0; k < socks.size(); ++k) {
-          f.sensor_id = "s" + std::to_string(ids[k]);
+          f.sensor_id = std::to_string(ids[k]);
+          f.sensor_id.insert(f.sensor_id.begin(), 's');  // not "s" + ...: GCC 12's false -Wrestrict
           f.first_sample_index = first;
           f.sequence = static_cast<std::uint32_t>(first / block);
           for (std::size_t v = 0; v < f.samples.size(); ++v) f.samples[v] = static_cast<float>((first * 3 + v) % 1000);
