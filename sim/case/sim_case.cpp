@@ -228,6 +228,8 @@ void simulate_gear_only(const SimCase& c, const gear::GearPairModel& model, doub
   gear::GearResponseOptions ro;
   ro.sample_rate_hz = m.rate_hz;
   ro.duration_s = m.duration_s;
+  // Point-sampled, the case's own value: the round trip through seconds is not exact, and
+  // the point-sampled runs keep their bits.
   ro.warmup_revolutions = m.filter ? m.warmup_s * rpm / 60.0 : c.output.warmup_revolutions;
   ro.sensor_gear = c.output.sensor_gear;
   auto resp = gear::simulate_gear_response(model, ro, progress);
