@@ -71,7 +71,7 @@ std::vector<double> read_dataset(hid_t group, const char* name, const std::strin
 // anti-alias option (absent: point samples, the format before the option) or runs with a
 // flexible body (wall_time_flexible_s marks them). `old_files_lack` rows may be missing in
 // files written before they existed; the reader then keeps the default below.
-enum class When { always, anti_aliased, flexible, energy_balance };
+enum class When { always, anti_aliased, flexible, energy_balance, wall_gamma };
 using Member = std::variant<double sim::PointResult::*, long long sim::PointResult::*, int sim::PointResult::*>;
 struct RunAttribute {
   const char* name;
@@ -119,6 +119,19 @@ const RunAttribute kRunAttributes[] = {
     {"energy_frame_residual_j", &sim::PointResult::energy_frame_residual_j, When::energy_balance},
     {"energy_inertial_residual_j", &sim::PointResult::energy_inertial_residual_j, When::energy_balance},
     {"energy_coupling_excess_j", &sim::PointResult::energy_coupling_excess_j, When::energy_balance},
+    // Runs with particles (docs/sim-case.md, "Gamma by component"); gamma_field_m_per_s2 marks
+    // them (files from before have none).
+    {"gamma_radial_rms", &sim::PointResult::gamma_radial_rms, When::wall_gamma},
+    {"gamma_tangential_rms", &sim::PointResult::gamma_tangential_rms, When::wall_gamma},
+    {"gamma_axial_rms", &sim::PointResult::gamma_axial_rms, When::wall_gamma},
+    {"gamma_radial_peak", &sim::PointResult::gamma_radial_peak, When::wall_gamma},
+    {"gamma_tangential_peak", &sim::PointResult::gamma_tangential_peak, When::wall_gamma},
+    {"gamma_axial_peak", &sim::PointResult::gamma_axial_peak, When::wall_gamma},
+    {"gamma_field_m_per_s2", &sim::PointResult::gamma_field_m_per_s2, When::wall_gamma},
+    {"gamma_centrifugal_m_per_s2", &sim::PointResult::gamma_centrifugal_m_per_s2, When::wall_gamma},
+    {"gamma_gravity_m_per_s2", &sim::PointResult::gamma_gravity_m_per_s2, When::wall_gamma},
+    {"gamma_friction", &sim::PointResult::gamma_friction, When::wall_gamma},
+    {"gamma_radius_m", &sim::PointResult::gamma_radius_m, When::wall_gamma},
 };
 
 bool carries(const sim::PointResult& r, When when) {
@@ -127,6 +140,7 @@ bool carries(const sim::PointResult& r, When when) {
     case When::anti_aliased: return r.anti_alias_oversampling > 1;
     case When::flexible: return r.flexible;
     case When::energy_balance: return r.energy_balance;
+    case When::wall_gamma: return r.wall_gamma;
   }
   return false;
 }
@@ -150,6 +164,7 @@ void read_run_attributes(hid_t rg, sim::PointResult& r, const std::string& where
     r.anti_alias_oversampling = static_cast<int>(h5::read_attr_int(rg, "anti_alias_oversampling", where));
   r.flexible = h5::has_attr(rg, "wall_time_flexible_s");
   r.energy_balance = h5::has_attr(rg, "energy_walls_work_j");
+  r.wall_gamma = h5::has_attr(rg, "gamma_field_m_per_s2");
   for (const RunAttribute& a : kRunAttributes) {
     if (!carries(r, a.when) || (a.old_files_lack && !h5::has_attr(rg, a.name))) continue;
     std::visit([&](auto m) {
@@ -257,6 +272,12 @@ void print_point_summary(const sim::PointResult& r) {
                 "%.3g um, not %.3g um), modal damping %.3g J\n",
                 r.wall_time_flexible_s, r.cavity_displacement_peak_m * 1e6, r.cavity_followed_peak_m * 1e6,
                 r.cavity_unfollowed_peak_m * 1e6, r.modal_dissipated_j);
+  if (r.wall_gamma)
+    std::printf("    Gamma from the cavity wall, RMS / peak: radial %.3g / %.3g, tangential %.3g / %.3g, axial %.3g / %.3g "
+                "(field %.4g m/s^2 = %.4g centrifugal - %.3g gravity, friction %.3g)\n",
+                r.gamma_radial_rms, r.gamma_radial_peak, r.gamma_tangential_rms, r.gamma_tangential_peak, r.gamma_axial_rms,
+                r.gamma_axial_peak, r.gamma_field_m_per_s2, r.gamma_centrifugal_m_per_s2, r.gamma_gravity_m_per_s2,
+                r.gamma_friction);
   if (r.energy_balance)
     std::printf("    energy [J]: walls' work %.4g + gravity %.4g = dissipated %.4g + kinetic %.4g + elastic %.4g "
                 "(residual %.3g); frame: body work %.4g (residual %.3g); the gear gave %.4g (coupling excess %.3g)\n",

@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """Bitwise comparison of two HDF5 sessions (a "behaviour unchanged" check).
 
-usage: /usr/bin/python3 scripts/session_bitwise.py A.h5 B.h5
+usage: /usr/bin/python3 scripts/session_bitwise.py [--allow-added-attributes] A.h5 B.h5
 
 Every group and dataset must exist in both files; datasets must match in shape, dtype and
 every byte of their data; attributes must match in value except those naming when or by which
 build a file was written (VOLATILE below), which differ between any two runs.
+--allow-added-attributes: B (the newer build's file) may carry attributes A lacks (a figure
+the newer build adds, e.g. the runs' gamma_* of docs/sim-case.md); they are listed by name and
+not counted as differences. Everything A has must still be in B, bit for bit.
 Exit status 0 when equal, 1 with one line per difference otherwise.
 """
 import sys
@@ -34,8 +37,8 @@ def same_attr(a, b):
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
-def main(path_a, path_b):
-    diffs, checked, skipped = [], 0, set()
+def main(path_a, path_b, allow_added=False):
+    diffs, checked, skipped, added = [], 0, set(), set()
     with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
         ia, ib = items(fa), items(fb)
         for name in sorted(set(ia) ^ set(ib)):
@@ -54,18 +57,25 @@ def main(path_a, path_b):
             for key in sorted(set(a.attrs) | set(b.attrs)):
                 if volatile(key):
                     skipped.add(key)
+                elif allow_added and key not in a.attrs:
+                    added.add(key)
                 elif key not in a.attrs or key not in b.attrs:
                     diffs.append(f"{name}@{key}: attribute in one file only")
                 elif not same_attr(a.attrs[key], b.attrs[key]):
                     diffs.append(f"{name}@{key}: {a.attrs[key]!r} vs {b.attrs[key]!r}")
     for d in diffs:
         print(d)
+    if added:
+        print(f"attributes only in {path_b} (added, not compared): {', '.join(sorted(added))}")
     print(f"{checked} datasets compared, attributes not compared: {', '.join(sorted(skipped)) or 'none'}; "
           f"{'EQUAL' if not diffs else f'{len(diffs)} difference(s)'}")
     return 0 if not diffs else 1
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    allow = "--allow-added-attributes" in args
+    args = [a for a in args if a != "--allow-added-attributes"]
+    if len(args) != 2 or any(a.startswith("-") for a in args):
         sys.exit(__doc__)
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(args[0], args[1], allow))

@@ -14,6 +14,16 @@ folder (so a running sweep's finished points can be read before it merges):
                         (/simulation/run_NNNN/bearing_force_n)
   dissipated_w          the particles' mean dissipated power over the record [W]
   wall_s                the point's wall time, warm-up included [s]
+  gamma_radial_rms, gamma_tangential_rms, gamma_axial_rms,
+  gamma_radial_peak, gamma_tangential_peak, gamma_axial_peak
+                        Gamma by component from the cavity wall (docs/sim-case.md, "Gamma by
+                        component"): the RMS (over the record and the wall surface) and the peak of
+                        the DEM wall's radial, tangential and axial vibration acceleration in the
+                        gear-fixed frame, elastic wall motion included, over the field F (radial,
+                        axial) or friction x F (tangential); empty for runs without particles and
+                        sessions written before the attributes existed
+  gamma_field_m_per_s2  F = omega^2 r_c - |g| [m/s^2], the weakest pressing field of a revolution
+  gamma_friction        the particle-wall sliding friction used
 RMS as pdrig analyze computes it with config/analysis.json (each axis's mean over the record
 removed, detrend "constant"), so cap_vector is pdrig analyze's vector_rms.
 
@@ -25,6 +35,11 @@ import sys
 
 import h5py
 import numpy as np
+
+
+# The /simulation/run_NNNN attributes of Gamma by component, in column order.
+GAMMA = ("gamma_radial_rms", "gamma_tangential_rms", "gamma_axial_rms", "gamma_radial_peak",
+         "gamma_tangential_peak", "gamma_axial_peak", "gamma_field_m_per_s2", "gamma_friction")
 
 
 def rms(a):
@@ -73,6 +88,7 @@ def rows(name):
                 "b1": rms(np.linalg.norm(bf[:, 0:2], axis=1)), "b2": rms(np.linalg.norm(bf[:, 3:5], axis=1)),
                 "power": float(a["dissipated_power_w"]) if "dissipated_power_w" in a else 0.0,
                 "wall": float(a["wall_time_total_s"]),
+                "gamma": [float(a[k]) if k in a else None for k in GAMMA],
             }
 
 
@@ -82,7 +98,7 @@ def main(args):
         return 0 if args else 2
     files = [(path, point_files(path)) for path in args]  # every input checked before any output
     print("source,speed_rpm,fill,cap_x,cap_y,cap_z,cap_vector,cap_change_pct,centre_vector_xy,"
-          "cap_vector_per_rev,bearing_driver_n,bearing_driven_n,dissipated_w,wall_s")
+          "cap_vector_per_rev,bearing_driver_n,bearing_driven_n,dissipated_w,wall_s," + ",".join(GAMMA))
     for path, names in files:
         source = os.path.basename(os.path.normpath(path))
         points = [r for name in names for r in rows(name)]
@@ -93,7 +109,8 @@ def main(args):
             revs = "/".join(f"{v:.4g}" for v in r["by_rev"])
             print(f"{source},{r['rpm']:g},{r['fill']:g},{r['cap'][0]:.4g},{r['cap'][1]:.4g},{r['cap'][2]:.4g},"
                   f"{r['cap_vec']:.4g},{change},{r['centre_vec']:.4g},{revs},{r['b1']:.4g},{r['b2']:.4g},"
-                  f"{r['power']:.4g},{r['wall']:.1f}")
+                  f"{r['power']:.4g},{r['wall']:.1f},"
+                  + ",".join("" if v is None else f"{v:.4g}" for v in r["gamma"]))
     return 0
 
 

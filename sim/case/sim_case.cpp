@@ -328,6 +328,21 @@ void simulate_coupled(const SimCase& c, gear::GearPairParams& gp, gear::GearPair
     r.energy_inertial_residual_j = e.inertial_residual_j;
     r.energy_coupling_excess_j = e.coupling_excess_j;
   }
+  if (cr.wall_gamma) {
+    const coupling::WallGamma& g = *cr.wall_gamma;
+    r.wall_gamma = true;
+    r.gamma_radial_rms = g.gamma_radial_rms();
+    r.gamma_tangential_rms = g.gamma_tangential_rms();
+    r.gamma_axial_rms = g.gamma_axial_rms();
+    r.gamma_radial_peak = g.gamma_radial_peak();
+    r.gamma_tangential_peak = g.gamma_tangential_peak();
+    r.gamma_axial_peak = g.gamma_axial_peak();
+    r.gamma_field_m_per_s2 = g.field_m_per_s2;
+    r.gamma_centrifugal_m_per_s2 = g.centrifugal_m_per_s2;
+    r.gamma_gravity_m_per_s2 = g.gravity_m_per_s2;
+    r.gamma_friction = g.friction;
+    r.gamma_radius_m = g.radius_m;
+  }
   r.wall_time_gear_s = cr.gear_seconds;
   r.wall_time_dem_s = cr.damper_seconds;
   if (flexible) {

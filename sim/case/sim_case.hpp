@@ -121,6 +121,15 @@ struct PointResult {
   double energy_dissipated_normal_j = 0, energy_dissipated_friction_j = 0, energy_dissipated_rolling_j = 0;
   double energy_frame_kinetic_change_j = 0, energy_inertial_kinetic_change_j = 0, energy_elastic_change_j = 0;
   double energy_frame_residual_j = 0, energy_inertial_residual_j = 0, energy_coupling_excess_j = 0;
+  /// Runs with particles: Gamma by component from the cavity wall over the stretch the model
+  /// recorded (sim/coupling/wall_gamma.hpp; docs/sim-case.md, "Gamma by component"): RMS and
+  /// peak of the wall's radial, tangential and axial vibration acceleration over the field
+  /// (friction x the field for the tangential one), and the reference values used.
+  bool wall_gamma = false;
+  double gamma_radial_rms = 0, gamma_tangential_rms = 0, gamma_axial_rms = 0;
+  double gamma_radial_peak = 0, gamma_tangential_peak = 0, gamma_axial_peak = 0;
+  double gamma_field_m_per_s2 = 0, gamma_centrifugal_m_per_s2 = 0, gamma_gravity_m_per_s2 = 0;
+  double gamma_friction = 0, gamma_radius_m = 0;
   double duration_s() const;
   /// The series of sensor `id` (config/sim_sensors.hpp); throws std::out_of_range without it.
   const gear::SensorSeries& sensor(std::string_view id) const { return gear::series_of(sensors, id); }

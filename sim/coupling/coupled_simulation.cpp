@@ -144,6 +144,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
         r.damper_force_n.push_back(load.force_n[0]);
         r.damper_force_n.push_back(load.force_n[1]);
         r.damper_torque_n_m.push_back(load.torque_n_m);
+        damper.sample_wall_acceleration(after);
         if (progress) progress((i - warm + 1) * dtc, o.duration_s);
       }
     }
@@ -157,6 +158,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   r.driver_modal_damping_j = driver1[2];
   r.driver_rotation_work_j = driver1[3];
   r.dissipated_j = damper.dissipated_j() - dissipated0;
+  r.wall_gamma = damper.wall_gamma();
   if (const auto energy1 = damper.energy_state(before); energy0 && energy1)
     r.energy = energy_balance(*energy0, *energy1, walls_work, r.work_on_gear_j);
   return r;

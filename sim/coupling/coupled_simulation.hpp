@@ -64,6 +64,9 @@ struct CoupledResult {
   double stored_change_j = 0;                ///< damper stored energy, end - start of the recording
   /// When the damper has the figures (DamperSubsystem::energy_state), recorded stretch.
   std::optional<CoupledEnergyBalance> energy;
+  /// Gamma by component of the cavity walls over the recorded samples (wall_gamma.hpp),
+  /// when the damper has walls (DamperSubsystem::wall_gamma).
+  std::optional<WallGamma> wall_gamma;
   double gear_seconds = 0, damper_seconds = 0;  ///< wall time split
   /// Flexible driver in the gear model (two-way), recorded stretch (GearPairModel top
   /// comment): change of the driver energy = work in - modal damping + rotation work.

@@ -14,6 +14,8 @@
 
 #include <Eigen/Dense>
 
+#include "sim/coupling/wall_gamma.hpp"
+
 namespace pdrig::sim::coupling {
 
 /// Rigid motion of the damper gear at one instant.
@@ -86,6 +88,12 @@ class DamperSubsystem {
   /// The energy figures at the end of the last interval, `now` being the gear motion
   /// there; nullopt when the subsystem has none (then the loop writes no balance).
   virtual std::optional<DamperEnergyState> energy_state(const GearMotion& /*now*/) const { return std::nullopt; }
+  /// Samples the cavity wall's vibration acceleration at `now`, the end of the last
+  /// interval advanced, for the run's Gamma by component (wall_gamma.hpp); the loop calls it
+  /// at each recorded sample. A subsystem without cavity walls ignores it.
+  virtual void sample_wall_acceleration(const GearMotion& /*now*/) {}
+  /// The Gamma of the samples taken; nullopt without any (or without walls).
+  virtual std::optional<WallGamma> wall_gamma() const { return std::nullopt; }
 };
 
 }  // namespace pdrig::sim::coupling

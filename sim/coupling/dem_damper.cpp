@@ -70,6 +70,17 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   return load;
 }
 
+void DemDamper::measure_wall_gamma(double nominal_speed_rad_per_s, double friction) {
+  gamma_.emplace(engine_->walls(), engine_->frame().axis_origin_m, nominal_speed_rad_per_s,
+                 engine_->options().gravity_m_per_s2, friction);
+}
+
+void DemDamper::sample_wall_acceleration(const GearMotion& now, const Eigen::VectorXd* vertex_elastic_m_per_s2) {
+  if (gamma_) gamma_->add(now, vertex_elastic_m_per_s2);
+}
+
+std::optional<WallGamma> DemDamper::wall_gamma() const { return gamma_ ? gamma_->result() : std::nullopt; }
+
 // Energies in the co-rotating frame (relative kinetic + elastic), scaled like the load.
 // prepare(): the engine evaluates the forces of its initial state if asked before its first
 // step (a no-op once it has stepped).
@@ -172,7 +183,13 @@ DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& 
     throw config::ConfigError(origin + ": coupling.cavity_length_m = " + config::value_text(cavity_length_m) +
                               ": must be > 0 and at least the modelled slice (" + config::value_text(modelled) + " m)");
   out.load_scale = cavity_length_m / modelled;
+  // The particle-wall sliding friction (a pair without coefficients is the engine's error,
+  // at its first step, naming the pair).
+  const dem::MaterialTable& mt = s.engine->materials();
+  const int pm = mt.index(j["particles"]["material"].get<std::string>()), wm = mt.index(j["walls"]["material"].get<std::string>());
+  out.wall_friction = mt.has_pair(pm, wm) ? mt.pair(pm, wm).sliding_friction : 0.0;
   out.damper = std::make_unique<DemDamper>(std::move(s.engine), out.load_scale);
+  out.damper->measure_wall_gamma(std::abs(speed_rpm) * 2 * M_PI / 60, out.wall_friction);
   return out;
 }
 

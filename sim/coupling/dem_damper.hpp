@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/coupling/damper_subsystem.hpp"
+#include "sim/coupling/wall_gamma_meter.hpp"
 #include "sim/dem/engine.hpp"
 
 namespace pdrig::sim::coupling {
@@ -36,6 +37,16 @@ class DemDamper final : public DamperSubsystem {
   /// the last interval and now's gear-centre position and velocity.
   std::optional<DamperEnergyState> energy_state(const GearMotion& now) const override;
   double load_scale() const { return scale_; }
+
+  /// Gamma by component of the cavity walls (wall_gamma.hpp): from the engine's walls and
+  /// frame axis origin, nominal speed omega_n [rad/s] and the particle-wall friction mu;
+  /// until it is called, sample_wall_acceleration() does nothing.
+  void measure_wall_gamma(double nominal_speed_rad_per_s, double friction);
+  /// The walls move rigidly with `now` (its wall_elastic_* included).
+  void sample_wall_acceleration(const GearMotion& now) override { sample_wall_acceleration(now, nullptr); }
+  /// Deforming walls: also each vertex's elastic acceleration (WallGammaMeter::add).
+  void sample_wall_acceleration(const GearMotion& now, const Eigen::VectorXd* vertex_elastic_m_per_s2);
+  std::optional<WallGamma> wall_gamma() const override;
 
   dem::Engine& engine() { return *engine_; }
   const dem::Engine& engine() const { return *engine_; }
@@ -57,6 +68,7 @@ class DemDamper final : public DamperSubsystem {
   bool keep_triangles_ = false;
   std::vector<dem::Vec3> tri_force_, tri_moment_;
   dem::Vec3 mean_force_ = dem::Vec3::Zero();
+  std::optional<WallGammaMeter> gamma_;
 };
 
 struct DemDamperSetup {
@@ -68,6 +80,7 @@ struct DemDamperSetup {
   long long particles = 0;
   long long n_full = 0;
   double load_scale = 1;            ///< slices represented (cavity length / slice length)
+  double wall_friction = 0;         ///< sliding friction of the particles' material on the walls'
 };
 
 /// Builds the damper for one run. The DEM step is the scenario's step shortened (by
@@ -81,6 +94,8 @@ struct DemDamperSetup {
 /// length (scale 1).
 /// filling_rate: the run's fill (the particles must be a `fill`); nullopt keeps the
 /// scenario's particles as given (any source: `pdrig bed-response` without --fill).
+/// The damper measures its walls' Gamma (measure_wall_gamma) at |speed_rpm| with the
+/// particle-wall sliding friction.
 DemDamperSetup make_dem_damper(const nlohmann::json& damper, const std::string& origin,
                                const std::filesystem::path& base_dir, double speed_rpm,
                                std::optional<double> filling_rate, double output_period_s, int dem_steps_per_interval,

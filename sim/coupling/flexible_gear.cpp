@@ -275,6 +275,18 @@ GearMotion FlexibleGear::with_elastic_walls(const GearMotion& g, const Eigen::Ve
   return out;
 }
 
+void FlexibleGear::sample_wall_acceleration(const GearMotion& now) {
+  if (!inner_) return;
+  Eigen::VectorXd qdd = q_ddot();
+  if (qdd.size() != model_->omega_rad_per_s.size()) qdd = Eigen::VectorXd::Zero(model_->omega_rad_per_s.size());
+  if (vertex_shapes_.size()) {
+    const Eigen::VectorXd a = vertex_shapes_ * qdd;
+    inner_->sample_wall_acceleration(now, &a);
+  } else {
+    inner_->sample_wall_acceleration(with_elastic_walls(now, qdd), nullptr);
+  }
+}
+
 void FlexibleGear::record_cavity_displacement(const Eigen::VectorXd& q) {
   const FlexibleBodyModel& m = *model_;
   const Eigen::VectorXd u = m.cavity_shapes * q, rest = m.cavity_unfollowed_shapes * q;

@@ -142,6 +142,10 @@ class FlexibleGear final : public DamperSubsystem {
   std::optional<DamperEnergyState> energy_state(const GearMotion& now) const override {
     return inner_ ? inner_->energy_state(now) : std::nullopt;
   }
+  /// The inner damper's walls with the elastic motion they follow at the last interval end:
+  /// rigid_part through GearMotion::wall_elastic_*, full through each vertex's S q''.
+  void sample_wall_acceleration(const GearMotion& now) override;
+  std::optional<WallGamma> wall_gamma() const override { return inner_ ? inner_->wall_gamma() : std::nullopt; }
 
   const FlexibleBodyModel& model() const { return *model_; }
   DemDamper* inner() { return inner_.get(); }

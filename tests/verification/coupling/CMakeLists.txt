@@ -10,3 +10,6 @@ pdrig_test(test_driven_gear_damper LABEL verification
 pdrig_test(test_coupled_energy_balance LABEL verification
   SOURCES coupled_energy_balance.cpp
   LIBS pdrig::sim_coupling pdrig::sim_gear pdrig::config)
+pdrig_test(test_wall_gamma LABEL verification
+  SOURCES wall_gamma.cpp
+  LIBS pdrig::sim_coupling pdrig::config)

@@ -42,6 +42,22 @@ std::shared_ptr<const coupling::FlexibleBodyModel> coarse_model() {
   return m;
 }
 
+// A DEM engine whose walls are the FE cavity surface itself (direct mode): real tungsten on
+// the wall material, restitution 0.5, friction 0.3, rolling resistance 0.01, no gravity.
+std::unique_ptr<dem::Engine> cavity_engine(const coupling::FlexibleBodyModel& model, double dt_s) {
+  dem::EngineOptions eo;
+  eo.dt_s = dt_s;
+  eo.skin_m = 0.0005;
+  auto eng = std::make_unique<dem::Engine>(pdrig::test::dem::rig_materials(0.5, 0.3, 0.01),
+                                           pdrig::test::dem::law("hertz_mindlin"), eo);
+  dem::WallMesh walls;
+  walls.vertices_m = model.cavity.wall.vertices_m;
+  walls.triangles = model.cavity.wall.triangles;
+  walls.element_ids = model.cavity.wall.element_ids;
+  eng->set_walls(walls, 1);
+  return eng;
+}
+
 struct FreeParticleRun {
   double worst_error_m = 0;      // max over the interval ends of |particle displacement - oracle|
   double worst_moved_m = 0;      // max |particle displacement|
@@ -83,16 +99,8 @@ FreeParticleRun run(bool elastic_walls) {
   const auto model = coarse_model();
   const double f = model->omega_rad_per_s[0] / (2 * M_PI) / 4, h = 1 / (f * 400), angle = 0.7, w0 = 2e4;
   // Engine: one tungsten sphere, walls = the FE cavity surface itself (direct mode).
-  dem::EngineOptions eo;
-  eo.dt_s = h / 4;
-  eo.skin_m = 0.0005;
-  auto eng = std::make_unique<dem::Engine>(pdrig::test::dem::rig_materials(0.5, 0.3, 0.01),
-                                           pdrig::test::dem::law("hertz_mindlin"), eo);
-  dem::WallMesh walls;
-  walls.vertices_m = model->cavity.wall.vertices_m;
-  walls.triangles = model->cavity.wall.triangles;
-  walls.element_ids = model->cavity.wall.element_ids;
-  eng->set_walls(walls, 1);
+  auto eng = cavity_engine(*model, h / 4);
+  const dem::WallMesh& walls = eng->walls();
   // Area centroid of the cavity wall (computed here), then a point off it.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   double area = 0;
@@ -352,4 +360,130 @@ TEST(FlexibleFullWalls, wall_vertices_follow_the_nodal_displacements_and_a_resti
   EXPECT_LT(r.follow_bound_m, 0.05 * r.peak_contact_m);  // the check is a real one
   ASSERT_LT(r.wall_work_j, -1e-8);  // the wall retreats under the pressed sphere
   EXPECT_LT(std::abs(r.residual_j), 0.01 * std::abs(r.wall_work_j));
+}
+
+// ---- Gamma by component from the cavity wall (sim/coupling/wall_gamma.hpp) with elastic walls ----
+// The body two way, its modal accelerations prescribed (q'' = 50 in the first mode, 20 in the
+// third, q = q' = 0), the gear at rest (angle 0.7, no speed, no centre motion): the wall's
+// acceleration is its elastic one alone. Oracles, computed here from the model's nodal shapes
+// (cavity_shapes, not the load-map adjoint the code uses) and this test's own rigid fit:
+//  - "full": each DEM vertex accelerates with its FE node, a_k = cavity_shapes(node k) q'';
+//  - "rigid_part": the DEM walls follow the fit's translation t'' and rotation theta_z'' about
+//    the cavity centroid, a_k = t'' + theta_z'' z x (p_k - c) (tilt not followed);
+// each turned into radial (e_r from the gear axis to the wall's area centroid), tangential and
+// axial components, RMS over the vertices weighted by a third of their triangles' area. The
+// full-wall vertices sit on the FE nodes, where the shape functions are exact (1e-12); the
+// rigid fit is the same weighted least squares solved another way (QR here): 1e-9.
+namespace {
+
+struct GammaOracle {
+  Eigen::Vector3d rms = Eigen::Vector3d::Zero(), peak = Eigen::Vector3d::Zero();
+};
+
+GammaOracle gamma_of(const dem::WallMesh& walls, const std::vector<Eigen::Vector3d>& a) {
+  std::vector<double> w(walls.vertices_m.size(), 0.0);
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  double area = 0;
+  for (const auto& t : walls.triangles) {
+    const auto& v = walls.vertices_m;
+    const double s = 0.5 * (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).norm();
+    for (int k : t) w[k] += s / 3;
+    c += s * (v[t[0]] + v[t[1]] + v[t[2]]).head<2>() / 3.0;
+    area += s;
+  }
+  const Eigen::Vector2d er = c.normalized(), et(-er.y(), er.x());
+  GammaOracle g;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Eigen::Vector3d comp(a[k].head<2>().dot(er), a[k].head<2>().dot(et), a[k].z());
+    g.rms += w[k] * comp.cwiseAbs2();
+    g.peak = g.peak.cwiseMax(comp.cwiseAbs());
+  }
+  g.rms = (g.rms / area).cwiseSqrt();
+  return g;
+}
+
+coupling::WallGamma sampled_gamma(bool full, const Eigen::VectorXd& qdd) {
+  const auto model = coarse_model();
+  const Eigen::Index n = model->omega_rad_per_s.size();
+  auto eng = cavity_engine(*model, 1e-6);
+  eng->add_particle({model->cavity_centroid_m, dem::Vec3::Zero(), dem::Vec3::Zero(), 0.001, 0});
+  dem::FrameMotion fm;
+  fm.kind = dem::FrameKind::co_rotating;
+  fm.prescribed = true;
+  fm.angle_rad = 0.7;
+  eng->set_frame(fm);
+  auto damper = std::make_unique<coupling::DemDamper>(std::move(eng), 1.0);
+  damper->measure_wall_gamma(0.0, 0.3);
+  coupling::FlexibleGearOptions o;
+  o.coupling_interval_s = 4e-6;
+  o.pressure_angle_rad = 20 * M_PI / 180;
+  o.coupling = coupling::FlexibleCoupling::two_way;
+  o.full_walls = full;
+  coupling::FlexibleGear body(model, std::move(damper), o);
+  auto motion = [&](double t, const Eigen::VectorXd& a) {
+    coupling::GearMotion g;
+    g.t_s = t;
+    g.angle_rad = 0.7;
+    g.modal_q = Eigen::VectorXd::Zero(n);
+    g.modal_q_dot = Eigen::VectorXd::Zero(n);
+    g.modal_q_ddot = a;
+    return g;
+  };
+  const coupling::GearMotion end = motion(4e-6, qdd);
+  body.advance(motion(0, Eigen::VectorXd::Zero(n)), end);
+  body.sample_wall_acceleration(end);
+  const auto w = body.wall_gamma();
+  EXPECT_TRUE(w);
+  return w ? *w : coupling::WallGamma{};
+}
+
+// q'' = 50 in the first mode, 20 in the third.
+Eigen::VectorXd prescribed_qdd(const coupling::FlexibleBodyModel& m) {
+  Eigen::VectorXd qdd = Eigen::VectorXd::Zero(m.omega_rad_per_s.size());
+  qdd[0] = 50;
+  qdd[2] = 20;
+  return qdd;
+}
+
+// The sampled Gamma of full or rigid-part walls against the oracle's, from the oracle's
+// acceleration a of each cavity wall vertex, within `rel` of their size.
+void expect_gamma(const char* what, bool full, const std::vector<Eigen::Vector3d>& a, double rel) {
+  const auto model = coarse_model();
+  dem::WallMesh walls;
+  walls.vertices_m = model->cavity.wall.vertices_m;
+  walls.triangles = model->cavity.wall.triangles;
+  const GammaOracle g = gamma_of(walls, a);
+  const coupling::WallGamma w = sampled_gamma(full, prescribed_qdd(*model));
+  std::printf("%s: RMS radial / tangential / axial %.4g / %.4g / %.4g m/s^2 (oracle %.4g / %.4g / %.4g)\n", what,
+              w.radial_rms_m_per_s2, w.tangential_rms_m_per_s2, w.axial_rms_m_per_s2, g.rms[0], g.rms[1], g.rms[2]);
+  ASSERT_GT(g.rms.norm(), 1e-3);
+  EXPECT_EQ(w.samples, 1);
+  EXPECT_NEAR(w.radial_rms_m_per_s2, g.rms[0], rel * g.rms.norm());
+  EXPECT_NEAR(w.tangential_rms_m_per_s2, g.rms[1], rel * g.rms.norm());
+  EXPECT_NEAR(w.axial_rms_m_per_s2, g.rms[2], rel * g.rms.norm());
+  EXPECT_NEAR(w.radial_peak_m_per_s2, g.peak[0], rel * g.peak.norm());
+  EXPECT_NEAR(w.axial_peak_m_per_s2, g.peak[2], rel * g.peak.norm());
+}
+
+}  // namespace
+
+TEST(ElasticWalls, wall_gamma_takes_each_vertexs_nodal_acceleration_with_full_walls) {
+  const auto model = coarse_model();
+  const Eigen::VectorXd qdd = prescribed_qdd(*model);
+  std::map<int, std::size_t> cav;  // volume node -> cavity_nodes index
+  for (std::size_t i = 0; i < model->cavity_nodes.size(); ++i) cav[model->cavity_nodes[i]] = i;
+  std::vector<Eigen::Vector3d> a(model->cavity.wall.vertices_m.size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    a[k] = model->cavity_shapes.middleRows(3 * cav.at(model->cavity.vertex_node[k]), 3) * qdd;
+  expect_gamma("full walls", true, a, 1e-12);
+}
+
+TEST(ElasticWalls, wall_gamma_takes_the_fitted_rigid_motion_with_rigid_part_walls) {
+  const auto model = coarse_model();
+  const Eigen::Vector3d& c = model->cavity_centroid_m;
+  const auto r = fit(*model, model->cavity_shapes * prescribed_qdd(*model), c);
+  const auto& v = model->cavity.wall.vertices_m;
+  std::vector<Eigen::Vector3d> a(v.size());
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] = r.head<3>() + Eigen::Vector3d(0, 0, r[5]).cross(v[k] - c);
+  expect_gamma("rigid-part walls", false, a, 1e-9);
 }

@@ -131,6 +131,17 @@ TEST(SimCli, quick_case_with_particles_records_the_damper) {
   EXPECT_NEAR(a["load_scale"].get<double>(), 0.13 / 0.0058, 1e-9);
   EXPECT_DOUBLE_EQ(a["stiffness_scale"].get<double>(), 0.001);
   EXPECT_GT(a["dissipated_j"].get<double>(), 0.0);
+  // Gamma by component (docs/sim-case.md): the field at the cavity axis, 0.10 m, at 300 rpm
+  // less gravity, (10 pi)^2 0.1 - 9.81 m/s^2; the case's tungsten-aluminium friction 0.3;
+  // rigid walls on a lumped gear that does not move axially: no axial wall acceleration.
+  EXPECT_NEAR(a["gamma_radius_m"].get<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(a["gamma_field_m_per_s2"].get<double>(), 100 * M_PI * M_PI * 0.1 - 9.81, 1e-9);
+  EXPECT_DOUBLE_EQ(a["gamma_gravity_m_per_s2"].get<double>(), 9.81);
+  EXPECT_DOUBLE_EQ(a["gamma_friction"].get<double>(), 0.3);
+  EXPECT_GT(a["gamma_radial_rms"].get<double>(), 0.0);
+  EXPECT_GE(a["gamma_radial_peak"].get<double>(), a["gamma_radial_rms"].get<double>());
+  EXPECT_GT(a["gamma_tangential_rms"].get<double>(), 0.0);
+  EXPECT_EQ(a["gamma_axial_rms"].get<double>(), 0.0);
   pdrig::daq::RecordingReader r(out);
   ASSERT_EQ(r.session().runs.size(), 2u);  // bearing cap, gear centre
   EXPECT_DOUBLE_EQ(r.session().runs[0].filling_rate, 0.88);
