@@ -4,7 +4,8 @@
 // (1 Hz), /api/live (4 Hz) and /api/sim (0.5 Hz) instead, until events flow again. It
 // lists /api/sessions (0.2 Hz), draws the time trace and the PSD with the simulated PSD
 // of the open run's point (plots.js, dygraphs), the RMS measured and simulated, the
-// study table and the simulation queue of the live twin (docs/live-twin.md), starts and
+// study table and the simulation queue of the live twin (docs/live-twin.md), flagged when
+// its particles run at reduced stiffness, starts and
 // stops runs through POST /api/runs/* and links to each session's report.
 // No external resources, no build step. A token (when the daemon needs one) is taken
 // from ?token= and sent as "Authorization: Bearer".
@@ -88,8 +89,15 @@ function drawStudy(study) {
   $('study').tBodies[0].innerHTML = rows.join('');
 }
 
+// The twin's particles at reduced stiffness (GET /api/sim reduced_stiffness, stiffness_scale:
+// docs/live-twin.md): flagged beside the simulated RMS and on the study, empty and hidden at 1.
+function stiffnessFlag(sim) {
+  return sim.reduced_stiffness === true ? `REDUCED STIFFNESS (E x ${Number(Number(sim.stiffness_scale).toPrecision(3))})` : '';
+}
 function drawSim(sim) {
   $('sim-case').textContent = `case ${sim.case_name} (${sim.case}, digest ${sim.digest}), ${sim.jobs} at once`;
+  const flag = stiffnessFlag(sim);
+  for (const id of ['sim-stiffness', 'study-stiffness']) { $(id).textContent = flag; $(id).hidden = !flag; }
   $('sim-queue').tBodies[0].innerHTML = sim.points.map(p =>
     `<tr data-point="${esc(p.label)}" class="${esc(p.state)}"><th>${esc(fmt(p.speed_rpm))} rpm, ${esc(fill(p.filling_rate))}</th><td class="state">${esc(p.state)}</td>` +
     `<td><progress max="1" value="${esc(p.progress)}"></progress> ${esc(fmt(p.progress * 100, 3))} %</td>` +
@@ -196,7 +204,9 @@ $('run-start').addEventListener('click', () => postRun('start'));
 $('run-stop').addEventListener('click', () => postRun('stop'));
 pollStatus();
 pollSessions();
-fetch('/api/sim', { headers }).then(r => { if (r.status === 404) { hasTwin = false; $('twin').hidden = true; } });
+fetch('/api/sim', { headers }).then(async r => {
+  if (r.status === 404) { hasTwin = false; $('twin').hidden = true; } else if (r.ok) drawSim(await r.json());
+}).catch(() => { /* the polls retry */ });
 setInterval(pollSim, 2000);
 setInterval(pollStatus, 1000);
 setInterval(pollSessions, 5000);

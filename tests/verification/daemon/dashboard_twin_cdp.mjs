@@ -3,7 +3,8 @@
 // a simulated point: waits until the PSD plot shows the simulated series next to the
 // measured one, the simulation queue lists the points as done and the study table has
 // simulated cells, then takes a screenshot (PNG) and prints one JSON line with what the
-// page shows (legend, axis labels, plot box in CSS pixels, table texts). The pixels of
+// page shows (legend, axis labels, plot box in CSS pixels, table texts, the reduced-stiffness
+// flags and whether they are rendered). The pixels of
 // the screenshot are checked by the C++ test (inspect_dashboard_png.py).
 // usage: node --experimental-websocket dashboard_twin_cdp.mjs URL USER_DATA_DIR SCREENSHOT.png
 import { writeFileSync } from 'node:fs';
@@ -49,7 +50,9 @@ const seen = await evaluate(`(() => {
     psd_box: [box.x, box.y, box.width, box.height],
     sim_rms: text('#rms td.sim-rms'), sim_note: document.getElementById('sim-note').textContent,
     queue: text('#sim-queue tbody tr'), study: text('#study td.study-cell'),
-    study_head: text('#study thead th'), runs: text('#runs tbody tr') };
+    study_head: text('#study thead th'), runs: text('#runs tbody tr'),
+    stiffness_flags: text('.stiffness-flag'),
+    stiffness_flags_shown: [...document.querySelectorAll('.stiffness-flag')].map(e => !e.hidden && e.getClientRects().length > 0) };
 })()`);
 const { data } = await page('Page.captureScreenshot', { format: 'png' });
 writeFileSync(shot, Buffer.from(data, 'base64'));

@@ -24,6 +24,33 @@ std::string text_of(const fs::path& file) {
   std::ifstream in(file);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
+
+/// config/sim/quick.json.
+nlohmann::json quick_case() {
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  return nlohmann::json::parse(in);
+}
+
+/// Writes case `c` as dir/`name` and dir/rig.json, the test daemon's config with a live twin
+/// of that case simulating `jobs` points at once.
+void write_twin_config(const TempDir& dir, const nlohmann::json& c, const std::string& name, int jobs) {
+  std::ofstream(dir / name) << c.dump(1);
+  nlohmann::json cfg = nlohmann::json::parse(pdrig::test::daemon_config(dir / "rec"));
+  cfg["simulation"] = {{"case", name}, {"jobs", jobs}, {"cache_folder", "cache"}};
+  std::ofstream(dir / "rig.json") << cfg.dump(2);
+}
+
+/// Runs the DevTools driver `script` (this folder) on `url` with a fresh chromium profile in
+/// `dir` and the extra arguments `args`: its stdout; its exit status in `code`, its stderr in
+/// dir/driver-stderr.txt.
+std::string run_driver(const std::string& script, const std::string& url, const TempDir& dir, int& code,
+                       const std::string& args = "") {
+  return pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
+                                      "/tests/verification/daemon/" + script + " " + url + " " +
+                                      (dir / "chromium-profile").string() + args + " 2>" +
+                                      (dir / "driver-stderr.txt").string(),
+                                  &code);
+}
 }  // namespace
 
 TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
@@ -39,11 +66,7 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
   ASSERT_GT(rp, 0);
   const std::string url = "http://127.0.0.1:" + std::to_string(d.port("http_port")) + "/";
   int code = 0;
-  const std::string out = pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
-                                                       "/tests/verification/daemon/dashboard_cdp.mjs " + url + " " +
-                                                       (dir / "chromium-profile").string() + " 2>" +
-                                                       (dir / "driver-stderr.txt").string(),
-                                                   &code);
+  const std::string out = run_driver("dashboard_cdp.mjs", url, dir, code);
   kill(rp, SIGKILL);
   waitpid(rp, nullptr, 0);
   ASSERT_EQ(code, 0) << out << "\ndriver's stderr: " << text_of(dir / "driver-stderr.txt");
@@ -85,14 +108,10 @@ TEST(DashboardBrowser, shows_live_numbers_and_starts_a_run_from_the_page) {
 TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
   PDRIG_SKIP_UNLESS_PROGRAM("/usr/bin/chromium", "the headless browser that loads the dashboard");
   TempDir dir;
-  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
-  nlohmann::json c = nlohmann::json::parse(in);
+  nlohmann::json c = quick_case();
   c["output"]["duration_s"] = 0.16;
   c["output"]["warmup_revolutions"] = 0.05;
-  std::ofstream(dir / "quick-short.json") << c.dump(1);
-  nlohmann::json cfg = nlohmann::json::parse(pdrig::test::daemon_config(dir / "rec"));
-  cfg["simulation"] = {{"case", "quick-short.json"}, {"jobs", 2}, {"cache_folder", "cache"}};
-  std::ofstream(dir / "rig.json") << cfg.dump(2);
+  write_twin_config(dir, c, "quick-short.json", 2);
   Daemon d(dir.path(), dir / "rig.json");
   ASSERT_TRUE(d.running()) << d.log();
   ASSERT_EQ(d.http("POST", "/api/sim/points",
@@ -122,11 +141,7 @@ TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
   const std::string url = "http://127.0.0.1:" + std::to_string(d.port("http_port")) + "/";
   const fs::path png = dir / "dashboard.png";
   int code = 0;
-  const std::string out = pdrig::test::run_command("node --experimental-websocket " + std::string(PDRIG_SOURCE_DIR) +
-                                                       "/tests/verification/daemon/dashboard_twin_cdp.mjs " + url + " " +
-                                                       (dir / "chromium-profile").string() + " " + png.string() +
-                                                       " 2>" + (dir / "driver-stderr.txt").string(),
-                                                   &code);
+  const std::string out = run_driver("dashboard_twin_cdp.mjs", url, dir, code, " " + png.string());
   kill(rp, SIGKILL);
   waitpid(rp, nullptr, 0);
   ASSERT_EQ(code, 0) << out << "\ndriver's stderr: " << text_of(dir / "driver-stderr.txt");
@@ -154,6 +169,15 @@ TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
   ASSERT_EQ(seen["sim_rms"].size(), 3u);
   EXPECT_DOUBLE_EQ(std::stod(seen["sim_rms"][0].get<std::string>()), std::stod(x_rms)) << seen.dump();
   EXPECT_NE(seen["sim_note"].get<std::string>().find("run r88"), std::string::npos) << seen.dump();
+  // The quick case's particles run at E x 0.001: flagged beside the simulated RMS and on the
+  // study, in the words GET /api/sim's stiffness_scale gives.
+  const auto sim = d.http("GET", "/api/sim").json();
+  ASSERT_TRUE(sim["reduced_stiffness"].get<bool>()) << sim.dump();
+  char flag[64];
+  std::snprintf(flag, sizeof flag, "REDUCED STIFFNESS (E x %g)", sim["stiffness_scale"].get<double>());
+  EXPECT_EQ(std::string(flag), "REDUCED STIFFNESS (E x 0.001)");
+  EXPECT_EQ(seen["stiffness_flags"], nlohmann::json({flag, flag})) << seen.dump();
+  EXPECT_EQ(seen["stiffness_flags_shown"], nlohmann::json({true, true})) << seen.dump();
   int done_rows = 0;
   for (const auto& q : seen["queue"]) done_rows += q.get<std::string>().find("done") != std::string::npos;
   EXPECT_EQ(done_rows, 2) << seen.dump();
@@ -166,5 +190,35 @@ TEST(DashboardBrowser, overlays_the_simulated_psd_of_the_open_runs_point) {
   EXPECT_EQ(px["width"], 1400);
   EXPECT_GT(px["red_in_plot"].get<int>(), 300) << px.dump();
   EXPECT_GT(px["blue_in_plot"].get<int>(), 150) << px.dump();
+  EXPECT_EQ(d.stop(), 0);
+}
+
+// A twin at full stiffness (the quick case with damper.stiffness_scale = 1, nothing
+// simulated) shows no reduced-stiffness flag: empty and not rendered. Its case name holds
+// markup, which the page shows as text (no element, no handler run, no dialog).
+TEST(DashboardBrowser, a_full_stiffness_twin_shows_no_reduced_stiffness_flag_and_its_case_name_as_text) {
+  PDRIG_SKIP_UNLESS_PROGRAM("/usr/bin/chromium", "the headless browser that loads the dashboard");
+  TempDir dir;
+  nlohmann::json c = quick_case();
+  c["damper"]["stiffness_scale"] = 1;
+  const std::string markup = "full <img src=x onerror=\"window.pwned=1\"><script>window.pwned=2</script>";
+  c["case"]["name"] = markup;
+  write_twin_config(dir, c, "quick-real.json", 1);
+  Daemon d(dir.path(), dir / "rig.json");
+  ASSERT_TRUE(d.running()) << d.log();
+  const auto sim = d.http("GET", "/api/sim").json();
+  ASSERT_EQ(sim["stiffness_scale"].get<double>(), 1.0) << sim.dump();
+  ASSERT_FALSE(sim["reduced_stiffness"].get<bool>());
+  const std::string url = "http://127.0.0.1:" + std::to_string(d.port("http_port")) + "/";
+  int code = 0;
+  const std::string out = run_driver("dashboard_stiffness_cdp.mjs", url, dir, code);
+  ASSERT_EQ(code, 0) << out << "\ndriver's stderr: " << text_of(dir / "driver-stderr.txt");
+  const auto seen = nlohmann::json::parse(out);
+  EXPECT_EQ(seen["stiffness_flags"], nlohmann::json({"", ""})) << seen.dump();
+  EXPECT_EQ(seen["stiffness_flags_shown"], nlohmann::json({false, false})) << seen.dump();
+  EXPECT_NE(seen["sim_case"].get<std::string>().find("case " + markup + " ("), std::string::npos) << seen.dump();
+  EXPECT_EQ(seen["elements_in_case"], 0) << seen.dump();
+  EXPECT_TRUE(seen["pwned"].is_null()) << seen.dump();
+  EXPECT_EQ(seen["dialogs"], nlohmann::json::array()) << seen.dump();
   EXPECT_EQ(d.stop(), 0);
 }
