@@ -82,6 +82,7 @@ struct Rate {
   long long builds = 0;
   double pairs_per_particle = 0, wall_contacts_per_particle = 0;  // pdrig: listed pairs (half list)
   unsigned long long checksum = 0;  // pdrig: FNV-1a of the final state's bits (--checksum)
+  unsigned long long trajectory_checksum = 0;  // the same without the energies
 };
 
 // User + system CPU time of this process [s]: less sensitive than wall time to other jobs
@@ -145,7 +146,9 @@ Rate run_pdrig(const Args& a, const BenchCase& c, int threads) {
   r.rss_mb = u.ru_maxrss / 1024.0;
   if (a.checksum) {
     // Bits of positions, velocities and spins in id order, and the energies: equal sums
-    // mean bitwise equal runs (thread counts, code paths, before/after a change).
+    // mean bitwise equal runs (thread counts, code paths, before/after a change). The
+    // trajectory checksum leaves the energies out: equal there and different in the full
+    // one means that a change moved only the energy book.
     unsigned long long h = 1469598103934665603ull;
     auto mix = [&](double v) {
       unsigned long long b;
@@ -156,6 +159,7 @@ Rate run_pdrig(const Args& a, const BenchCase& c, int threads) {
     for (std::size_t i = 0; i < eng.size(); ++i) at[eng.id(i)] = i;
     for (std::size_t i : at)
       for (int k = 0; k < 3; ++k) { mix(eng.position(i)[k]); mix(eng.velocity(i)[k]); mix(eng.omega(i)[k]); }
+    r.trajectory_checksum = h;
     const Energies e = eng.energies();
     mix(e.dissipated_total_j());
     mix(e.elastic_j);
@@ -284,7 +288,8 @@ int main(int argc, char** argv) {
                 "--case: the workload both codes run (default bench/dem/damper_bench.json; LIGGGHTS's deck is\n"
                 "written from it by bench/dem/liggghts_deck.py). --data: the folder with settled_{full,slice}.txt\n"
                 "and damper_{full,slice}.stl (default ../shared/bench/liggghts beside the repository; docs/datasets.md).\n"
-                "--checksum prints a hash of pdrig's final state (bitwise equality across thread counts and builds).\n");
+                "--checksum prints a hash of pdrig's final state (bitwise equality across thread counts and builds),\n"
+                "and the hash of its positions, velocities and spins alone (equal there: only the energy book differs).\n");
       return 0;
     } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
@@ -308,7 +313,9 @@ int main(int argc, char** argv) {
                   "pdrig", t, p.psteps_per_s, p.contacts_per_particle,
                   p.psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600, p.rss_mb, p.builds, p.psteps_per_cpu_s,
                   p.pairs_per_particle, p.wall_contacts_per_particle);
-      if (a.checksum) std::printf("pdrig state checksum at %d thread(s): %016llx\n", t, p.checksum);
+      if (a.checksum)
+        std::printf("pdrig state checksum at %d thread(s): %016llx (trajectory alone: %016llx)\n", t, p.checksum,
+                    p.trajectory_checksum);
       std::fflush(stdout);
       prate[k].push_back(p.psteps_per_s);
       if (!a.liggghts) continue;

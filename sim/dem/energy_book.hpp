@@ -3,7 +3,8 @@
 //   KE + elastic - (KE0 + elastic0) = wall_work + body_work - dissipated.
 // The force pass adds each contact's stored and dissipated energy and the work of walls
 // and body forces into the sums of its block of particles (BlockSums, written by the
-// thread owning the block); after each force evaluation thread 0 adds the blocks in
+// thread owning the block), and the update pass each particle's rolling dissipation and
+// the friction book's lever-torque part with the full-step spin (integrator.cpp); after each force evaluation thread 0 adds the blocks in
 // block order, so the totals have the same bits for any thread count.
 #include <vector>
 

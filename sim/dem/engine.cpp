@@ -18,6 +18,9 @@ Engine::Engine(MaterialTable materials, std::unique_ptr<ContactLaw> law, EngineO
     : materials_(std::move(materials)), law_(std::move(law)), opt_(options),
       z_(options.periodic_z, options.z_lo_m, options.z_hi_m) {
   if (!law_) throw std::invalid_argument("dem engine: no contact law");
+  for (int a = 0; a < materials_.size(); ++a)
+    for (int b = 0; b < materials_.size(); ++b)
+      if (materials_.has_pair(a, b) && materials_.pair(a, b).rolling_friction > 0) rolling_ = true;
   if (!(opt_.dt_s > 0)) throw std::invalid_argument("dem engine: dt_s = " + value_text(opt_.dt_s) + " s: must be > 0");
   if (!(opt_.skin_m >= 0))
     throw std::invalid_argument("dem engine: skin_m = " + value_text(opt_.skin_m) + " m: must be >= 0");
@@ -41,6 +44,7 @@ int Engine::add_particle(const ParticleState& p) {
   omega_.push_back(p.omega_rad_per_s);
   force_.push_back(Vec3::Zero());
   torque_.push_back(Vec3::Zero());
+  rolling_torque_.push_back(Vec3::Zero());
   body_build_.push_back(p.position_m);
   radius_.push_back(p.radius_m);
   mass_.push_back(mass);

@@ -288,6 +288,10 @@ class Engine {
 
   // Particles (structure of arrays).
   std::vector<Vec3> pos_, vel_, omega_, force_, torque_;
+  // The rolling torques each particle receives in the step (pairs and walls; part of
+  // torque_), for the rolling book; used only with rolling_ (some pair has mu_r > 0).
+  std::vector<Vec3> rolling_torque_;
+  bool rolling_ = false;
   std::vector<Vec3> body_build_;  // body-frame positions at the last list build
   std::vector<double> radius_, inv_mass_, inv_inertia_, mass_;
   std::vector<int> material_, id_;

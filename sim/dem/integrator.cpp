@@ -5,6 +5,21 @@
 // blocks of particles; (2) the partner shares gathered, wall and body forces, the kicks,
 // the drift and the list-displacement test; then the step's sums on thread 0 (threading
 // and bit-reproducibility: engine.hpp).
+// The torques' work in the energy book: a torque T of step n acts on the spin in both half
+// kicks, so its work over the step is T . w_n dt with w_n = (w_{n-1/2} + w_{n+1/2}) / 2, the
+// full-step spin after the closing half kick (exactly the change of the spin's kinetic
+// energy from w_{n-1/2} to w_{n+1/2}), not the half-step spin w_{n-1/2} the force
+// evaluation sees. It matters where the spin chatters: the constant rolling torque of a
+// pinned sphere flips its spin's sign every step, and with w_{n-1/2} the book added
+// |M_r| |w| dt per step for a torque that does about no work, and as much again through the
+// friction force's lever torque (its work on the chattering contact point). So: (1) each
+// particle sums the rolling torques M_r,i it receives (pairs: flush_batch and the partners'
+// rolling shares; walls: wall_forces, which books the wall's part +M_r . w_wall dt), and
+// the update pass books -M_r,i . w_i,n dt as rolling dissipation; (2) the contacts'
+// friction book takes the lever torques' work with w_{n-1/2} (the spin part of -F_t . v_t dt
+// is -T_lever . w_{n-1/2} dt), so the update pass adds -T_lever,i . (w_i,n - w_{n-1/2}) dt
+// to it, T_lever,i the particle's contact torques less M_r,i (the normal force has no
+// lever torque). Only the book changes: the trajectory's arithmetic is untouched.
 #include <algorithm>
 #include <atomic>
 
@@ -162,6 +177,8 @@ BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::
     force_[i] = Vec3::Zero();
     torque_[i] = Vec3::Zero();
   }
+  if (rolling_)
+    for (std::ptrdiff_t i = i_begin; i < i_end; ++i) rolling_torque_[i] = Vec3::Zero();
   BlockSums sums;
   int nb = 0;
   for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
@@ -190,6 +207,7 @@ BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::
       if (was & !touch) {
         hist[p] = ContactHistory{};
         share[slot[p]] = PairList::Share{Vec3::Zero(), Vec3::Zero()};
+        if (rolling_) pairs_.rolling_share[slot[p]] = Vec3::Zero();
       }
       if (nb == ContactBatch::kCap) {
         flush_batch(ctx, batch, nb, sums, contacts);
@@ -273,11 +291,17 @@ void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, Bl
     cs.e_el += batch.e_el[k];
     cs.d_n += batch.d_n[k];
     cs.d_f += batch.d_f[k];
-    cs.d_r += batch.d_r[k];
   }
   force[cur] = Vec3(fx, fy, fz);
   torque[cur] = Vec3(tx, ty, tz);
   contacts += nb;
+  if (!batch.any_rolling) return;  // no contact of the batch has rolling resistance
+  Vec3* const rolling = rolling_torque_.data();
+  Vec3* const rolling_share = pairs_.rolling_share.data();
+  for (int k = 0; k < nb; ++k) {
+    rolling[batch.owner[k]] += Vec3(batch.rx[k], batch.ry[k], batch.rz[k]);
+    rolling_share[slot[batch.pair[k]]] = Vec3(-batch.rx[k], -batch.ry[k], -batch.rz[k]);
+  }
 }
 
 // Body forces: gravity (turned into the frame) and, in a co-rotating frame, the
@@ -321,6 +345,11 @@ void Engine::update_block(const PassContext& ctx, const StepPlan& plan, std::ptr
     }
     force[i] = f;
     torque[i] = tq;
+    if (rolling_) {
+      Vec3 m_r = rolling_torque_[i];
+      for (int q = partner_offset[i]; q < partner_offset[i + 1]; ++q) m_r += pairs_.rolling_share[q];
+      rolling_torque_[i] = m_r;  // wall_forces adds the walls' below
+    }
     if (ctx.walls) {
       // A particle's wall slots are far apart in memory: fetch those a few particles on.
       constexpr std::ptrdiff_t kWallAhead = 4;
@@ -329,8 +358,18 @@ void Engine::update_block(const PassContext& ctx, const StepPlan& plan, std::ptr
       if (plan.collect_walls)
         for (int a = 0; a < wall_count_[i]; ++a) wall_book_.block(c).push_back(wall_load_entry(wall_slots_[i][a]));
     }
+    const Vec3 t_contact = torque[i];  // pairs and walls: lever torques and rolling
     add_body_forces(ctx, i, cs);
     if (plan.after == After::none) continue;
+    {  // the torques' work with the full-step spin (top of this file, (1) and (2))
+      const Vec3 dw = (0.5 * opt_.dt_s) * inv_inertia_[i] * torque[i];  // w_n - w_{n-1/2}
+      if (rolling_) {
+        cs.d_r -= rolling_torque_[i].dot(omega[i] + dw) * opt_.dt_s;
+        cs.d_f -= (t_contact - rolling_torque_[i]).dot(dw) * opt_.dt_s;
+      } else {
+        cs.d_f -= t_contact.dot(dw) * opt_.dt_s;
+      }
+    }
     // Velocity Verlet: the closing half kick of this step (plus the next opening one).
     vel[i] += plan.kick * inv_mass[i] * force[i];
     omega[i] += plan.kick * inv_inertia_[i] * torque[i];

@@ -25,7 +25,7 @@ void Engine::build_lists() {
   PairList old = std::move(pairs_);
   if (old.offset.size() != pos_.size() + 1) old = PairList{};
   pairs_ = PairList{};
-  pairs_.assemble(find_pairs(old), pos_.size());
+  pairs_.assemble(find_pairs(old), pos_.size(), rolling_);
   stats_.neighbour_pairs = static_cast<long long>(pairs_.size());
   find_wall_candidates();
   lists_valid_ = true;

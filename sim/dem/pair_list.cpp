@@ -14,7 +14,7 @@ ContactHistory PairList::history_of(std::size_t i, int partner) const {
   return it != e && *it == partner ? history[it - j.data()] : ContactHistory{};
 }
 
-void PairList::assemble(const std::vector<Part>& parts, std::size_t n) {
+void PairList::assemble(const std::vector<Part>& parts, std::size_t n, bool with_rolling) {
   offset.assign(n + 1, 0);
   j.clear();
   history.clear();
@@ -30,6 +30,7 @@ void PairList::assemble(const std::vector<Part>& parts, std::size_t n) {
   }
   assert(i == n);
   share.assign(total, Share{Vec3::Zero(), Vec3::Zero()});
+  rolling_share.assign(with_rolling ? total : 0, Vec3::Zero());
   active.assign(total, 1);
   // Partner (transpose) lists in increasing pair order: the fixed gather order.
   partner_offset.assign(n + 1, 0);

@@ -27,6 +27,9 @@ struct PairList {
   std::vector<ContactHistory> history;
   std::vector<unsigned char> active;  // in contact at the last force pass
   std::vector<Share> share;           // by slot (partner order)
+  // The rolling torque of each pair on its partner j [N m], by slot, zero when not in
+  // contact; empty unless assembled `with_rolling` (the engine's rolling book, integrator.cpp).
+  std::vector<Vec3> rolling_share;
   std::vector<int> slot;              // pair -> its slot
   std::vector<int> partner_offset, partner_pair;  // slots of partner j: [partner_offset[j], ...)
 
@@ -34,8 +37,8 @@ struct PairList {
   /// The history of pair (i, partner) in this list (partners sorted), or a fresh one.
   ContactHistory history_of(std::size_t i, int partner) const;
   /// The list of n particles from the threads' parts, in part order; every pair marked
-  /// active (the first force pass clears those not touching) and its share zero.
-  void assemble(const std::vector<Part>& parts, std::size_t n);
+  /// active (the first force pass clears those not touching) and its shares zero.
+  void assemble(const std::vector<Part>& parts, std::size_t n, bool with_rolling);
   /// Keeps the pairs with a history, renumbered by new_index (old index -> new), as a
   /// list sorted by owner and partner that serves only history_of() until assemble().
   void renumber(const std::vector<int>& new_index);

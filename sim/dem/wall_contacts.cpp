@@ -58,7 +58,7 @@ void Engine::wall_forces(std::size_t i, BlockSums& sums) {
   const int np = wall_count_[i];
   const PairConstants& pc = materials_.pair(material_[i], wall_material_);
   const Vec3 w_mesh(0, 0, mesh_omega_);
-  Vec3 f_sum = Vec3::Zero(), t_sum = Vec3::Zero();
+  Vec3 f_sum = Vec3::Zero(), t_sum = Vec3::Zero(), m_r_sum = Vec3::Zero();
   for (int a = 0; a < na; ++a) {
     const WallHit& h = hits[accepted[a]];
     WallSlot& slot = next[a];
@@ -87,11 +87,15 @@ void Engine::wall_forces(std::size_t i, BlockSums& sums) {
     sums.e_el += f.elastic_energy_j;
     sums.d_n += f.dissipated_normal_j;
     sums.d_f += f.dissipated_friction_j;
-    sums.d_r += f.dissipated_rolling_j;
+    // The rolling book's wall part, +M_r . w_wall dt; the update pass books -M_r . w_n dt
+    // with the particle's full-step spin w_n (integrator.cpp).
+    m_r_sum += f.rolling_torque_nm;
+    sums.d_r += f.rolling_torque_nm.dot(w_mesh) * opt_.dt_s;
     sums.w_wall += (f.force_n.dot(v_wall) + f.rolling_torque_nm.dot(w_mesh)) * opt_.dt_s;
   }
   force_[i] += f_sum;
   torque_[i] += t_sum;
+  if (rolling_) rolling_torque_[i] += m_r_sum;
   for (int a = 0; a < na; ++a) wall_slots_[i][a] = next[a];
   wall_count_[i] = static_cast<unsigned char>(na);
 }

@@ -7,8 +7,10 @@
 // inverse masses, velocities and spins of both bodies, the stored tangential spring and
 // its energy (updated in place), the pair's material constants (both as the PairConstants
 // and as arrays of its fields, for vector loads). Outputs: force on i, torque on i and on
-// j (contact lever plus rolling), stored elastic energy and the energies dissipated this
-// step. Capacity kCap (L1-resident: about 40 arrays of kCap).
+// j (contact lever plus rolling), the rolling torque on i alone (its work is booked by the
+// engine per particle; written only when any_rolling), stored elastic energy and the
+// normal and friction energies dissipated this step. Capacity kCap (L1-resident: about 40
+// arrays of kCap).
 #include "sim/dem/material.hpp"
 
 namespace pdrig::sim::dem {
@@ -27,7 +29,8 @@ struct ContactBatch {
   alignas(64) double e_star[kCap], g_star[kCap], beta[kCap], sq[kCap], mu[kCap], mu_r[kCap];
   alignas(64) double fx[kCap], fy[kCap], fz[kCap];
   alignas(64) double tix[kCap], tiy[kCap], tiz[kCap], tjx[kCap], tjy[kCap], tjz[kCap];
-  alignas(64) double e_el[kCap], d_n[kCap], d_f[kCap], d_r[kCap];
+  alignas(64) double rx[kCap], ry[kCap], rz[kCap];  // rolling torque on i (j: the negative)
+  alignas(64) double e_el[kCap], d_n[kCap], d_f[kCap];
 
   /// Contact k's material constants (the pointer and the arrays of its fields).
   void set_constants(int k, const PairConstants& pc) {

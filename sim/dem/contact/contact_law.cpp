@@ -39,7 +39,7 @@ void ContactLaw::evaluate_batch(ContactBatch& b, double dt_s) const {
     b.e_el[k] = f.elastic_energy_j;
     b.d_n[k] = f.dissipated_normal_j;
     b.d_f[k] = f.dissipated_friction_j;
-    b.d_r[k] = f.dissipated_rolling_j;
+    b.rx[k] = f.rolling_torque_nm.x(); b.ry[k] = f.rolling_torque_nm.y(); b.rz[k] = f.rolling_torque_nm.z();
   }
 }
 

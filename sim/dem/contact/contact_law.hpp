@@ -2,7 +2,8 @@
 // Contact-law extension point (STYLE.md "Adding a contact model"). A law turns the geometry
 // and relative motion of one contact into the force and rolling torque on body i, updates
 // the contact's history (tangential spring) and reports the energy it stores and dissipates
-// in this step, so the engine can close the energy balance. SI units throughout.
+// in this step, so the engine can close the energy balance (the rolling torque's
+// dissipation excepted: the engine books it per particle, ContactForce). SI units throughout.
 //
 // Conventions: n is the unit normal pointing from body j (or the wall) to body i;
 // v_rel is the velocity of i's material point at the contact minus j's; omega_rel is
@@ -39,12 +40,17 @@ struct ContactHistory {
 
 struct ContactForce {
   Vec3 force_n = Vec3::Zero();         // on i
-  Vec3 rolling_torque_nm = Vec3::Zero();  // on i (j receives the negative)
+  // On i (j receives the negative). Its work is not booked per contact: it acts on the spin
+  // in both half kicks of the step, so over the step it does M_r . w_n dt with w_n the
+  // full-step spin, which the force evaluation (at the half-step spin) does not know; the
+  // engine books -M_r . (w_i,n - w_j,n) dt per particle after the closing half kick, and
+  // moves the friction book's lever-torque work to the full-step spin likewise
+  // (integrator.cpp).
+  Vec3 rolling_torque_nm = Vec3::Zero();
   double normal_force_n = 0;           // signed normal component (incl. damping), + repulsive
   double elastic_energy_j = 0;         // stored now (normal + tangential spring)
   double dissipated_normal_j = 0;      // this step, by the normal dashpot
-  double dissipated_friction_j = 0;    // this step, tangential dashpot, Coulomb slip, stiffness change
-  double dissipated_rolling_j = 0;     // this step, rolling resistance
+  double dissipated_friction_j = 0;    // this step, tangential dashpot, Coulomb slip, stiffness change (v_rel as given)
 };
 
 class ContactLaw {

@@ -114,7 +114,7 @@ template <bool kRolling>
     ftz = slip ? sz : ftz;
 
     const double fx = f_n * nx + ftx, fy = f_n * ny + fty, fz = f_n * nz + ftz;
-    double rx = 0, ry = 0, rz = 0, d_r = 0;
+    double rx = 0, ry = 0, rz = 0;
     if constexpr (kRolling) {
       const double orx = wix - wjx, ory = wiy - wjy, orz = wiz - wjz;
       const double w_sq = orx * orx + ory * ory + orz * orz;
@@ -124,12 +124,12 @@ template <bool kRolling>
       rx = roll ? mx : 0.0;
       ry = roll ? my : 0.0;
       rz = roll ? mz : 0.0;
-      const double dr = -(rx * orx + ry * ory + rz * orz) * dt;
-      d_r = roll ? dr : 0.0;
+      b.rx[k] = rx;
+      b.ry[k] = ry;
+      b.rz[k] = rz;
     }
     b.d_f[k] = -((ftx * vtx + fty * vty + ftz * vtz) * dt) - (e_after - e_before);
     b.d_n[k] = c_n * v_n * v_n * dt;
-    b.d_r[k] = d_r;
     b.e_el[k] = e_after + (4.0 / 15.0) * s_n * d * d;
     b.fx[k] = fx;
     b.fy[k] = fy;

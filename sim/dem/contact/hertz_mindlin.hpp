@@ -22,7 +22,7 @@ struct HmInput {
 /// Results as ContactForce, on body i.
 struct HmOutput {
   P3 force_n, rolling_torque_nm;
-  double normal_force_n, elastic_energy_j, dissipated_normal_j, dissipated_friction_j, dissipated_rolling_j;
+  double normal_force_n, elastic_energy_j, dissipated_normal_j, dissipated_friction_j;
 };
 
 /// Hertz-Mindlin normal force with the tangential law and rolling resistance of
@@ -41,12 +41,11 @@ struct HmOutput {
   const double f_n = (2.0 / 3.0) * s_n * d - c_n * v_n;
   const P3 v_t = in.v_rel - v_n * n;
   const TangentialForce t = tangential_force(n, v_t, f_n, s_t, c_t, p.sliding_friction, h, dt_s);
-  const RollingTorque r = rolling_torque(in.omega_rel, p.rolling_friction, in.r_star_m, f_n, dt_s);
+  const P3 m_r = rolling_torque(in.omega_rel, p.rolling_friction, in.r_star_m, f_n);
   HmOutput out;
   out.force_n = f_n * n + t.force_n;
   out.normal_force_n = f_n;
-  out.rolling_torque_nm = r.torque_nm;
-  out.dissipated_rolling_j = r.dissipated_j;
+  out.rolling_torque_nm = m_r;
   out.dissipated_friction_j = t.dissipated_friction_j;
   out.dissipated_normal_j = c_n * v_n * v_n * dt_s;
   out.elastic_energy_j = h.tangential_energy_j + (4.0 / 15.0) * s_n * d * d;
@@ -89,7 +88,6 @@ inline ContactForce hertz_mindlin_force(const ContactGeometry& g, ContactHistory
   f.elastic_energy_j = o.elastic_energy_j;
   f.dissipated_normal_j = o.dissipated_normal_j;
   f.dissipated_friction_j = o.dissipated_friction_j;
-  f.dissipated_rolling_j = o.dissipated_rolling_j;
   return f;
 }
 

@@ -100,7 +100,7 @@ void hm_batch_simd_body(ContactBatch& b, double dt_s) {
     ftz = xsimd::select(slip, sz, ftz);
 
     const V fx = f_n * nx + ftx, fy = f_n * ny + fty, fz = f_n * nz + ftz;
-    V rx = zero, ry = zero, rz = zero, d_r = zero;
+    V rx = zero, ry = zero, rz = zero;
     if constexpr (kRolling) {
       const V orx = wix - wjx, ory = wiy - wjy, orz = wiz - wjz;
       const V w_sq = orx * orx + ory * ory + orz * orz;
@@ -110,11 +110,12 @@ void hm_batch_simd_body(ContactBatch& b, double dt_s) {
       rx = xsimd::select(roll, m * orx, zero);
       ry = xsimd::select(roll, m * ory, zero);
       rz = xsimd::select(roll, m * orz, zero);
-      d_r = xsimd::select(roll, -(rx * orx + ry * ory + rz * orz) * dt, zero);
+      out(b.rx, rx);
+      out(b.ry, ry);
+      out(b.rz, rz);
     }
     out(b.d_f, -((ftx * vtx + fty * vty + ftz * vtz) * dt) - (e_after - e_before));
     out(b.d_n, c_n * v_n * v_n * dt);
-    out(b.d_r, d_r);
     out(b.e_el, e_after + four_15ths * s_n * d * d);
     out(b.fx, fx);
     out(b.fy, fy);

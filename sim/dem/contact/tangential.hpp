@@ -86,31 +86,24 @@ struct TangentialForce {
   return {f_t, -(dot(f_t, v_t) * dt_s) - (e_after - e_before)};
 }
 
-struct RollingTorque {
-  P3 torque_nm;              // on body i (j receives the negative)
-  double dissipated_j;       // this step
-};
-
-/// Constant directional rolling resistance M_r = -mu_r R* |F_n| w_rel/|w_rel|; none
-/// below |w_rel| = 1e-12 rad/s or for mu_r = 0.
-[[gnu::always_inline]] inline RollingTorque rolling_torque(P3 omega_rel, double mu_r, double r_star_m,
-                                                           double f_normal_n, double dt_s) {
-  RollingTorque out{{0, 0, 0}, 0};
+/// Constant directional rolling resistance M_r = -mu_r R* |F_n| w_rel/|w_rel| on body i
+/// (j receives the negative); none below |w_rel| = 1e-12 rad/s or for mu_r = 0. Its
+/// dissipation is not a contact's: the engine books it per particle with the full-step
+/// spin (contact_law.hpp, ContactForce::rolling_torque_nm).
+[[gnu::always_inline]] inline P3 rolling_torque(P3 omega_rel, double mu_r, double r_star_m, double f_normal_n) {
   if (mu_r > 0) {
     const double w_sq = dot(omega_rel, omega_rel);
-    if (w_sq > 1e-24) {  // |w_rel| > 1e-12 rad/s
-      out.torque_nm = (-(mu_r * r_star_m * std::abs(f_normal_n) / std::sqrt(w_sq))) * omega_rel;
-      out.dissipated_j = -dot(out.torque_nm, omega_rel) * dt_s;
-    }
+    if (w_sq > 1e-24)  // |w_rel| > 1e-12 rad/s
+      return (-(mu_r * r_star_m * std::abs(f_normal_n) / std::sqrt(w_sq))) * omega_rel;
   }
-  return out;
+  return {0, 0, 0};
 }
 
 /// The tangential law and the rolling resistance on the interface's types, for laws that
 /// compute their normal force in Eigen: `v_n` = v_rel . n, `f_normal_n` incl. damping.
 /// Returns the force (normal + tangential), the rolling torque, the spring's stored
-/// energy as elastic_energy_j and the friction and rolling dissipation; the caller adds
-/// its normal energies.
+/// energy as elastic_energy_j and the friction dissipation; the caller adds its normal
+/// energies.
 inline ContactForce tangential_and_rolling(const ContactGeometry& g, ContactHistory& h, double dt_s,
                                            double f_normal_n, double v_n, double s_t, double c_t) {
   const P3 n = p3(g.normal);
@@ -119,13 +112,11 @@ inline ContactForce tangential_and_rolling(const ContactGeometry& g, ContactHist
   const TangentialForce t = tangential_force(n, v_t, f_normal_n, s_t, c_t, g.pair->sliding_friction, s, dt_s);
   h.tangential_m = vec3(s.tangential_m);
   h.tangential_energy_j = s.tangential_energy_j;
-  const RollingTorque r = rolling_torque(p3(g.omega_rel_rad_per_s), g.pair->rolling_friction, g.r_star_m,
-                                         f_normal_n, dt_s);
+  const P3 m_r = rolling_torque(p3(g.omega_rel_rad_per_s), g.pair->rolling_friction, g.r_star_m, f_normal_n);
   ContactForce out;
   out.force_n = vec3(f_normal_n * n + t.force_n);
   out.normal_force_n = f_normal_n;
-  out.rolling_torque_nm = vec3(r.torque_nm);
-  out.dissipated_rolling_j = r.dissipated_j;
+  out.rolling_torque_nm = vec3(m_r);
   out.dissipated_friction_j = t.dissipated_friction_j;
   out.elastic_energy_j = s.tangential_energy_j;
   return out;

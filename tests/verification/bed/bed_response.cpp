@@ -52,8 +52,9 @@ struct OneSphere {
 
 // One sphere at rest on the middle of a wall facet, in a short closed cavity whose axis is
 // turned so that the facet's centre lies on the radial line (the facet between the mesh
-// vertices at 0 and 2 pi / segments has its centre at pi / segments).
-OneSphere one_sphere(double scale, double rpm) {
+// vertices at 0 and 2 pi / segments has its centre at pi / segments); `extra`: further --set
+// overrides.
+OneSphere one_sphere(double scale, double rpm, std::vector<std::string> extra = {}) {
   const double phi = kPi / kSegments;
   const double w = rpm * 2 * kPi / 60;
   const double m = kRho * 4.0 / 3.0 * kPi * std::pow(kRadius, 3);
@@ -75,7 +76,7 @@ OneSphere one_sphere(double scale, double rpm) {
     std::snprintf(t, sizeof t, "%.17g", v);
     return std::string(t);
   };
-  const std::vector<std::string> set = {
+  std::vector<std::string> set = {
       "damper.periodic_z_m=null",
       "damper.walls.length_m=0.01",
       "damper.walls.caps=true",
@@ -90,6 +91,7 @@ OneSphere one_sphere(double scale, double rpm) {
       "output.sample_rate_hz=12800",
       "output.warmup_revolutions=1",
       "runs.filling_rates=[0]"};
+  set.insert(set.end(), extra.begin(), extra.end());
   return {load_sim_case(kQuick, set), m, rho, std::sqrt(k / m) / (2 * kPi)};
 }
 
@@ -160,20 +162,33 @@ TEST(BedResponse, a_frozen_bed_has_the_bed_mass_at_every_frequency) {
   }
 }
 
-TEST(BedResponse, the_energy_balance_of_a_shaken_bed_closes_to_first_order_in_the_time_step) {
-  // A small bed (3 % of the quick case's slice, 99 spheres, E/1000) at 1000 rpm after one
-  // revolution of settling, shaken radially and tangentially at 20 m/s^2 RMS, at 0.04 T_R and
-  // at half of it (at the case's 0.2 T_R the residual is 7.6 %, at 0.1 T_R 3.7 %: first
-  // order, but a tangential slip event that happens at one step and not at the other then
-  // changes the trajectory, and the pair no longer measures the step's error alone). The engine's energy book is first order in dt (its
-  // dissipation and work sums take each step's velocity at one instant), so the residual must
-  // halve with the step (ratio 1.5-2.5), and its Richardson extrapolation to dt -> 0,
-  // 2 r(dt/2) - r(dt), must be within 1 % of the dissipated energy. Without rolling
-  // resistance: with it the constant torque of a pinned sphere flips sign every step, and the
-  // book counts |M_r| |w| dt each time (docs/bed-response.md, "Energy balance"), which is also
-  // first order but not yet in its asymptotic range at these steps.
-  const std::vector<std::string> base = {"output.warmup_revolutions=1", "damper.interactions.0.rolling_friction=0",
-                                         "damper.interactions.1.rolling_friction=0"};
+namespace {
+
+// A small bed (3 % of the quick case's slice, 99 spheres, E/1000) at 1000 rpm after one
+// revolution of settling, shaken radially and tangentially at 20 m/s^2 RMS, at a step and
+// at half of it. The engine's energy book is first order in dt (its dissipation and work
+// sums take the forces' work with each step's velocity at one instant), so the residual
+// must halve with the step (ratio 1.5-2.5), and its Richardson extrapolation to dt -> 0,
+// 2 r(dt/2) - r(dt), must be within 1 % of the dissipated energy.
+// `rolling` false: without rolling resistance, at 0.04 and 0.02 T_R (at the case's 0.2 T_R
+// the residual is 7 %, at 0.1 T_R 3.7 %: first order, but a tangential slip event that
+// happens at one step and not at the other then changes the trajectory, and the pair no
+// longer measures the step's error alone).
+// `rolling` true: the quick case's rolling resistance (mu_r = 0.01), at 0.1 and 0.05 T_R
+// (residual radial -2.5 / -1.3 %, tangential -4.5 / -2.1 %; at 0.04 / 0.02 T_R it is about
+// 1 % and no longer halves). The constant rolling torque of a pinned sphere flips its spin
+// every step; the book takes the torques' work with the full-step spin (integrator.cpp,
+// docs/bed-response.md "Energy balance"). With the half-step spin it overstated the
+// dissipation, and this test failed: extrapolation -1.6 % radial, +5.1 % tangential
+// (residual -32 / -17 % and -25 / -10 %); with the rolling torque's work alone moved to
+// the full-step spin +1.5 % and +1.4 %.
+void expect_balance_closes_to_first_order(bool rolling) {
+  std::vector<std::string> base = {"output.warmup_revolutions=1"};
+  if (!rolling) {
+    base.push_back("damper.interactions.0.rolling_friction=0");
+    base.push_back("damper.interactions.1.rolling_friction=0");
+  }
+  const char* fractions[2] = {rolling ? "0.1" : "0.04", rolling ? "0.05" : "0.02"};
   auto o = shaken(1000, 50, 3000, 0.04);
   o.filling_rate = 0.03;
   o.level_m_per_s2 = 20;
@@ -182,25 +197,75 @@ TEST(BedResponse, the_energy_balance_of_a_shaken_bed_closes_to_first_order_in_th
     double residual[2];
     for (int h = 0; h < 2; ++h) {
       auto set = base;
-      set.push_back(std::string("damper.time_step.rayleigh_fraction=") + (h == 0 ? "0.04" : "0.02"));
+      set.push_back(std::string("damper.time_step.rayleigh_fraction=") + fractions[h]);
       const auto r = bed::run_bed_response(load_sim_case(kQuick, set), o);
       ASSERT_GT(r.energy.dissipated_j, 0);
+      if (rolling)
+        ASSERT_GT(r.energy.dissipated_rolling_j, 0.05 * r.energy.dissipated_j);
+      else
+        ASSERT_EQ(r.energy.dissipated_rolling_j, 0);
       residual[h] = r.energy.residual_fraction();
       SCOPED_TRACE(bed::direction_name(dir));
       // The walls' work closes the balance (the terms are of the same order: leaving out
       // the centrifugal potential or the elastic energy would not).
       EXPECT_GT(std::abs(r.energy.centrifugal_potential_change_j), 0.1 * r.energy.dissipated_j);
-      std::printf("%s, dt %.3g s: walls %.4g J, gravity %.3g J, dissipated %.4g J, kinetic %.3g J, elastic %.3g J, "
-                  "centrifugal %.3g J, residual %.3g %%\n",
+      std::printf("%s, dt %.3g s: walls %.4g J, gravity %.3g J, dissipated %.4g J (rolling %.3g J), kinetic %.3g J, "
+                  "elastic %.3g J, centrifugal %.3g J, residual %.3g %%\n",
                   bed::direction_name(dir), r.dt_s, r.energy.wall_work_j, r.energy.gravity_work_j, r.energy.dissipated_j,
-                  r.energy.kinetic_change_j, r.energy.elastic_change_j, r.energy.centrifugal_potential_change_j,
-                  100 * residual[h]);
+                  r.energy.dissipated_rolling_j, r.energy.kinetic_change_j, r.energy.elastic_change_j,
+                  r.energy.centrifugal_potential_change_j, 100 * residual[h]);
     }
     const double ratio = residual[0] / residual[1];
     EXPECT_GT(ratio, 1.5) << bed::direction_name(dir);
     EXPECT_LT(ratio, 2.5) << bed::direction_name(dir);
     EXPECT_LT(std::abs(2 * residual[1] - residual[0]), 0.01) << bed::direction_name(dir);
   }
+}
+
+}  // namespace
+
+TEST(BedResponse, the_energy_balance_of_a_shaken_bed_closes_to_first_order_in_the_time_step) {
+  expect_balance_closes_to_first_order(false);
+}
+
+TEST(BedResponse, the_energy_balance_with_rolling_resistance_closes_to_first_order_in_the_time_step) {
+  expect_balance_closes_to_first_order(true);
+}
+
+// One sphere pinned on the wall by the centrifugal field (the resonance test's set-up at
+// E/1000, with the quick case's rolling resistance mu_r = 0.01 on its wall contact),
+// shaken radially at 1 m/s^2 RMS, far below lift-off: it hardly rolls, so the walls' work
+// goes into the contact's dashpot and the book must equal it. The book is first order in
+// dt through the dashpot (without rolling resistance its residual is -6.6 % at 0.2 T_R), so
+// at 0.1 and 0.05 T_R the residual must halve (ratio 1.5-2.5) and extrapolate to within
+// 1 % of the dissipated energy, and at 0.05 T_R the book must lie within 4 % of the walls'
+// work (twice the dashpot's first-order error there). With the torques' work at the
+// half-step spin (which flips sign each step while the sphere is pinned) the book said 1.7
+// times the walls' work at 0.2 T_R even with the rolling torque's own work at the full-step
+// spin: the friction force's lever torque on the chattering spin (integrator.cpp).
+TEST(BedResponse, one_sphere_pinned_on_the_wall_with_rolling_resistance_books_the_walls_work) {
+  double residual[2];
+  const char* fractions[2] = {"0.1", "0.05"};
+  for (int h = 0; h < 2; ++h) {
+    const OneSphere s = one_sphere(1e-3, 1000, {std::string("damper.time_step.rayleigh_fraction=") + fractions[h]});
+    const auto r = bed::run_bed_response(s.c, shaken(1000, 100, 5000, 0.08));
+    ASSERT_EQ(r.particles, 1);
+    std::printf("%s T_R: walls %.4g J, dissipated %.4g J (normal %.3g, friction %.3g, rolling %.3g), kinetic %.3g J, "
+                "elastic %.3g J, centrifugal %.3g J, residual %.3g %%\n",
+                fractions[h], r.energy.wall_work_j, r.energy.dissipated_j, r.energy.dissipated_normal_j,
+                r.energy.dissipated_friction_j, r.energy.dissipated_rolling_j, r.energy.kinetic_change_j,
+                r.energy.elastic_change_j, r.energy.centrifugal_potential_change_j, 100 * r.energy.residual_fraction());
+    ASSERT_GT(r.energy.wall_work_j, 0);
+    ASSERT_NE(r.energy.dissipated_rolling_j, 0);  // the rolling torque acts
+    residual[h] = r.energy.residual_fraction();
+    if (h == 1) {
+      EXPECT_NEAR(r.energy.dissipated_j, r.energy.wall_work_j, 0.04 * r.energy.wall_work_j);
+    }
+  }
+  const double ratio = residual[0] / residual[1];
+  EXPECT_GT(ratio, 1.5);
+  EXPECT_LT(ratio, 2.5);
+  EXPECT_LT(std::abs(2 * residual[1] - residual[0]), 0.01);
 }
 
 TEST(BedResponse, bad_options_name_the_option_and_the_value) {

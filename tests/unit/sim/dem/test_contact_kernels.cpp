@@ -158,7 +158,10 @@ void expect_batch_has_the_bits_of_evaluate(const ContactLaw& cl, BatchEval batch
     EXPECT_EQ(b.e_el[k], f.elastic_energy_j);
     EXPECT_EQ(b.d_n[k], f.dissipated_normal_j);
     EXPECT_EQ(b.d_f[k], f.dissipated_friction_j);
-    EXPECT_EQ(b.d_r[k], f.dissipated_rolling_j);
+    if (rolling) {  // the rolling torque alone (the engine's rolling book); written only then
+      EXPECT_EQ(b.rx[k], f.rolling_torque_nm.x()); EXPECT_EQ(b.ry[k], f.rolling_torque_nm.y());
+      EXPECT_EQ(b.rz[k], f.rolling_torque_nm.z());
+    }
   }
   EXPECT_GT(slips, 5);             // both branches of the Coulomb test are exercised
   EXPECT_LT(slips, b.n - 5);
