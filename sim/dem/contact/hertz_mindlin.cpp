@@ -6,8 +6,9 @@
 // No tensile cut-off of the damped normal force (LIGGGHTS default). The scalar arithmetic
 // is hertz_mindlin.hpp (normal part) and tangential.hpp (the tangential law); the batched
 // kernels repeat it without branches, the reference loop below in plain C++ and
-// hertz_mindlin_simd.hpp in explicit SIMD (AVX2, AVX-512F), one of them picked at run time
-// (hm_target_chosen); each is tested against the scalar law bit for bit.
+// hertz_mindlin_simd.hpp in explicit SIMD (AVX2, AVX-512F; x86-64 builds only, where the
+// build defines PDRIG_DEM_SIMD_X86_64), one of them picked at run time (hm_target_chosen);
+// each is tested against the scalar law bit for bit.
 #include "sim/dem/contact/hertz_mindlin.hpp"
 
 #include <cstdlib>
@@ -157,11 +158,21 @@ const char* hm_target_name(HmTarget t) {
   return "?";
 }
 
+// The SIMD targets exist in x86-64 builds only (sim/dem/CMakeLists.txt, PDRIG_DEM_SIMD).
+bool hm_target_built(HmTarget t) {
+#if defined(PDRIG_DEM_SIMD_X86_64)
+  (void)t;
+  return true;
+#else
+  return t == HmTarget::reference;
+#endif
+}
+
 // GCC's CPU test also checks that the operating system saves the vector registers (XGETBV).
 bool hm_target_supported(HmTarget t) {
   switch (t) {
     case HmTarget::reference: return true;
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(PDRIG_DEM_SIMD_X86_64) && defined(__GNUC__)
     case HmTarget::avx2: return __builtin_cpu_supports("avx2");
     case HmTarget::avx512: return __builtin_cpu_supports("avx512f");
 #else
@@ -180,6 +191,9 @@ HmTarget hm_target_chosen() {
   }
   for (HmTarget t : kAll)
     if (std::strcmp(env, hm_target_name(t)) == 0) {
+      if (!hm_target_built(t))
+        throw std::runtime_error(std::string("PDRIG_DEM_KERNEL = ") + env +
+                                 ": not in this build (built without the x86-64 SIMD kernels, PDRIG_DEM_SIMD OFF)");
       if (!hm_target_supported(t))
         throw std::runtime_error(std::string("PDRIG_DEM_KERNEL = ") + env + ": this CPU lacks its instructions");
       return t;
@@ -189,8 +203,13 @@ HmTarget hm_target_chosen() {
 
 void hertz_mindlin_batch(ContactBatch& b, double dt_s, HmTarget target) {
   switch (target) {
+#if defined(PDRIG_DEM_SIMD_X86_64)
     case HmTarget::avx512: hertz_mindlin_batch_avx512(b, dt_s); return;
     case HmTarget::avx2: hertz_mindlin_batch_avx2(b, dt_s); return;
+#else
+    case HmTarget::avx512:
+    case HmTarget::avx2: break;  // not built: never supported, so never chosen
+#endif
     case HmTarget::reference: break;
   }
   if (b.any_rolling)

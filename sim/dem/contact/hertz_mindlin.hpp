@@ -58,7 +58,11 @@ struct HmOutput {
 /// All give each contact the bits of the scalar law (tested).
 enum class HmTarget { reference, avx2, avx512 };
 const char* hm_target_name(HmTarget t);
-/// Whether this CPU (and its operating system) runs the target's instructions.
+/// Whether this build has the target: the SIMD ones are built for x86-64 only
+/// (sim/dem/CMakeLists.txt, PDRIG_DEM_SIMD); `reference` always.
+bool hm_target_built(HmTarget t);
+/// Whether this build has the target and this CPU (and its operating system) runs its
+/// instructions.
 bool hm_target_supported(HmTarget t);
 /// The widest supported target, or the one the environment variable PDRIG_DEM_KERNEL names
 /// (`reference`, `avx2`, `avx512`: for comparisons; throws naming the value if it is
@@ -71,8 +75,8 @@ HmTarget hm_target_chosen();
 /// (vector lanes round like scalars; no contraction into FMA: the library builds with
 /// -ffp-contract=off). `target` must be supported.
 void hertz_mindlin_batch(ContactBatch& b, double dt_s, HmTarget target);
-void hertz_mindlin_batch_avx2(ContactBatch& b, double dt_s);    // hertz_mindlin_avx2.cpp
-void hertz_mindlin_batch_avx512(ContactBatch& b, double dt_s);  // hertz_mindlin_avx512.cpp
+void hertz_mindlin_batch_avx2(ContactBatch& b, double dt_s);    // hertz_mindlin_avx2.cpp (x86-64 builds)
+void hertz_mindlin_batch_avx512(ContactBatch& b, double dt_s);  // hertz_mindlin_avx512.cpp (x86-64 builds)
 
 /// The kernel on the law interface's types.
 inline ContactForce hertz_mindlin_force(const ContactGeometry& g, ContactHistory& h, double dt_s) {

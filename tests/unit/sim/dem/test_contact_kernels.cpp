@@ -177,7 +177,7 @@ TEST(DemContactLaws, every_simd_target_of_the_batched_kernel_has_the_bits_of_the
   for (HmTarget t : {HmTarget::reference, HmTarget::avx2, HmTarget::avx512}) {
     SCOPED_TRACE(hm_target_name(t));
     if (!hm_target_supported(t)) {
-      std::printf("this CPU lacks %s: not tested\n", hm_target_name(t));
+      std::printf("%s %s: not tested\n", hm_target_built(t) ? "this CPU lacks" : "this build has no", hm_target_name(t));
       continue;
     }
     const BatchEval run = [t](ContactBatch& b, double dt) { hertz_mindlin_batch(b, dt, t); };
