@@ -132,6 +132,11 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
   objective["noise_floor"] = r.has_floor ? nlohmann::json(r.floor.value) : nlohmann::json();
   objective["ratio"] = r.has_floor ? number_or_null(r.verdict.ratio) : nlohmann::json();
   objective["threshold"] = r.has_floor ? number_or_null(r.verdict.threshold) : nlohmann::json();
+  // The noise added to the simulated PSD (docs/calibrate.md, "Noise model"): the estimate
+  // needs the floor's split of the record; without a floor the decile is used.
+  objective["noise_model"] = !p.objective.add_noise_floor                     ? "none"
+                             : p.objective.estimated_noise && r.has_floor ? "estimated"
+                                                                          : "decile";
   return {{"parameters", params},
           {"objective", objective},
           {"verdict", verdict_key(r)},

@@ -96,6 +96,10 @@ compare::ObjectiveOptions objective_options(const po::variables_map& vm) {
   o.dynamic_range_db = vm["dynamic-range-db"].as<double>();
   o.noise_margin_db = vm["noise-margin-db"].as<double>();
   o.add_noise_floor = !vm["no-noise-floor"].as<bool>();
+  const std::string model = vm["noise-model"].as<std::string>();
+  if (model != "estimated" && model != "decile")
+    throw config::ConfigError("--noise-model " + model + ": expected estimated or decile");
+  o.estimated_noise = model == "estimated";
   if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
   return o;
 }
@@ -132,6 +136,10 @@ po::options_description calibrate_options() {
      "and this far above the measured noise floor (lowest decile of the band) [dB]")
     ("no-noise-floor", po::bool_switch(),
      "compare the simulated PSD as it is, not plus the measured noise floor (the lowest decile of the band)")
+    ("noise-model", po::value<std::string>()->default_value("estimated"),
+     "the noise added to the simulated PSD: estimated (the measurement's noise PSD from its record's quarters, "
+     "as the noise floor estimates it; the decile where a run is too short to split) or decile (the band's "
+     "lowest decile, biased high on a response that fills the band)")
     ("global-evaluations", po::value<int>()->default_value(0),
      "global stage budget (0: sobol 2^ceil(log2(16 n)), others 15 (n+1); -1: skip)")
     ("local-evaluations", po::value<int>()->default_value(0), "local stage budget per start (0: 15 (n+1); -1: skip)")
@@ -248,6 +256,7 @@ int run_calibrate(int argc, char** argv) {
     std::snprintf(b, sizeof b, "noise floor of the objective %.4g dB^2 (%.0f degrees of freedom)", floor->value,
                   floor->dof);
     say(b);
+    ev.set_objective_noise_psd(compare::with_estimated_noise(p.objective, *floor).noise_psd);
   } catch (const config::ConfigError& e) {
     say(std::string("WARNING: no noise floor, so no verdict: ") + e.what());
   }

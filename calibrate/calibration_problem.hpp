@@ -65,6 +65,11 @@ class CalibrationEvaluator {
   virtual std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& candidates);
   /// Restricts the objective to these axes (for every later evaluation).
   void set_objective_axes(std::vector<std::string> axes) { p_.objective.axes = std::move(axes); }
+  /// The noise model's N per (measured run, axis) (compare::ObjectiveOptions::noise_psd),
+  /// for every later evaluation.
+  void set_objective_noise_psd(std::map<std::pair<std::string, std::string>, double> n) {
+    p_.objective.noise_psd = std::move(n);
+  }
   /// Candidates evaluated so far.
   std::size_t evaluations() const { return count_; }
 

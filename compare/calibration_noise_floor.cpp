@@ -226,16 +226,40 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       out.decile_psd = lv.noise_psd;
       const double n = noise_from_segments(p_band, pa_band, pb_band, v_ab, v_whole, lv.noise_psd, trim);
       out.noise_psd = n;
+      std::vector<double> resp_n(p_band.size());
+      for (std::size_t k = 0; k < p_band.size(); ++k) resp_n[k] = response_psd(p_band[k], n, v_whole);
+      // The degrees of freedom of N's estimate and of the floor: N's estimate is a mean of
+      // the band's q_k / N ~ chi2_1 (relative variance 2 / n_eff), so the floor's relative variance is e^2 2 / n_eff and
+      // dof = 2 / that = n_eff / e^2 (at most n_eff: the replicas' model is not exact either),
+      // n_eff = n (1 - rho) / (1 + rho) the bins made effectively independent (rho the lag-1
+      // autocorrelation of q_k: neighbouring bins share window leakage).
+      std::vector<double> q(p_band.size());
+      for (std::size_t k = 0; k < p_band.size(); ++k) {
+        const double d = pa_band[k] - pb_band[k];
+        q[k] = d * d / (v_ab * (2 * resp_n[k] + n));
+      }
+      double mean = 0;
+      for (double x : q) mean += x;
+      mean /= std::max<double>(1.0, static_cast<double>(q.size()));
+      double num = 0, den = 0;
+      for (std::size_t k = 0; k < q.size(); ++k) {
+        den += (q[k] - mean) * (q[k] - mean);
+        if (k + 1 < q.size()) num += (q[k] - mean) * (q[k + 1] - mean);
+      }
+      const double rho = den > 0 ? std::clamp(num / den, 0.0, 0.95) : 0.0;
+      out.noise_dof = std::max(1.0, static_cast<double>(q.size()) * (1 - rho) / (1 + rho));
       // A perfect model's objective, by simulation of what the noise does to the Welch
       // estimate: the response's PSD P_r (response_psd), replicas P* = (N / (2 K)) X with
       // X non-central chi-square (2 K degrees of freedom, non-centrality 2 K P_r / N), K =
       // 1 / v(K_whole) the whole record's effective segments (a line of power P_r plus
       // complex Gaussian noise of power N per segment, averaged over K segments); each
       // replica scored as the objective scores a simulation P_r against a measurement
-      // P* (its own decile N*, floor and the added N*), and the RMS term with the mean
+      // P* (its own decile N* and floor; the added noise the objective's: a draw of the
+      // estimate of N, or N* with the decile noise model), and the RMS term with the mean
       // square ms* = ms_r + s2 + sqrt((4 ms_r s2 + 2 s2^2) / frames) z (s2 = N fs / 2 the
       // noise's power, ms_r = max(rms_m^2 - s2, 0)). The mean over the replicas is the floor.
       const std::uint64_t seed = 0x9e3779b97f4a7c15ULL ^ (nf.groups.size() + 1);
+      const double estimate_sd = std::sqrt(2 / out.noise_dof);
       auto replicas_mean = [&](double noise) {
         boost::random::mt19937_64 rng(seed);  // the same draws at every N (common random numbers)
         boost::random::normal_distribution<double> z;
@@ -254,7 +278,12 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
             star[k] = noise / (2 * k_eff) * (central(rng) + shift * shift);
           }
           const BandLevels ls = band_levels(star, o);
-          const double added = o.add_noise_floor ? ls.noise_psd : 0.0;
+          // The objective's noise model: with the estimated one, `pdrig calibrate` adds an
+          // estimate of N, n, whatever the replica's own noise; the estimate has a relative
+          // standard deviation sqrt(2 / n_eff), and its error costs the RMS term (a perfect
+          // model pays it too), so each replica adds a draw of it. Else the replica's decile.
+          const double drawn = n * std::max(0.0, 1 + estimate_sd * z(rng));
+          const double added = !o.add_noise_floor ? 0.0 : o.estimated_noise ? drawn : ls.noise_psd;
           double spec = 0;
           for (std::size_t k = 0; k < p_band.size(); ++k) {
             const double d = 10 * std::log10(std::max(resp[k] + added, ls.floor) / std::max(star[k], ls.floor));
@@ -271,30 +300,10 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       };
       out.floor = replicas_mean(n);
       // How the floor scales with N: its elasticity e = d ln floor / d ln N (the scatter
-      // goes as N, the noise model's bias as (N_decile - N)^2), by the replicas at 1.1 N.
+      // goes as N, the noise model's bias as (N_added - N)^2), by the replicas at 1.1 N
+      // (with the estimated noise model, the objective still adds the estimate: an error
+      // of the estimate shows as that bias).
       const double elasticity = out.floor > 0 ? std::log(replicas_mean(1.1 * n) / out.floor) / std::log(1.1) : 1.0;
-      std::vector<double> resp(p_band.size());
-      for (std::size_t k = 0; k < p_band.size(); ++k) resp[k] = response_psd(p_band[k], n, v_whole);
-      // Its degrees of freedom: N's estimate is a mean of the band's q_k / N ~ chi2_1
-      // (relative variance 2 / n_eff), so the floor's relative variance is e^2 2 / n_eff and
-      // dof = 2 / that = n_eff / e^2 (at most n_eff: the replicas' model is not exact either),
-      // n_eff = n (1 - rho) / (1 + rho) the bins made effectively independent (rho the lag-1
-      // autocorrelation of q_k: neighbouring bins share window leakage).
-      std::vector<double> q(p_band.size());
-      for (std::size_t k = 0; k < p_band.size(); ++k) {
-        const double d = pa_band[k] - pb_band[k];
-        q[k] = d * d / (v_ab * (2 * resp[k] + n));
-      }
-      double mean = 0;
-      for (double x : q) mean += x;
-      mean /= std::max<double>(1.0, static_cast<double>(q.size()));
-      double num = 0, den = 0;
-      for (std::size_t k = 0; k < q.size(); ++k) {
-        den += (q[k] - mean) * (q[k] - mean);
-        if (k + 1 < q.size()) num += (q[k] - mean) * (q[k + 1] - mean);
-      }
-      const double rho = den > 0 ? std::clamp(num / den, 0.0, 0.95) : 0.0;
-      out.noise_dof = std::max(1.0, static_cast<double>(q.size()) * (1 - rho) / (1 + rho));
       out.dof = out.noise_dof / std::max(1.0, elasticity * elasticity);
       nf.value += out.floor;
       nf.dof += out.dof;
@@ -303,6 +312,12 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
   }
   if (!nf.groups.empty()) nf.value /= static_cast<double>(nf.groups.size());
   return nf;
+}
+
+ObjectiveOptions with_estimated_noise(ObjectiveOptions o, const NoiseFloor& floor) {
+  if (!o.estimated_noise || !o.add_noise_floor) return o;
+  for (const NoiseFloorGroup& g : floor.groups) o.noise_psd[{g.measured_run, g.axis}] = g.noise_psd;
+  return o;
 }
 
 }  // namespace pdrig::compare

@@ -66,6 +66,12 @@ double objective_dof(const ObjectiveValue& v, std::size_t first = 0, std::size_t
 NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config::AnalysisConfig& cfg,
                                    const ObjectiveOptions& o);
 
+/// `o` with the noise model the floor assumes: with o.estimated_noise (and the noise added
+/// at all), noise_psd holds each group's estimated noise PSD N_g, which the objective then
+/// adds to the simulated PSD in place of the band's lowest decile (docs/calibrate.md,
+/// "Noise model"); otherwise `o` as it is.
+ObjectiveOptions with_estimated_noise(ObjectiveOptions o, const NoiseFloor& floor);
+
 /// Whether a fit's objective reaches the floor (docs/calibrate.md, "Noise floor"): under
 /// a perfect model F_fit / F_floor follows an F distribution with (dof_fit, dof_floor)
 /// degrees of freedom; "reaches" when the ratio is at most its 99 % quantile. The groups

@@ -106,8 +106,10 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
       for (std::size_t k : bins) band.push_back(pm[k]);
       const BandLevels lv = band_levels(std::move(band), o);
       // The measurement is the response plus its noise (independent: the PSDs add), so the
-      // simulated response is compared with it as P_s + N.
-      const double added = o.add_noise_floor ? lv.noise_psd : 0.0;
+      // simulated response is compared with it as P_s + N: the estimated noise PSD where
+      // there is one, else the decile.
+      const auto known = o.noise_psd.find({m.run.label, a.axis});
+      const double added = !o.add_noise_floor ? 0.0 : known != o.noise_psd.end() ? known->second : lv.noise_psd;
       const double floor = lv.floor;
       const double scale = bins.empty() ? 0 : std::sqrt(o.spectrum_weight / static_cast<double>(bins.size()));
       double sum = 0;

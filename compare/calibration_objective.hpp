@@ -11,6 +11,8 @@
 //                                     min(N 10^(noise_margin_db / 10), max_k P_m,k))
 //   with N the measured noise floor, the lowest decile (10th percentile) of P_m,k
 //   d_k = 10 log10(P~_s,k / P~_m,k)          [dB] = 20 log10 of the amplitude ratio
+//   with P_s taken as P_s + N_add, N_add the measurement's estimated noise PSD where known
+//   (ObjectiveOptions::noise_psd), else that decile (and rms_s as sqrt(rms_s^2 + N_add fs / 2))
 //   LSD_g = sqrt(mean_k d_k^2)               [dB] log-spectral distance
 //   L_g  = 20 log10(max(rms_s, rms_floor) / rms_m)  [dB], rms_floor = rms_m 10^(-dr/20)
 // residuals r = { sqrt(w_spectrum / n_g) d_k } and { sqrt(w_rms) L_g } per group, and
@@ -24,7 +26,9 @@
 
 #include <cstddef>
 #include <limits>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "compare/session_comparison.hpp"
@@ -40,6 +44,15 @@ struct ObjectiveOptions {
   double noise_margin_db = 10;  ///< and this far above the measured noise floor (lowest decile); -inf: off
   std::vector<std::string> axes;  ///< axes used; empty = every axis both runs have
   bool add_noise_floor = true;    ///< compare P_s + N (N: the measured noise floor) with P_m
+  /// The noise model's N per (measured run label, axis) where the measurement's noise PSD
+  /// has been estimated (NoiseFloorGroup::noise_psd, docs/calibrate.md "Noise model"); a
+  /// group without an entry adds the band's lowest decile. The decile is a biased estimate
+  /// of the noise (above it on a response that fills the band), and the bias pulls the
+  /// optimum off the truth; the estimate is not.
+  std::map<std::pair<std::string, std::string>, double> noise_psd;
+  /// Whether `pdrig calibrate` fills noise_psd from the noise floor's estimate (and the
+  /// floor's replicas model that objective): --noise-model estimated (default) or decile.
+  bool estimated_noise = true;
 };
 
 /// One pair and axis.

@@ -447,6 +447,7 @@ TEST(Calibrate, the_noise_floor_is_what_the_truth_scores_and_flags_the_six_param
   EXPECT_GT(floor / truth_score, 1 / 1.5) << t.dump(1);
   EXPECT_LT(floor / truth_score, 1.5) << t.dump(1);
   EXPECT_EQ(t["verdict"], "reaches") << t.dump(1);
+  EXPECT_EQ(t["objective"]["noise_model"], "estimated") << t.dump(1);  // the default (docs/calibrate.md)
 
   // Where the bench's 6-parameter fit ended on main at e432d73 (951 evaluations, objective
   // 0.02465 dB^2 against the old floor's 0.0346: "reaches"; the driven bearing 35 std and the

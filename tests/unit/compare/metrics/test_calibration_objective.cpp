@@ -196,18 +196,22 @@ TEST(CalibrationNoiseFloor, a_perfect_model_scores_the_floor_and_a_wrong_one_doe
     const SessionAnalysis measured = session(dir, "m.h5", "measured", 1.0, false, noise, 11);
     const SessionAnalysis perfect = session(dir, "p.h5", "simulated", 1.0, false, 0.0);
     const SessionAnalysis off = session(dir, "o.h5", "simulated", std::pow(10.0, 1.0 / 20), false, 0.0);
-    const ObjectiveOptions o;
+    for (const bool estimated : {true, false}) {
+    ObjectiveOptions o;
+    o.estimated_noise = estimated;
     const NoiseFloor nf = measurement_noise_floor(measured, config::AnalysisConfig{}, o);
+    o = with_estimated_noise(o, nf);
     const ObjectiveValue fit = calibration_objective(measured, perfect, o);
     ASSERT_GT(nf.value, 0);
     const double dof = objective_dof(fit);
     const double ratio = fit.value / nf.value;
-    EXPECT_LE(ratio, f_quantile_99(dof, nf.dof)) << "noise " << noise << ": perfect " << fit.value << " floor "
-                                                 << nf.value;
+    EXPECT_LE(ratio, f_quantile_99(dof, nf.dof)) << "noise " << noise << (estimated ? " estimated" : " decile")
+                                                 << ": perfect " << fit.value << " floor " << nf.value;
     EXPECT_TRUE(noise_floor_verdict(fit, nf, o).reaches);
     const NoiseFloorVerdict wrong = noise_floor_verdict(calibration_objective(measured, off, o), nf, o);
-    EXPECT_FALSE(wrong.reaches) << "noise " << noise;
+    EXPECT_FALSE(wrong.reaches) << "noise " << noise << (estimated ? " estimated" : " decile");
     EXPECT_FALSE(wrong.excess.empty());
+    }
   }
 }
 
@@ -217,7 +221,9 @@ TEST(CalibrationNoiseFloor, a_perfect_model_scores_the_floor_and_a_wrong_one_doe
 // fill 6 bins of 500; the RMS compared as sqrt(rms_s^2 + N fs / 2) with N the lowest decile,
 // about 0.7 times the noise PSD), one number per run and axis, so the mean over 8 x 4
 // groups has a relative standard deviation of about sqrt(2 / 32) = 0.25 of its own:
-// 1.5 is two of those (measured: 0.86 and 0.80 at noise 0.05 and 0.3). The noise PSD the
+// 1.5 is two of those (measured: 0.93 and 0.79 at noise 0.05 and 0.3 with the decile noise
+// model, 1.09 and 0.73 with the estimated one, whose replicas draw the estimate of N
+// with its own scatter, which the RMS terms pay). The noise PSD the
 // floor rests on is the white noise's, 2 sigma^2 / fs (one-sided density of a white
 // sequence of variance sigma^2 sampled at fs), within 3 times the relative standard
 // deviation of its estimate, sqrt(2 / n_eff) per group (n_eff = `noise_dof`).
@@ -225,23 +231,73 @@ TEST(CalibrationNoiseFloor, the_floor_estimates_what_a_perfect_model_scores_and_
   test::TempDir dir;
   for (const double noise : {0.05, 0.3}) {
     const SessionAnalysis perfect = session(dir, "p.h5", "simulated", 1.0, false, 0.0);
-    const ObjectiveOptions o;
+    for (const bool estimated : {true, false}) {
+    ObjectiveOptions o;
+    o.estimated_noise = estimated;
     double floor_sum = 0, perfect_sum = 0;
     for (unsigned seed = 21; seed <= 28; ++seed) {
       const SessionAnalysis measured = session(dir, "m.h5", "measured", 1.0, false, noise, seed);
       const NoiseFloor nf = measurement_noise_floor(measured, config::AnalysisConfig{}, o);
       floor_sum += nf.value;
-      perfect_sum += calibration_objective(measured, perfect, o).value;
+      perfect_sum += calibration_objective(measured, perfect, with_estimated_noise(o, nf)).value;
       const double psd = 2 * noise * noise / 6400;
       for (const auto& g : nf.groups)
         EXPECT_NEAR(g.noise_psd / psd, 1.0, 3 * std::sqrt(2 / g.noise_dof))
             << "noise " << noise << " seed " << seed << " " << g.measured_run << " " << g.axis;
     }
-    std::printf("noise %.2f: mean floor / mean perfect score = %.3f\n", noise, floor_sum / perfect_sum);
-    EXPECT_GT(floor_sum / perfect_sum, 1 / 1.5) << "noise " << noise << ": floor " << floor_sum / 8 << " perfect "
-                                                 << perfect_sum / 8;
-    EXPECT_LT(floor_sum / perfect_sum, 1.5) << "noise " << noise << ": floor " << floor_sum / 8 << " perfect "
-                                             << perfect_sum / 8;
+    const char* model = estimated ? "estimated" : "decile";
+    std::printf("noise %.2f, %s noise model: mean floor / mean perfect score = %.3f\n", noise, model,
+                floor_sum / perfect_sum);
+    EXPECT_GT(floor_sum / perfect_sum, 1 / 1.5) << "noise " << noise << " " << model << ": floor " << floor_sum / 8
+                                                 << " perfect " << perfect_sum / 8;
+    EXPECT_LT(floor_sum / perfect_sum, 1.5) << "noise " << noise << " " << model << ": floor " << floor_sum / 8
+                                             << " perfect " << perfect_sum / 8;
+    }
+  }
+}
+
+// The noise model's bias (docs/calibrate.md, "Noise model"): a simulation g times the
+// noise-free tones against tones plus white noise, the gain g fitted by the objective
+// (a scan over g, then the vertex of the parabola through the lowest scan point and its
+// neighbours), over 8 noise realisations. A perfect model's estimate must be unbiased:
+// E[g] = 1. With N_add the decile, the RMS term compares g^2 ms_r + N_dec fs / 2 with
+// ms_r + N fs / 2, so g^2 = 1 + (N - N_dec) fs / (2 ms_r): here the band is mostly noise,
+// N_dec is about 0.7 N, and at noise 0.3 (N fs / 2 = 0.09, ms_r = 0.545 on x) g is pulled
+// about 2 % high. With the estimated N the mean over the 8 seeds must lie within 4
+// standard errors of 1 (the seeds' own scatter), and the decile's outside them (the test
+// shows the bias is there to remove).
+TEST(CalibrationNoiseFloor, the_estimated_noise_model_fits_a_perfect_model_without_bias) {
+  test::TempDir dir;
+  constexpr double noise = 0.3;
+  std::vector<double> gains;
+  std::vector<SessionAnalysis> sims;
+  for (int i = -10; i <= 10; ++i) {
+    gains.push_back(1 + 0.005 * i);
+    sims.push_back(session(dir, "g" + std::to_string(i + 10) + ".h5", "simulated", gains.back(), false, 0.0));
+  }
+  for (const bool estimated : {true, false}) {
+    std::vector<double> fitted;
+    for (unsigned seed = 31; seed <= 38; ++seed) {
+      const SessionAnalysis measured = session(dir, "m.h5", "measured", 1.0, false, noise, seed);
+      ObjectiveOptions o;
+      o.estimated_noise = estimated;
+      o = with_estimated_noise(o, measurement_noise_floor(measured, config::AnalysisConfig{}, o));
+      std::vector<double> f;
+      for (const auto& s : sims) f.push_back(calibration_objective(measured, s, o).value);
+      const std::size_t k = static_cast<std::size_t>(std::min_element(f.begin(), f.end()) - f.begin());
+      ASSERT_GT(k, 0u) << "the scan's lowest point is on its edge";
+      ASSERT_LT(k + 1, f.size()) << "the scan's lowest point is on its edge";
+      const double h = gains[1] - gains[0], den = f[k - 1] - 2 * f[k] + f[k + 1];
+      fitted.push_back(gains[k] + 0.5 * h * (f[k - 1] - f[k + 1]) / den);
+    }
+    double mean = 0, var = 0;
+    for (double g : fitted) mean += g / fitted.size();
+    for (double g : fitted) var += (g - mean) * (g - mean) / (fitted.size() - 1);
+    const double se = std::sqrt(var / fitted.size());
+    std::printf("%s noise model: fitted gain %.5f +- %.5f (standard error)\n", estimated ? "estimated" : "decile",
+                mean, se);
+    if (estimated) EXPECT_LT(std::abs(mean - 1), 4 * se) << mean << " +- " << se;
+    else EXPECT_GT(std::abs(mean - 1), 4 * se) << mean << " +- " << se;
   }
 }
 
