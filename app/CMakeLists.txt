@@ -27,6 +27,7 @@ add_executable(pdrig
   calibration_output.cpp
   dem_result_writer.cpp
   bed_response_output.cpp
+  energy_balance_warning.cpp
   ${PDRIG_COMMAND_SOURCES})
 target_link_libraries(pdrig PRIVATE pdrig::daq pdrig::daq_export pdrig::config Boost::program_options HDF5::HDF5)
 target_link_libraries(pdrig PRIVATE pdrig::sim pdrig::compare pdrig::calibrate)

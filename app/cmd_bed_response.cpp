@@ -11,6 +11,7 @@
 #include "app/bed_response_output.hpp"
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "app/energy_balance_warning.hpp"
 #include "app/progress.hpp"
 #include "config/value_text.hpp"
 #include "sim/bed/bed_response.hpp"
@@ -162,6 +163,9 @@ int run_bed_response(int argc, char** argv) {
                  label.c_str(), r.particles, r.bed_mass_kg, r.load_scale, r.stiffness_scale, r.dt_s, r.frequency_hz.size(),
                  r.frequency_hz.front(), r.frequency_hz.back(), r.frequency_resolution_hz, r.dissipated_power_w, r.wall_power_w,
                  r.spectral_power_w, 100 * r.energy.residual_fraction(), r.wall_time_s);
+    const std::string warning =
+        energy_balance_warning(label, r.energy.residual_j, r.energy.dissipated_j, r.dt_s, r.rayleigh_time_s);
+    if (!warning.empty()) std::fprintf(stderr, "pdrig bed-response: %s\n", warning.c_str());
     std::fflush(info);
   }
   write_bed_response((*vm)["out"].as<std::string>(), c, results, command_line);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "app/cli.hpp"
+#include "app/energy_balance_warning.hpp"
 #include "config/params.hpp"
 #include "config/version.hpp"
 #include "daq/hdf5_handle.hpp"
@@ -284,6 +285,11 @@ void print_point_summary(const sim::PointResult& r) {
                 r.energy_walls_work_j, r.energy_gravity_work_j, r.dissipated_j, r.energy_inertial_kinetic_change_j,
                 r.energy_elastic_change_j, r.energy_inertial_residual_j, r.energy_frame_body_work_j,
                 r.energy_frame_residual_j, -r.work_on_gear_j, r.energy_coupling_excess_j);
+  if (r.energy_balance) {
+    const std::string warning = energy_balance_warning(point_label(r.speed_rpm, r.filling_rate), r.energy_inertial_residual_j,
+                                                       r.dissipated_j, r.dem_dt_s, r.rayleigh_time_s);
+    if (!warning.empty()) std::fprintf(stderr, "pdrig sim: %s\n", warning.c_str());
+  }
   auto differs = [](double a, double b) { return std::abs(a - b) > 0.05 * std::max(std::abs(a), std::abs(b)); };
   if (r.flexible && r.driver_mass_kg > 0 &&
       (differs(r.body_mass_kg, r.driver_mass_kg) || differs(r.body_inertia_kg_m2, r.driver_inertia_kg_m2)))

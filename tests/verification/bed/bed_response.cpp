@@ -30,6 +30,7 @@
 
 #include "sim/bed/bed_response.hpp"
 #include "sim/case/sim_case.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace pdrig::sim;
 
@@ -306,4 +307,26 @@ TEST(BedResponse, bad_options_name_the_option_and_the_value) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("no damper"), std::string::npos) << e.what();
   }
+}
+
+// The energy-balance warning (app/energy_balance_warning.hpp, docs/bed-response.md "Energy
+// balance"): the 99-sphere bed of the balance tests at 1000 rpm closes within 6 % at 0.2 T_R
+// (the book's first-order error, above) and must give no warning; at rayleigh_fraction 0.8
+// the explicit step is far too coarse for its contacts (the balance leaves several times the
+// booked dissipation unexplained) and the CLI must say so on stderr, naming the point, the
+// residual's share and the option to change.
+TEST(BedResponse, the_cli_warns_when_the_energy_balance_does_not_close) {
+  pdrig::test::TempDir dir;
+  auto run = [&](const std::string& fraction) {
+    return pdrig::test::run_command("OMP_NUM_THREADS=1 " + std::string(PDRIG_BINARY) + " bed-response --config " +
+                             std::string(PDRIG_SOURCE_DIR) +
+                             "/config/sim/quick.json --speed-rpm 1000 --fill 0.03 --direction radial --band 50:3000 "
+                             "--level-m-s2 20 --duration-s 0.04 --periods 4 --threads 1 --quiet "
+                             "--set output.warmup_revolutions=1 --set damper.time_step.rayleigh_fraction=" +
+                             fraction + " --out " + (dir / ("p" + fraction + ".h5")).string() + " 2>&1");
+  };
+  const std::string fine = run("0.2"), coarse = run("0.8");
+  EXPECT_EQ(fine.find("WARNING"), std::string::npos) << fine;
+  EXPECT_NE(coarse.find("WARNING: 1000rpm-3%-radial: the particles' energy balance leaves"), std::string::npos) << coarse;
+  EXPECT_NE(coarse.find("damper.time_step.rayleigh_fraction"), std::string::npos) << coarse;
 }
