@@ -11,9 +11,9 @@ std::string energy_balance_warning(const std::string& what, double residual_j, d
   char b[512];
   std::snprintf(b, sizeof b,
                 "WARNING: %s: the particles' energy balance leaves %.3g %% of the booked dissipation unexplained (more "
-                "than %.0f %%): the DEM step %.3g s (%.3g T_R) is likely too coarse for this bed, and its dissipation "
-                "and response are not to be trusted; rerun with a smaller damper.time_step.rayleigh_fraction "
-                "(docs/dem-config.md)",
+                "than %.0f %%): its dissipation and response are not to be trusted; the DEM step %.3g s (%.3g T_R) "
+                "may be too coarse for this bed (rerun with a smaller damper.time_step.rayleigh_fraction) or a contact "
+                "began deep (docs/dem-config.md, \"The time step at real stiffness\")",
                 what.c_str(), 100 * residual_j / dissipated_j, 100 * energy_residual_warning_fraction, dt_s,
                 rayleigh_s > 0 ? dt_s / rayleigh_s : 0.0);
   return b;

@@ -1,10 +1,10 @@
 #pragma once
 // The warning `pdrig sim` (with output.energy_balance) and `pdrig bed-response` give when
 // a run's particle energy balance does not close: the DEM's dissipation book then holds
-// energy the trajectory never had (docs/study.md, "Is the 35 W real? Settled": at real
-// stiffness the case's 0.2 T_R step booked a 7 J burst that both balances left as
-// residual; at 0.1 T_R it closed). The book is first order in the step, so a few per cent
-// of residual is its ordinary error; more than a quarter of the booked energy is not.
+// energy the trajectory never had (docs/study.md, "Is the 35 W real? Settled": a 7 J burst
+// both balances left as residual, a wall contact begun deep in a periodic slice; a step
+// far too coarse does the same). The book is first order in the step, so a few per cent of
+// residual is its ordinary error; more than a quarter of the booked energy is not.
 
 #include <string>
 
