@@ -274,14 +274,7 @@ class Engine {
   }
   /// Moved more than half the skin relative to the cavity since the build (see build_lists).
   bool moved_beyond_skin(std::size_t i, const MeshPose& pose) const {
-    const Vec3 d = to_body(pose, pos_[i]) - body_build_[i];
-    // A particle that has wrapped round the periodic axis since the build holds the wall
-    // candidates of its old image, at the slice's other end: without a build it loses its
-    // wall, sinks into it under the field and meets it deep at the next build (the 35 W
-    // burst, docs/dem-config.md "The time step at real stiffness"). Positions are wrapped
-    // into the box, so a raw axial displacement beyond half the slice is a wrap.
-    if (z_.on && std::abs(d.z()) > 0.5 * z_.length_m) return true;
-    return z_.min_image(d).squaredNorm() > 0.25 * opt_.skin_m * opt_.skin_m;
+    return z_.min_image(to_body(pose, pos_[i]) - body_build_[i]).squaredNorm() > 0.25 * opt_.skin_m * opt_.skin_m;
   }
   /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
   void end_of_step(After after);
