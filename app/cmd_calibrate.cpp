@@ -135,7 +135,7 @@ po::options_description calibrate_options() {
     ("noise-margin-db", po::value<double>()->default_value(10.0),
      "and this far above the measured noise floor (lowest decile of the band) [dB]")
     ("no-noise-floor", po::bool_switch(),
-     "compare the simulated PSD as it is, not plus the measured noise floor (the lowest decile of the band)")
+     "compare the simulated PSD as it is, not plus the measurement's noise (see --noise-model)")
     ("noise-model", po::value<std::string>()->default_value("estimated"),
      "the noise added to the simulated PSD: estimated (the measurement's noise PSD from its record's quarters, "
      "as the noise floor estimates it; the decile where a run is too short to split) or decile (the band's "

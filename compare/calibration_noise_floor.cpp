@@ -229,8 +229,9 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       std::vector<double> resp_n(p_band.size());
       for (std::size_t k = 0; k < p_band.size(); ++k) resp_n[k] = response_psd(p_band[k], n, v_whole);
       // The degrees of freedom of N's estimate and of the floor: N's estimate is a mean of
-      // the band's q_k / N ~ chi2_1 (relative variance 2 / n_eff), so the floor's relative variance is e^2 2 / n_eff and
-      // dof = 2 / that = n_eff / e^2 (at most n_eff: the replicas' model is not exact either),
+      // the band's q_k / N ~ chi2_1 (relative variance 2 / n_eff), so the floor's relative
+      // variance is e^2 2 / n_eff and dof = 2 / that = n_eff / e^2 (at most n_eff: the
+      // replicas' model is not exact either),
       // n_eff = n (1 - rho) / (1 + rho) the bins made effectively independent (rho the lag-1
       // autocorrelation of q_k: neighbouring bins share window leakage).
       std::vector<double> q(p_band.size());
