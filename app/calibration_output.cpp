@@ -51,10 +51,18 @@ std::string provenance(const CalibrationProblem& p, const FitResult& r, const co
           " dB^2 (docs/calibrate.md), " + std::to_string(r.evaluations) + " evaluations.";
   if (r.has_floor) text += " Noise floor of the objective " + g(r.floor.value) + " dB^2:";
   text += std::string(r.has_floor && r.verdict.reaches ? " " : " WARNING: ") + verdict_sentence(r) + ".";
+  if (const std::string w = single_start_warning(r); !w.empty()) text += " WARNING: " + w + ".";
   return text;
 }
 
 }  // namespace
+
+std::string single_start_warning(const FitResult& r) {
+  if (r.local_minima.size() < 2 || r.starts_in_best_basin != 1) return "";
+  return "only 1 of the " + std::to_string(r.local_minima.size()) +
+         " local starts ended in the best basin: it was found once, so a lower one may exist that no start reached "
+         "(more --starts or --global-evaluations would tell)";
+}
 
 std::string verdict_key(const FitResult& r) {
   if (!r.has_floor) return "unknown";
@@ -116,7 +124,8 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
                      {"upper", q.upper},      {"std", number_or_null(f.std)},
                      {"identifiable", f.identifiable}, {"sensitivity", number_or_null(f.sensitivity_db)},
                      {"optimum", f.optimum},  {"scale", q.log_scale ? "log" : "linear"},
-                     {"std_profile", number_or_null(f.std_profile)}};
+                     {"std_profile", number_or_null(f.std_profile)},
+                     {"std_curvature", number_or_null(f.std_curvature)}};
     e["std_check"] = f.std_check.empty() ? nlohmann::json() : nlohmann::json(f.std_check);
     e["at_bound"] = f.at_bound.empty() ? nlohmann::json() : nlohmann::json(f.at_bound);
     if (!f.note.empty()) e["note"] = f.note;
@@ -126,6 +135,15 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
   for (const auto& e : r.verdict.excess)
     excess.push_back({{"run", e.measured_run}, {"axis", e.axis}, {"speed_rpm", e.speed_rpm},
                       {"objective", e.objective}, {"noise_floor", e.floor}});
+  // Cov_u over the parameters reported with a std (null elsewhere): with the bounds and the
+  // scale it gives the joint confidence region (docs/calibrate.md, "Twin experiments").
+  nlohmann::json cov = nlohmann::json::array();
+  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
+    nlohmann::json row = nlohmann::json::array();
+    for (std::size_t k = 0; k < p.parameters.size(); ++k)
+      row.push_back(j < r.covariance_u.size() ? number_or_null(r.covariance_u[j][k]) : nlohmann::json());
+    cov.push_back(row);
+  }
   nlohmann::json ends = nlohmann::json::array();
   for (const auto& [f, u] : r.local_minima) ends.push_back(f);
   nlohmann::json objective{{"initial", r.initial.objective.value}, {"final", r.final.objective.value}};
@@ -142,7 +160,12 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
           {"verdict", verdict_key(r)},
           {"verdict_text", verdict_sentence(r)},
           {"excess", excess},
-          {"starts", {{"count", r.local_minima.size()}, {"in_best_basin", r.starts_in_best_basin}, {"ended_at", ends}}},
+          {"covariance_u", cov},
+          {"starts",
+           {{"count", r.local_minima.size()},
+            {"in_best_basin", r.starts_in_best_basin},
+            {"ended_at", ends},
+            {"warning", single_start_warning(r).empty() ? nlohmann::json() : nlohmann::json(single_start_warning(r))}}},
           {"design_points", r.design_points},
           {"evaluations", r.evaluations}};
 }
@@ -163,8 +186,9 @@ void print_calibration(const CalibrationProblem& p, const FitResult& r, const co
   for (std::size_t j = 0; j < p.parameters.size(); ++j) {
     const auto& f = r.parameters[j];
     if (f.std_check == "disagrees")
-      std::printf("WARNING: %s: the profile of the objective gives a std of %.4g against the curvature's %.4g\n",
-                  p.parameters[j].key.c_str(), f.std_profile, f.std);
+      std::printf("WARNING: %s: the profile of the objective gives a std of %.4g against the curvature's %.4g: "
+                  "not identifiable, no std\n",
+                  p.parameters[j].key.c_str(), f.std_profile, f.std_curvature);
   }
   std::printf("\nobjective %.5g -> %.5g dB^2 (mean over runs and axes of LSD^2 + RMS level error^2)\n",
               r.initial.objective.value, r.final.objective.value);
@@ -174,6 +198,7 @@ void print_calibration(const CalibrationProblem& p, const FitResult& r, const co
                 r.floor.value, r.verdict.ratio, r.verdict.threshold);
   std::printf("%s%s\n", r.has_floor && r.verdict.reaches ? "verdict: " : "WARNING: ", verdict_sentence(r).c_str());
   std::printf("local starts: %zu, %zu of them in the best basin\n", r.local_minima.size(), r.starts_in_best_basin);
+  if (const std::string w = single_start_warning(r); !w.empty()) std::printf("WARNING: %s\n", w.c_str());
   std::printf("\n%-14s %5s %12s %12s %12s %9s %9s %9s %9s\n", "measured run", "axis", "rms meas", "rms before",
               "rms after", "err0 [%]", "err1 [%]", "LSD0 [dB]", "LSD1 [dB]");
   const auto& g0 = r.initial.objective.groups;

@@ -25,6 +25,11 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
 
 /// "reaches", "does-not-reach" or "unknown" (no noise floor).
 std::string verdict_key(const FitResult& r);
+/// A warning when only one of several local starts ended in the best basin, else "". A
+/// warning, not a lower verdict: in the twin bench's 39 three-parameter fits the 6 that
+/// reached the floor with a single start in the best basin were all recovered
+/// (docs/calibrate.md, "Optimiser").
+std::string single_start_warning(const FitResult& r);
 /// The verdict in words, naming the runs and axes that carry the excess when it does not reach.
 std::string verdict_sentence(const FitResult& r);
 

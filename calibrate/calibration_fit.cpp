@@ -244,7 +244,7 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
   }
   for (std::size_t j = 0; j < n; ++j)
     if (std::find(keep.begin(), keep.end(), static_cast<Eigen::Index>(j)) == keep.end())
-      r.parameters[j].std = r.parameters[j].std_u = r.parameters[j].std_profile =
+      r.parameters[j].std = r.parameters[j].std_u = r.parameters[j].std_profile = r.parameters[j].std_curvature =
           std::numeric_limits<double>::quiet_NaN();
   if (keep.empty()) return;  // nothing the data constrain
   Eigen::MatrixXd Jk(J.rows(), static_cast<Eigen::Index>(keep.size()));
@@ -269,6 +269,18 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
   Eigen::VectorXd inv = lambda;  // pseudo-inverse: a collinear direction gets infinite variance
   for (Eigen::Index k = 0; k < lambda.size(); ++k)
     inv(k) = lambda(k) > 1e-12 * lmax ? 1 / lambda(k) : std::numeric_limits<double>::infinity();
+  r.covariance_u.assign(n, std::vector<double>(n, std::numeric_limits<double>::quiet_NaN()));
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    for (std::size_t l = 0; l < keep.size(); ++l) {
+      double c = 0;  // as the variance below: a collinear direction counts where both take part
+      for (Eigen::Index q = 0; q < lambda.size(); ++q) {
+        const double vk = eig.eigenvectors()(static_cast<Eigen::Index>(k), q),
+                     vl = eig.eigenvectors()(static_cast<Eigen::Index>(l), q);
+        if (vk != 0 && vl != 0) c += vk * vl * inv(q);
+      }
+      r.covariance_u[static_cast<std::size_t>(keep[k])][static_cast<std::size_t>(keep[l])] =
+          r.inflation * r.residual_variance * c;
+    }
   for (std::size_t k = 0; k < keep.size(); ++k) {
     double var = 0;
     for (Eigen::Index q = 0; q < lambda.size(); ++q) {
@@ -279,6 +291,7 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
     auto& p = r.parameters[j];
     p.std_u = std::sqrt(r.inflation * r.residual_variance * var);
     p.std = std::abs(params[j].slope_at(u[j])) * p.std_u;
+    p.std_curvature = p.std;
     if (!(p.std_u <= 0.25)) {
       p.identifiable = false;
       p.note = "poorly constrained: the std spans more than a quarter of its bounds (or it trades off against "
@@ -429,6 +442,19 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
     for (const auto& [f, v] : r.local_minima) r.starts_in_best_basin += f <= at->objective.value * tolerance;
     if (r.verdict.reaches) {
       profile_check(ev, r, params, J, *at);
+      for (std::size_t j = 0; j < n; ++j) {
+        auto& p = r.parameters[j];
+        if (p.std_check != "disagrees") continue;
+        char why[400];
+        std::snprintf(why, sizeof why,
+                      "no std: the profile of the objective disputes the curvature's std (%s against %s, outside a "
+                      "factor 1.5): the objective is not the quadratic well the std assumes (a rough or strongly "
+                      "nonlinear objective, or a second well near by), so neither says where the value may lie",
+                      config::value_text(p.std_profile).c_str(), config::value_text(p.std_curvature).c_str());
+        p.identifiable = false;
+        p.std = std::numeric_limits<double>::quiet_NaN();
+        p.note = p.note.empty() ? std::string(why) : p.note + "; " + why;
+      }
     } else {
       char why[320];
       std::snprintf(why, sizeof why,
@@ -444,6 +470,11 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
       }
     }
   }
+
+  for (std::size_t j = 0; j < n && !r.covariance_u.empty(); ++j)
+    if (!r.parameters[j].identifiable || !std::isfinite(r.parameters[j].std))
+      for (std::size_t k = 0; k < n; ++k)
+        r.covariance_u[j][k] = r.covariance_u[k][j] = std::numeric_limits<double>::quiet_NaN();
 
   std::vector<double> written = u;
   bool reset = false;

@@ -31,7 +31,10 @@
 // parameters moved to their conditional optimum of the linearised model, both points
 // simulated; the rise of r^T r there, in units of c s^2, is 4 if the curvature's std is
 // right, and std_profile = 2 std / sqrt(rise / 4) (the larger of the two sides). The two
-// disagree when their ratio lies outside [1/1.5, 1.5].
+// disagree when their ratio lies outside [1/1.5, 1.5]; then the parameter is not
+// identifiable and has no std: the objective is not the quadratic well the curvature
+// assumes, so neither number describes where the truth may lie (twin bench, 6 parameters,
+// 1200 N m, set 4: two such std were 15.5 and 17.7 times short of the error).
 // Starts in the best basin: local starts that ended within the verdict's statistical
 // tolerance of the best objective (F_k <= F_best q99(dof, dof)).
 #include <functional>
@@ -60,6 +63,7 @@ struct ParameterFit {
   double std_u = 0;             ///< in normalised coordinates
   double std_profile = 0;       ///< from the objective's profile (NaN when not checked)
   std::string std_check;        ///< "agrees", "disagrees" or "" (not checked)
+  double std_curvature = 0;     ///< the curvature's std even where it is not reported (NaN: none)
   bool kept_initial = false;    ///< near-zero sensitivity: the written case keeps the initial value
   double sensitivity_db = 0;    ///< S_j
   bool identifiable = true;
@@ -73,6 +77,9 @@ struct FitResult {
   std::size_t evaluations = 0;
   std::size_t failed = 0;       ///< candidates whose simulation failed (scored as very bad)
   double residual_variance = 0, inflation = 1;
+  /// Cov_u, n x n in normalised coordinates, over the parameters reported with a std
+  /// (identifiable); NaN in the rows and columns of the others.
+  std::vector<std::vector<double>> covariance_u;
   /// Where each local start ended: (F, u), in start order.
   std::vector<std::pair<double, std::vector<double>>> local_minima;
   std::size_t starts_in_best_basin = 0;

@@ -122,12 +122,43 @@ double response_psd(double p, double n, double v_whole) {
   return p > n * (1 + 2 * std::sqrt(v_whole)) ? p - n : 0.0;
 }
 
-double noise_from_segments(const std::vector<double>& p, const std::vector<double>& pa, const std::vector<double>& pb,
-                         double v_ab, double v_whole, double decile, const Trim& trim) {
-  double n = decile > 0 ? decile : std::numeric_limits<double>::min();
+/// The bins N is estimated from: where the response is weakest, the half of the band's bins
+/// (at least 16) with the lowest PSD in the record's first half. The first half holds noise
+/// independent of the quarters' (disjoint samples), so choosing bins by it does not select
+/// small differences P_A - P_B. Where the response is strong and the record not stationary
+/// (a decaying mode, beating lines, contact loss), P_A - P_B holds the response's own
+/// change, which the trimming leaves in where it is a few times N: over all the band's bins
+/// it raised N 6.7 times above the true noise PSD (twin bench, 3 parameters, 1200 N m, set
+/// 13, 600 rpm x: the truth itself then scored 3.4 times the floor; from the weaker half,
+/// 1.5 times, and the truth scores 1.02 times the floor). A choice that depends on N (first
+/// half below a few N) feeds back on itself where N is overestimated (12 to 117 times at
+/// 600 N m, set 10), so the choice is by rank. Half, not fewer: each bin left out costs the
+/// estimate degrees of freedom, which the floor pays (a quarter of the bins lifted the
+/// floor to 1.6 times a perfect model's mean score on a band mostly of noise).
+std::vector<char> weak_bins(const std::vector<double>& first_half) {
+  constexpr double share = 0.5;
+  const std::size_t least =
+      std::min(first_half.size(), std::max<std::size_t>(16, static_cast<std::size_t>(share * first_half.size())));
+  std::vector<std::size_t> order(first_half.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return first_half[a] < first_half[b]; });
+  std::vector<char> use(first_half.size(), 0);
+  for (std::size_t k = 0; k < least; ++k) use[order[k]] = 1;
+  return use;
+}
+
+struct NoiseEstimate {
+  double psd = 0;
+  std::vector<char> used;  ///< the bins it rests on
+};
+
+/// The trimmed-mean estimate of N (above) over the bins `use`, by fixed-point iteration from n.
+double trimmed_noise(const std::vector<double>& p, const std::vector<double>& pa, const std::vector<double>& pb,
+                     const std::vector<char>& use, double v_ab, double v_whole, double n, const Trim& trim) {
   for (int it = 0; it < 200; ++it) {
     double sum = 0, kept = 0;
     for (std::size_t k = 0; k < pa.size(); ++k) {
+      if (!use[k]) continue;
       const double d = pa[k] - pb[k];
       const double q = d * d / (v_ab * (2 * response_psd(p[k], n, v_whole) + n));
       if (q < trim.c * n) {
@@ -145,14 +176,22 @@ double noise_from_segments(const std::vector<double>& p, const std::vector<doubl
   return n;
 }
 
+/// N over the weaker half of the band (weak_bins), from the lowest decile.
+NoiseEstimate noise_from_segments(const std::vector<double>& p, const std::vector<double>& pa,
+                                  const std::vector<double>& pb, const std::vector<double>& first_half, double v_ab,
+                                  double v_whole, double decile, const Trim& trim) {
+  const double start = decile > 0 ? decile : std::numeric_limits<double>::min();
+  std::vector<char> use = weak_bins(first_half);
+  return {trimmed_noise(p, pa, pb, use, v_ab, v_whole, start, trim), use};
+}
+
 }  // namespace
 
 NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config::AnalysisConfig& cfg,
                                    const ObjectiveOptions& o) {
   const daq::SessionInput input = daq::open_session_input(measured.path, daq::ImportOptions{}, daq::RunDefaults{});
-  SessionAnalysis part[2] = {measured, measured};
-  part[0].runs.clear();
-  part[1].runs.clear();
+  SessionAnalysis part[3] = {measured, measured, measured};  // quarters A, B and the first half
+  for (auto& x : part) x.runs.clear();
   for (const daq::RunResult& r : measured.runs) {
     std::size_t i = 0;
     while (i < input.info.runs.size() &&
@@ -173,9 +212,9 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
                       third_quarter = (frames - half_start) / 2;
     config::AnalysisConfig c = cfg;
     c.welch.nperseg = r.psd.nperseg;  // the whole run's grid
-    const std::size_t first[2] = {half_start, half_start + third_quarter},
-                      count[2] = {third_quarter, frames - half_start - third_quarter};
-    for (int h = 0; h < 2; ++h) {
+    const std::size_t first[3] = {half_start, half_start + third_quarter, 0},
+                      count[3] = {third_quarter, frames - half_start - third_quarter, half_start};
+    for (int h = 0; h < 3; ++h) {
       daq::SessionInput one;
       one.origin = input.origin;
       one.info = input.info;
@@ -210,13 +249,16 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       const auto pm = resample_density(m.psd, am, grid);
       const auto pa = resample_density(ha.psd, axis_index(ha, a.axis), grid);
       const auto pb = resample_density(hb.psd, axis_index(hb, a.axis), grid);
-      std::vector<double> p_band, pa_band, pb_band;
+      const daq::RunResult& h1 = part[2].runs.at(p.measured);
+      const auto pf = resample_density(h1.psd, axis_index(h1, a.axis), grid);
+      std::vector<double> p_band, pa_band, pb_band, pf_band;
       for (std::size_t k = 0; k < grid.frequency_hz.size(); ++k) {
         const double f = grid.frequency_hz[k];
         if (f < p.band_low_hz || f > p.band_high_hz) continue;
         p_band.push_back(pm[k]);
         pa_band.push_back(pa[k]);
         pb_band.push_back(pb[k]);
+        pf_band.push_back(pf[k]);
       }
       NoiseFloorGroup out;
       out.measured_run = m.run.label;
@@ -224,7 +266,8 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       out.speed_rpm = m.run.speed_rpm;
       const BandLevels lv = band_levels(p_band, o);
       out.decile_psd = lv.noise_psd;
-      const double n = noise_from_segments(p_band, pa_band, pb_band, v_ab, v_whole, lv.noise_psd, trim);
+      const NoiseEstimate est = noise_from_segments(p_band, pa_band, pb_band, pf_band, v_ab, v_whole, lv.noise_psd, trim);
+      const double n = est.psd;
       out.noise_psd = n;
       std::vector<double> resp_n(p_band.size());
       for (std::size_t k = 0; k < p_band.size(); ++k) resp_n[k] = response_psd(p_band[k], n, v_whole);
@@ -234,10 +277,11 @@ NoiseFloor measurement_noise_floor(const SessionAnalysis& measured, const config
       // replicas' model is not exact either),
       // n_eff = n (1 - rho) / (1 + rho) the bins made effectively independent (rho the lag-1
       // autocorrelation of q_k: neighbouring bins share window leakage).
-      std::vector<double> q(p_band.size());
+      std::vector<double> q;  // over the bins the estimate rests on
       for (std::size_t k = 0; k < p_band.size(); ++k) {
+        if (!est.used[k]) continue;
         const double d = pa_band[k] - pb_band[k];
-        q[k] = d * d / (v_ab * (2 * resp_n[k] + n));
+        q.push_back(d * d / (v_ab * (2 * resp_n[k] + n)));
       }
       double mean = 0;
       for (double x : q) mean += x;

@@ -12,8 +12,12 @@
 // residuals and the central-difference Jacobian exact for a linear function up to rounding
 // (1e-16 / 0.01 per entry), so u* is found to 1e-9 and the std to 1e-9 relative.
 // A minimum beyond a bound (u*_1 = 1.3) ends on it: at_bound "upper", not identifiable,
-// the bound's value written.
+// the bound's value written. The covariance in u is s^2 (A^T A)^-1 entry by entry.
+// A residual with a kink (slope 1 within 0.03 of the optimum in u_0, 0.1 beyond) has the
+// curvature's std of the steep part but a profile that rises far less at 2 std: the fit,
+// which reaches its noise floor, must report that parameter not identifiable, with no std.
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -43,9 +47,10 @@ CalibrationParameter parameter(const std::string& key, double lower, double uppe
 
 class Quadratic final : public CalibrationEvaluator {
  public:
-  Quadratic(std::vector<double> u_star)
+  /// kink > 0: u_0's residual term is g(u_0 - u*_0), slope 1 within `kink`, 0.1 beyond.
+  Quadratic(std::vector<double> u_star, double noise = eps, double kink = 0)
       : CalibrationEvaluator({parameter("a", 0, 10, 5), parameter("b", 0, 2, 1)}, compare::ObjectiveOptions{}),
-        u_star_(std::move(u_star)) {}
+        u_star_(std::move(u_star)), noise_(noise), kink_(kink) {}
   std::vector<Evaluation> evaluate(const std::vector<std::vector<double>>& candidates) override {
     std::vector<Evaluation> out;
     for (const auto& u : candidates) {
@@ -59,8 +64,12 @@ class Quadratic final : public CalibrationEvaluator {
       e.objective.groups = {g};
       double ss = 0;
       for (int i = 0; i < m; ++i) {
-        double r = eps * (i % 2 ? -1 : 1);
-        for (int j = 0; j < 2; ++j) r += a_entry(i, j) * (u[j] - u_star_[j]);
+        double r = noise_ * (i % 2 ? -1 : 1);
+        for (int j = 0; j < 2; ++j) {
+          double x = u[j] - u_star_[j];
+          if (j == 0 && kink_ > 0 && std::abs(x) > kink_) x = std::copysign(kink_ + 0.1 * (std::abs(x) - kink_), x);
+          r += a_entry(i, j) * x;
+        }
         e.objective.residuals.push_back(r);
         ss += r * r;
       }
@@ -72,6 +81,7 @@ class Quadratic final : public CalibrationEvaluator {
 
  private:
   std::vector<double> u_star_;
+  double noise_, kink_;
 };
 
 TEST(CalibrateFit, finds_a_quadratics_minimum_and_its_closed_form_std) {
@@ -96,6 +106,11 @@ TEST(CalibrateFit, finds_a_quadratics_minimum_and_its_closed_form_std) {
   EXPECT_NEAR(r.parameters[0].std, std0, 1e-9 * std0);
   EXPECT_NEAR(r.parameters[1].std, std1, 1e-9 * std1);
   EXPECT_NEAR(r.parameters[0].sensitivity_db, std::sqrt(s00), 1e-9 * std::sqrt(s00));
+  ASSERT_EQ(r.covariance_u.size(), 2u);
+  EXPECT_NEAR(r.covariance_u[0][0], s2 * s11 / det, 1e-9 * s2 * s11 / det);
+  EXPECT_NEAR(r.covariance_u[1][1], s2 * s00 / det, 1e-9 * s2 * s00 / det);
+  EXPECT_NEAR(r.covariance_u[0][1], -s2 * s01 / det, 1e-9 * std::abs(s2 * s01 / det));
+  EXPECT_EQ(r.covariance_u[0][1], r.covariance_u[1][0]);
   EXPECT_NEAR(r.parameters[1].sensitivity_db, std::sqrt(s11), 1e-9 * std::sqrt(s11));
   for (const auto& p : r.parameters) {
     EXPECT_TRUE(p.identifiable) << p.note;
@@ -112,6 +127,38 @@ TEST(CalibrateFit, a_minimum_beyond_a_bound_ends_on_it_flagged_at_bound) {
   EXPECT_NEAR(r.parameters[1].fitted, 2.0, 2 * 1e-3);  // within 1e-3 of the range of the bound
   EXPECT_NE(r.parameters[1].note.find("upper bound"), std::string::npos) << r.parameters[1].note;
   EXPECT_EQ(r.parameters[0].at_bound, "");
+}
+
+// eps = 0.3: s^2 = 40 x 0.09 / 38, std_u,0 about sqrt(s^2 / 40) = 0.049, so the profile's
+// points lie at 2 std = 0.097 from the optimum, beyond the kink at 0.03 (the Jacobian's
+// central differences, +-0.01, lie within it): there the residual term is 0.037, not
+// 0.097, the rise about 0.57 instead of 4, and the profile's std 2.6 times the curvature's.
+// A noise floor equal to the optimum's objective with many degrees of freedom: the verdict
+// is "reaches", so the std is checked (and, before, was reported with "disagrees").
+TEST(CalibrateFit, a_std_the_profile_disputes_is_not_reported_and_the_parameter_not_identifiable) {
+  constexpr double noise = 0.3;
+  Quadratic q({0.3, 0.6}, noise, 0.03);
+  compare::NoiseFloor floor;
+  floor.value = m * noise * noise;  // F at the optimum (e is orthogonal to A's columns)
+  floor.dof = 1e6;
+  const FitResult r = fit_parameters(q, FitOptions{}, {}, &floor);
+  ASSERT_TRUE(r.verdict.reaches) << r.verdict.ratio << " above " << r.verdict.threshold;
+  EXPECT_NEAR(r.parameters[0].optimum, 3.0, 1e-6);
+  const ParameterFit& a = r.parameters[0];
+  std::printf("u_0: curvature's std %.4g, profile's %.4g (ratio %.2f)\n", a.std_curvature, a.std_profile,
+              a.std_profile / a.std_curvature);
+  EXPECT_EQ(a.std_check, "disagrees");
+  EXPECT_GT(a.std_profile / a.std_curvature, 1.5);
+  EXPECT_FALSE(a.identifiable);
+  EXPECT_TRUE(std::isnan(a.std)) << a.std;
+  EXPECT_NE(a.note.find("profile of the objective disputes"), std::string::npos) << a.note;
+  EXPECT_TRUE(std::isnan(r.covariance_u[0][0]));
+  EXPECT_TRUE(std::isnan(r.covariance_u[0][1]));
+  // The other parameter's std is checked and stands.
+  EXPECT_EQ(r.parameters[1].std_check, "agrees");
+  EXPECT_TRUE(r.parameters[1].identifiable) << r.parameters[1].note;
+  EXPECT_TRUE(std::isfinite(r.parameters[1].std));
+  EXPECT_TRUE(std::isfinite(r.covariance_u[1][1]));
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <tuple>
@@ -461,6 +462,9 @@ TEST(Calibrate, the_noise_floor_is_what_the_truth_scores_and_flags_the_six_param
   g["driven"]["bearing_stiffness_n_per_m"] = 1801756806.801836;
   wrong["damper"]["stiffness_scale"] = 0.0008972576370306353;
   const json w = score_without_fit(dir, measured, wrong);
+  std::printf("truth %.4g, floor %.4g dB^2; the local minimum %.4g, ratio %.3g, threshold %.3g\n", truth_score, floor,
+              w["objective"]["initial"].get<double>(), w["objective"]["ratio"].get<double>(),
+              w["objective"]["threshold"].get<double>());
   EXPECT_NE(w["verdict"], "reaches") << w.dump(1);
   EXPECT_GT(w["objective"]["ratio"].get<double>(), w["objective"]["threshold"].get<double>()) << w.dump(1);
 }

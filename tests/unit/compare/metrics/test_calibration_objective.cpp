@@ -27,7 +27,7 @@ namespace {
 /// Runs at 300 and 600 rpm, fill 0 (plus one at 88 % that must be ignored when the other
 /// side has no partner for it): mesh tones and white noise on x, y, z, scaled by `gain`.
 SessionAnalysis session(const test::TempDir& dir, const std::string& name, const std::string& source, double gain,
-                        bool with_particles, double noise_rms = 0.05, unsigned seed = 7) {
+                        bool with_particles, double noise_rms = 0.05, unsigned seed = 7, double comb = 0) {
   daq::SessionInfo s;
   s.session_id = name;
   s.source = source;
@@ -54,9 +54,13 @@ SessionAnalysis session(const test::TempDir& dir, const std::string& name, const
     const double fm = 30 * runs[i].first / 60;
     for (int n = 0; n < 8192; ++n) {
       const double t = n / 6400.0;
+      // A comb of decaying lines (a response that is not stationary), every 50 Hz from 75 Hz.
+      double decaying = 0;
+      if (comb > 0)
+        for (int j = 0; j < 96; ++j) decaying += comb * std::exp(-t / 2.0) * std::sin(2 * M_PI * (75 + 12.5 * j) * t + j);
       for (int a = 0; a < 3; ++a)
         samples.push_back(static_cast<float>(
-            gain * ((a + 1) * std::sin(2 * M_PI * fm * t + a) + 0.3 * std::sin(4 * M_PI * fm * t) +
+            gain * ((a + 1) * std::sin(2 * M_PI * fm * t + a) + 0.3 * std::sin(4 * M_PI * fm * t) + decaying +
                     noise_rms * noise(rng))));
     }
   }
@@ -221,9 +225,10 @@ TEST(CalibrationNoiseFloor, a_perfect_model_scores_the_floor_and_a_wrong_one_doe
 // fill 6 bins of 500; the RMS compared as sqrt(rms_s^2 + N fs / 2) with N the lowest decile,
 // about 0.7 times the noise PSD), one number per run and axis, so the mean over 8 x 4
 // groups has a relative standard deviation of about sqrt(2 / 32) = 0.25 of its own:
-// 1.5 is two of those (measured: 0.93 and 0.79 at noise 0.05 and 0.3 with the decile noise
-// model, 1.09 and 0.73 with the estimated one, whose replicas draw the estimate of N
-// with its own scatter, which the RMS terms pay). The noise PSD the
+// 1.5 is two of those (measured: 0.96 and 0.84 at noise 0.05 and 0.3 with the decile noise
+// model, 1.19 and 1.39 with the estimated one, whose replicas draw the estimate of N
+// with its own scatter, which the RMS terms pay; the estimate rests on the weaker half of
+// the bins, so its scatter is larger than over the whole band, where it was 1.09 and 0.73). The noise PSD the
 // floor rests on is the white noise's, 2 sigma^2 / fs (one-sided density of a white
 // sequence of variance sigma^2 sampled at fs), within 3 times the relative standard
 // deviation of its estimate, sqrt(2 / n_eff) per group (n_eff = `noise_dof`).
@@ -253,6 +258,39 @@ TEST(CalibrationNoiseFloor, the_floor_estimates_what_a_perfect_model_scores_and_
     EXPECT_LT(floor_sum / perfect_sum, 1.5) << "noise " << noise << " " << model << ": floor " << floor_sum / 8
                                              << " perfect " << perfect_sum / 8;
     }
+  }
+}
+
+// A response that is not stationary (docs/calibrate.md, "Noise floor and verdict", step 1):
+// a comb of 96 lines every 12.5 Hz from 75 to 1262.5 Hz (the lower 40 % of the 3.2 kHz
+// band), decaying with a 2 s time constant: the record's last two quarters differ in power
+// by 1 - e^(-0.32 / 1) = 27 %, so P_A - P_B holds 0.27 P_r of response beside the noise.
+// Each line stands about 700 times the noise PSD at its bin (0.1^2 / 2 over the Hann
+// window's 1.5 bins of 6.25 Hz, against N = 2 sigma^2 / fs = 7.8e-7 at sigma 0.05), its
+// skirts a few times N. Over all the band's bins the skirts' differences (not trimmed: a
+// few times N) raised the estimate to 4.3-5.4 times N (before the bins were chosen by the
+// first half); from the weaker half it must again be N within 3 times its own relative
+// standard deviation sqrt(2 / n_eff) (measured: 0.85-1.03), and a perfect model (the same
+// lines and tones without noise) must reach the floor.
+TEST(CalibrationNoiseFloor, the_noise_psd_of_a_record_that_is_not_stationary_is_the_noises) {
+  test::TempDir dir;
+  constexpr double noise = 0.05, comb = 0.1;
+  const SessionAnalysis perfect = session(dir, "p.h5", "simulated", 1.0, false, 0.0, 7, comb);
+  for (unsigned seed = 41; seed <= 43; ++seed) {
+    const SessionAnalysis measured = session(dir, "m.h5", "measured", 1.0, false, noise, seed, comb);
+    ObjectiveOptions o;
+    const NoiseFloor nf = measurement_noise_floor(measured, config::AnalysisConfig{}, o);
+    const double psd = 2 * noise * noise / 6400;
+    for (const auto& g : nf.groups) {
+      std::printf("seed %u %s %s: N / noise PSD = %.3f (dof %.1f)\n", seed, g.measured_run.c_str(), g.axis.c_str(),
+                  g.noise_psd / psd, g.noise_dof);
+      EXPECT_NEAR(g.noise_psd / psd, 1.0, 3 * std::sqrt(2 / g.noise_dof))
+          << "seed " << seed << " " << g.measured_run << " " << g.axis;
+    }
+    const ObjectiveOptions with = with_estimated_noise(o, nf);
+    const ObjectiveValue fit = calibration_objective(measured, perfect, with);
+    EXPECT_TRUE(noise_floor_verdict(fit, nf, with).reaches)
+        << "seed " << seed << ": perfect " << fit.value << " floor " << nf.value;
   }
 }
 
