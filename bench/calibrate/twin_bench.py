@@ -29,7 +29,10 @@ and the host's load.
 usage (from the repository root):
   nice -n 19 /usr/bin/python3 bench/calibrate/twin_bench.py [--pdrig ./build/app/pdrig]
       [--sets 20] [--only-sets 3,13] [--parameters 3,6] [--loads 1200,600] [--speeds 300,600]
-      [--seed 2026] [--jobs 1]
+      [--seed 2026] [--jobs 1] [--keep DIR]
+Row: err/std per parameter, |fitted - true| / std; "(z/ratio)!" where the profile disputes
+the std (not identifiable, no std): z in the curvature's std, ratio = profile's std / the
+curvature's.
 """
 import argparse
 import json
@@ -104,6 +107,7 @@ def main():
     ap.add_argument("--seed", type=int, default=2026)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only-sets", default="", help="run only these sets (the others are drawn and skipped)")
+    ap.add_argument("--keep", default="", help="folder to keep each fit's --json output and truth in")
     a = ap.parse_args()
     speeds = [float(s) for s in a.speeds.split(",")]
     rng = random.Random(a.seed)
@@ -145,6 +149,10 @@ def main():
                         print("n=%d load=%g set %d: calibrate failed: %s" % (n, load, k, p.stderr.strip()[-300:]))
                         continue
                     r = json.loads(p.stdout)
+                    if a.keep:
+                        os.makedirs(a.keep, exist_ok=True)
+                        json.dump({"truth": true_values, "fit": r}, open(
+                            os.path.join(a.keep, "n%d-l%g-set%02d.json" % (n, load, k)), "w"), indent=1)
                     evals.append(r["evaluations"])
                     reaches = r["verdict"] == "reaches"
                     wrong, errors, flag_p, ident = False, [], False, []
@@ -152,8 +160,13 @@ def main():
                         t = true_values[q["key"]]
                         std = q["std"] if q["identifiable"] else None
                         z = abs(q["fitted"] - t) / std if std else None
-                        errors.append(("%.2f" % z if z is not None else "-") +
-                                      ("!" if q.get("std_check") == "disagrees" else ""))
+                        if q.get("std_check") == "disagrees":
+                            # Disputed: no std; the curvature's error in its own std and the
+                            # profile's std over the curvature's, "(z/ratio)!".
+                            zc = abs(q["fitted"] - t) / q["std_curvature"]
+                            errors.append("(%.2f/%.2f)!" % (zc, q["std_profile"] / q["std_curvature"]))
+                        else:
+                            errors.append("%.2f" % z if z is not None else "-")
                         if reaches and std and z > 2:
                             wrong = True
                         if std:
