@@ -56,7 +56,7 @@ const char* usage_text =
 
 /// The measured session's no-particle runs; every error names the run and the file.
 compare::SessionAnalysis no_particle_runs(const compare::SessionAnalysis& all, const sim::SimCase& c,
-                                          std::vector<double>& speeds) {
+                                          std::vector<double>& speeds, const std::vector<double>& only_rpm) {
   compare::SessionAnalysis m = all;
   m.runs.clear();
   std::string seen;
@@ -67,6 +67,9 @@ compare::SessionAnalysis no_particle_runs(const compare::SessionAnalysis& all, c
       continue;
     }
     const std::string what = all.path.string() + ": run " + r.run.label;
+    bool wanted = only_rpm.empty();
+    for (double s : only_rpm) wanted = wanted || std::abs(s - r.run.speed_rpm) <= 0.5;
+    if (!wanted) continue;
     if (!std::isfinite(r.run.speed_rpm))
       throw config::ConfigError(what + ": its speed is unknown, so the case cannot simulate it");
     sim::check_points(c, {r.run.speed_rpm}, {0.0}, what + " cannot be simulated by " + c.file);
@@ -74,6 +77,15 @@ compare::SessionAnalysis no_particle_runs(const compare::SessionAnalysis& all, c
     bool known = false;
     for (double s : speeds) known = known || std::abs(s - r.run.speed_rpm) <= 0.5;
     if (!known) speeds.push_back(r.run.speed_rpm);
+  }
+  for (double s : only_rpm) {
+    bool found = false;
+    for (double k : speeds) found = found || std::abs(s - k) <= 0.5;
+    char rpm[32];
+    std::snprintf(rpm, sizeof rpm, "%g", s);
+    if (!found)
+      throw config::ConfigError(std::string("--speed-rpm ") + rpm + ": " + all.path.string() +
+                                " has no no-particle run at that speed (within 0.5 rpm)");
   }
   if (m.runs.empty())
     throw config::ConfigError(all.path.string() + ": no no-particle run (filling rate 0) to calibrate on; its runs: " +
@@ -101,6 +113,7 @@ compare::ObjectiveOptions objective_options(const po::variables_map& vm) {
     throw config::ConfigError("--noise-model " + model + ": expected estimated or decile");
   o.estimated_noise = model == "estimated";
   if (vm.count("axes")) o.axes = split_list(vm["axes"].as<std::string>(), "--axes");
+  if (vm.count("sensor-response")) o.sensor_response = compare::load_sensor_response(vm["sensor-response"].as<std::string>());
   return o;
 }
 
@@ -128,6 +141,9 @@ po::options_description calibrate_options() {
     ("out,o", po::value<std::string>(), "calibrated case to write (JSON)")
     ("json", po::bool_switch(), "print the result as JSON (docs/calibrate.md)")
     ("band", po::value<std::string>(), "objective band LO:HI [Hz] (default 10 Hz to the common Nyquist)")
+    ("speed-rpm", po::value<std::string>(),
+     "fit only the no-particle runs at these speeds, N[,N...] [rpm] (default: every speed; e.g. leave out a "
+     "speed whose response is chaotic)")
     ("axes", po::value<std::string>(), "axes in the objective (default: those the simulation does not leave at zero)")
     ("spectrum-weight", po::value<double>()->default_value(1.0), "weight on the squared log-spectral distance")
     ("rms-weight", po::value<double>()->default_value(1.0), "weight on the squared RMS level error")
@@ -140,6 +156,9 @@ po::options_description calibrate_options() {
      "the noise added to the simulated PSD: estimated (the measurement's noise PSD from its record's quarters, "
      "as the noise floor estimates it; the decile where a run is too short to split) or decile (the band's "
      "lowest decile, biased high on a response that fills the band)")
+    ("sensor-response", po::value<std::string>(),
+     "CSV of the measuring sensor's known amplitude response per axis (frequency_hz,x,y,z; e.g. its mounting "
+     "resonance): the simulated PSD is compared through it (docs/calibrate.md)")
     ("global-evaluations", po::value<int>()->default_value(0),
      "global stage budget (0: sobol 2^ceil(log2(16 n)), others 15 (n+1); -1: skip)")
     ("local-evaluations", po::value<int>()->default_value(0), "local stage budget per start (0: 15 (n+1); -1: skip)")
@@ -226,7 +245,9 @@ int run_calibrate(int argc, char** argv) {
   const std::filesystem::path measured_file = (*vm)["measured"].as<std::vector<std::string>>()[0];
   Progress progress(!quiet);
   const compare::SessionAnalysis all = compare::analyze_session(measured_file, p.analysis);
-  p.measured = no_particle_runs(all, reference, p.speeds_rpm);
+  const std::vector<double> only_rpm =
+      vm->count("speed-rpm") ? number_list((*vm)["speed-rpm"].as<std::string>(), "--speed-rpm") : std::vector<double>{};
+  p.measured = no_particle_runs(all, reference, p.speeds_rpm, only_rpm);
   const auto wall0 = std::chrono::steady_clock::now();
   auto say = [&](const std::string& line) {
     progress.done();

@@ -9,6 +9,7 @@ add_library(pdrig_compare
   report_sections.cpp
   report_runs.cpp
   calibration_objective.cpp
-  calibration_noise_floor.cpp)
+  calibration_noise_floor.cpp
+  sensor_response.cpp)
 add_library(pdrig::compare ALIAS pdrig_compare)
 target_link_libraries(pdrig_compare PUBLIC pdrig::daq)

@@ -86,7 +86,22 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
       if (!objective_uses_axis(o, a.axis)) continue;
       const std::size_t am = axis_index(m, a.axis), as = axis_index(s, a.axis);
       const auto pm = resample_density(m.psd, am, grid);
-      const auto ps = resample_density(s.psd, as, grid);
+      auto ps = resample_density(s.psd, as, grid);
+      double rms_simulated = a.rms_simulated;
+      if (!o.sensor_response.empty()) {
+        // What the sensor would have recorded of the simulated response: its PSD through
+        // |H|^2, and its mean square scaled as its whole spectrum is (Parseval).
+        if (!o.sensor_response.has_axis(a.axis))
+          throw config::ConfigError(o.sensor_response.source + ": no column for axis " + a.axis +
+                                    " (the objective compares it)");
+        for (std::size_t k = 0; k < ps.size(); ++k) ps[k] *= o.sensor_response.power_gain(a.axis, grid.frequency_hz[k]);
+        double seen = 0, all = 0;
+        for (std::size_t k = 0; k < s.psd.frequency_hz.size(); ++k) {
+          all += s.psd.value[as][k];
+          seen += s.psd.value[as][k] * o.sensor_response.power_gain(a.axis, s.psd.frequency_hz[k]);
+        }
+        if (all > 0) rms_simulated *= std::sqrt(seen / all);
+      }
       std::vector<std::size_t> bins;
       for (std::size_t k = 0; k < grid.frequency_hz.size(); ++k) {
         const double f = grid.frequency_hz[k];
@@ -100,7 +115,7 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
       g.speed_rpm = m.run.speed_rpm;
       g.bins = bins.size();
       g.rms_measured = a.rms_measured;
-      g.rms_simulated = a.rms_simulated;
+      g.rms_simulated = rms_simulated;
       g.first_residual = out.residuals.size();
       std::vector<double> band;
       for (std::size_t k : bins) band.push_back(pm[k]);
@@ -122,7 +137,7 @@ ObjectiveValue calibration_objective(const SessionAnalysis& measured, const Sess
       const double rms_floor = a.rms_measured * std::pow(10.0, -o.dynamic_range_db / 20);
       // The measured RMS holds the noise's power too (N over the one-sided spectrum, 0 to
       // Nyquist, for white noise), so the simulated RMS is compared as sqrt(rms_s^2 + N fs / 2).
-      const double rms_sim = std::sqrt(a.rms_simulated * a.rms_simulated + added * m.psd.sample_rate_hz / 2);
+      const double rms_sim = std::sqrt(rms_simulated * rms_simulated + added * m.psd.sample_rate_hz / 2);
       g.rms_level_difference_db =
           a.rms_measured > 0 ? 20 * std::log10(std::max(rms_sim, rms_floor) / a.rms_measured) : 0;
       out.residuals.push_back(std::sqrt(o.rms_weight) * g.rms_level_difference_db);

@@ -31,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "compare/sensor_response.hpp"
 #include "compare/session_comparison.hpp"
 
 namespace pdrig::compare {
@@ -53,6 +54,10 @@ struct ObjectiveOptions {
   /// Whether `pdrig calibrate` fills noise_psd from the noise floor's estimate (and the
   /// floor's replicas model that objective): --noise-model estimated (default) or decile.
   bool estimated_noise = true;
+  /// The measuring sensor's known response (--sensor-response; empty: none): the simulated
+  /// PSD is compared as |H(f)|^2 P_s and its mean square as rms_s^2 sum_k |H_k|^2 P_s,k /
+  /// sum_k P_s,k over its whole spectrum, as the sensor would have recorded that response.
+  SensorResponse sensor_response;
 };
 
 /// One pair and axis.

@@ -6,8 +6,14 @@ pdrig session (docs/recording-format.md) marked synthetic, with the true paramet
 of the case as provenance attributes.
 
 usage: /usr/bin/python3 scripts/twin_sensor_model.py OUT.h5 CASE.json SIMULATED.h5...
+       /usr/bin/python3 scripts/twin_sensor_model.py --mounting-response OUT.csv
   SIMULATED.h5: simulated sessions (e.g. the point files of a pdrig sweep); every run of
   their sim-bearing-cap sensor becomes one run of OUT.h5, ordered by speed and fill.
+  --mounting-response: writes the amplitude response |H| of step 1 (the mounting
+  resonance, as the discrete filter applies it) per axis from 0 to 3200 Hz in 10 Hz steps,
+  the sensor's "calibration sheet" in the format of pdrig calibrate --sensor-response
+  (docs/calibrate.md); steps 2-4 are not in it (the anti-alias filter is the simulation's
+  output.anti_alias_oversampling, the noise the objective's noise model).
 
 Model, per axis and per run (units m/s^2, s, Hz), in the order a real sensor applies it:
 1. Mounting resonance: the sensing element sits on a compliant mount (adhesive pad and the
@@ -97,7 +103,25 @@ def true_values(case):
     return t
 
 
+def write_mounting_response(path):
+    f = np.arange(0.0, FS_OUT_HZ / 2 + 1e-9, 10.0)
+    gains = []
+    for f_n in MOUNT_HZ:
+        b, a = mount_filter(f_n)
+        gains.append(np.abs(signal.freqz(b, a, worN=f, fs=FS_MODEL_HZ)[1]))
+    with open(path, "w") as out:
+        out.write("# Amplitude response |H| of the twin session's sensor mounting (scripts/twin_sensor_model.py\n"
+                  "# step 1: base-excited resonance at %s Hz on x / y / z, damping ratio %g, bilinear at %g Hz).\n"
+                  % (" / ".join("%g" % x for x in MOUNT_HZ), MOUNT_ZETA, FS_MODEL_HZ))
+        out.write("frequency_hz,x,y,z\n")
+        for k in range(len(f)):
+            out.write("%g,%.9f,%.9f,%.9f\n" % (f[k], gains[0][k], gains[1][k], gains[2][k]))
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--mounting-response":
+        write_mounting_response(sys.argv[2])
+        return
     if len(sys.argv) < 4 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
         raise SystemExit(0 if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help") else 2)
