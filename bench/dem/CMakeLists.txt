@@ -6,3 +6,7 @@ add_executable(dem_bench dem_bench.cpp)
 target_link_libraries(dem_bench PRIVATE pdrig::sim_dem)
 target_compile_definitions(dem_bench PRIVATE PDRIG_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
                                               PDRIG_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# cache_probe: the machine's streaming read rate and dependent-load latency by working-set
+# size, for reading dem_bench's full-damper figures (README.md, "What limits the full damper").
+add_executable(cache_probe cache_probe.cpp)
+target_compile_options(cache_probe PRIVATE -O2)
