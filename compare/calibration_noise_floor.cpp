@@ -122,28 +122,31 @@ double response_psd(double p, double n, double v_whole) {
   return p > n * (1 + 2 * std::sqrt(v_whole)) ? p - n : 0.0;
 }
 
-/// The bins N is estimated from: where the response is weakest, the half of the band's bins
-/// (at least 16) with the lowest PSD in the record's first half. The first half holds noise
-/// independent of the quarters' (disjoint samples), so choosing bins by it does not select
-/// small differences P_A - P_B. Where the response is strong and the record not stationary
-/// (a decaying mode, beating lines, contact loss), P_A - P_B holds the response's own
-/// change, which the trimming leaves in where it is a few times N: over all the band's bins
-/// it raised N 6.7 times above the true noise PSD (twin bench, 3 parameters, 1200 N m, set
-/// 13, 600 rpm x: the truth itself then scored 3.4 times the floor; from the weaker half,
-/// 1.5 times, and the truth scores 1.02 times the floor). A choice that depends on N (first
-/// half below a few N) feeds back on itself where N is overestimated (12 to 117 times at
-/// 600 N m, set 10), so the choice is by rank. Half, not fewer: each bin left out costs the
-/// estimate degrees of freedom, which the floor pays (a quarter of the bins lifted the
-/// floor to 1.6 times a perfect model's mean score on a band mostly of noise).
+/// The bins N is estimated from: where the response is weakest, the bins whose PSD in the
+/// record's first half lies below 3 times the mean of its 16 lowest bins (at least those
+/// 16). The first half holds noise independent of the quarters' (disjoint samples), so
+/// choosing bins by it does not select small differences P_A - P_B. Where the response
+/// is strong and the record not stationary (a mode still decaying, beating lines, contact
+/// loss), P_A - P_B holds the response's own change, which the trimming leaves in where
+/// it is a few times N: over all the band's bins it raised N 6.7 times above the true noise
+/// PSD (twin bench, 3 parameters, 1200 N m, set 13, 600 rpm x: the truth itself then scored
+/// 3.4 times the floor). The level is anchored on the weakest bins' PSD, not on N: N is
+/// estimated from differences, which a non-stationary response inflates, and a choice in
+/// units of N fed back on itself (12 to 117 times at 600 N m, set 10). On a band of noise
+/// alone the 16 lowest of K-segment means lie below N and 3 times their mean keeps most bins
+/// (each bin left out costs the estimate a degree of freedom, which the floor pays: a fixed
+/// quarter of the bins lifted the mean floor to 1.6 times a perfect model's mean score).
 std::vector<char> weak_bins(const std::vector<double>& first_half) {
-  constexpr double share = 0.5;
-  const std::size_t least =
-      std::min(first_half.size(), std::max<std::size_t>(16, static_cast<std::size_t>(share * first_half.size())));
+  constexpr std::size_t least = 16;
+  constexpr double above = 3;
   std::vector<std::size_t> order(first_half.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return first_half[a] < first_half[b]; });
+  const std::size_t base = std::min(least, order.size());
+  double level = 0;
+  for (std::size_t k = 0; k < base; ++k) level += first_half[order[k]] / static_cast<double>(base);
   std::vector<char> use(first_half.size(), 0);
-  for (std::size_t k = 0; k < least; ++k) use[order[k]] = 1;
+  for (std::size_t k = 0; k < order.size(); ++k) use[order[k]] = k < base || first_half[order[k]] < above * level;
   return use;
 }
 
@@ -176,7 +179,7 @@ double trimmed_noise(const std::vector<double>& p, const std::vector<double>& pa
   return n;
 }
 
-/// N over the weaker half of the band (weak_bins), from the lowest decile.
+/// N over the bins where the response is weakest (weak_bins), from the lowest decile.
 NoiseEstimate noise_from_segments(const std::vector<double>& p, const std::vector<double>& pa,
                                   const std::vector<double>& pb, const std::vector<double>& first_half, double v_ab,
                                   double v_whole, double decile, const Trim& trim) {

@@ -225,10 +225,11 @@ TEST(CalibrationNoiseFloor, a_perfect_model_scores_the_floor_and_a_wrong_one_doe
 // fill 6 bins of 500; the RMS compared as sqrt(rms_s^2 + N fs / 2) with N the lowest decile,
 // about 0.7 times the noise PSD), one number per run and axis, so the mean over 8 x 4
 // groups has a relative standard deviation of about sqrt(2 / 32) = 0.25 of its own:
-// 1.5 is two of those (measured: 0.96 and 0.84 at noise 0.05 and 0.3 with the decile noise
-// model, 1.19 and 1.39 with the estimated one, whose replicas draw the estimate of N
-// with its own scatter, which the RMS terms pay; the estimate rests on the weaker half of
-// the bins, so its scatter is larger than over the whole band, where it was 1.09 and 0.73). The noise PSD the
+// 1.5 is two of those (measured: 0.96 and 0.85 at noise 0.05 and 0.3 with the decile noise
+// model, 1.21 and 1.38 with the estimated one, whose replicas draw the estimate of N
+// with its own scatter, which the RMS terms pay; the estimate rests on the bins where the
+// response is weakest, fewer than the band's, so its scatter is larger than over the whole
+// band, where it was 1.09 and 0.73). The noise PSD the
 // floor rests on is the white noise's, 2 sigma^2 / fs (one-sided density of a white
 // sequence of variance sigma^2 sampled at fs), within 3 times the relative standard
 // deviation of its estimate, sqrt(2 / n_eff) per group (n_eff = `noise_dof`).
@@ -269,9 +270,9 @@ TEST(CalibrationNoiseFloor, the_floor_estimates_what_a_perfect_model_scores_and_
 // window's 1.5 bins of 6.25 Hz, against N = 2 sigma^2 / fs = 7.8e-7 at sigma 0.05), its
 // skirts a few times N. Over all the band's bins the skirts' differences (not trimmed: a
 // few times N) raised the estimate to 4.3-5.4 times N (before the bins were chosen by the
-// first half); from the weaker half it must again be N within 3 times its own relative
-// standard deviation sqrt(2 / n_eff) (measured: 0.85-1.03), and a perfect model (the same
-// lines and tones without noise) must reach the floor.
+// first half); from the bins where the first half is weakest it must again be N within 3
+// times its own relative standard deviation sqrt(2 / n_eff) (measured: 0.85-1.02), and a
+// perfect model (the same lines and tones without noise) must reach the floor.
 TEST(CalibrationNoiseFloor, the_noise_psd_of_a_record_that_is_not_stationary_is_the_noises) {
   test::TempDir dir;
   constexpr double noise = 0.05, comb = 0.1;
