@@ -50,6 +50,7 @@ struct Args {
   bool checksum = false;
   double skin_m = 0;  // pdrig's Verlet skin (default: the case's; LIGGGHTS keeps the case's)
   int resort_interval = EngineOptions{}.resort_interval;  // pdrig's cell re-sort every N list builds
+  int slice_copies = 1;  // pdrig: the slice's bed and mesh repeated along its periodic axis
   fs::path case_file = fs::path(PDRIG_BENCH_DIR) / "damper_bench.json";
   fs::path data_dir = fs::path(PDRIG_SHARED_DIR) / "bench" / "liggghts";  // bed and STL
 };
@@ -114,9 +115,21 @@ Rate run_pdrig(const Args& a, const BenchCase& c, int threads) {
   opt.skin_m = a.skin_m > 0 ? a.skin_m : c.j.at("skin_m").get<double>();
   opt.resort_interval = a.resort_interval;
   opt.gravity_m_per_s2 = c.number("gravity", "magnitude_m_per_s2") * c.vec("gravity", "direction");
-  if (a.geom == "slice") { opt.periodic_z = true; opt.z_lo_m = 0; opt.z_hi_m = 0.01; }
+  // --slice-copies K: K slices end to end, one periodic slice K times as long: the same bed
+  // and contacts per particle, K times the particles (the working set's size alone varies).
+  constexpr double kSliceLength = 0.01;  // m, damper_bench.json's z_slice
+  const int copies = a.geom == "slice" ? a.slice_copies : 1;
+  if (a.geom == "slice") { opt.periodic_z = true; opt.z_lo_m = 0; opt.z_hi_m = kSliceLength * copies; }
   Engine eng(std::move(mats), make_contact_law("hertz_mindlin", pdrig::config::Params::from_json(nlohmann::json::object(), "bench")), opt);
-  eng.set_walls(load_stl(a.data_dir / ("damper_" + a.geom + ".stl")), al);
+  const WallMesh slice_mesh = load_stl(a.data_dir / ("damper_" + a.geom + ".stl"));
+  WallMesh mesh;
+  for (int k = 0; k < copies; ++k) {
+    WallMesh m = slice_mesh;
+    for (Vec3& v : m.vertices_m) v.z() += kSliceLength * k;
+    for (int& e : m.element_ids) e += static_cast<int>(slice_mesh.size()) * k;
+    mesh.append(m);
+  }
+  eng.set_walls(std::move(mesh), al);
   FrameMotion fm;
   fm.kind = FrameKind::inertial;
   fm.speed_rad_per_s = a.rpm * 2 * std::numbers::pi / 60;
@@ -124,10 +137,13 @@ Rate run_pdrig(const Args& a, const BenchCase& c, int threads) {
   fm.vibration_frequency_hz = c.number("vibration", "teeth") * a.rpm / 60;
   fm.vibration_direction = c.vec("vibration", "direction");
   eng.set_frame(fm);
-  for (auto p : read_liggghts_dump(a.data_dir / ("settled_" + a.geom + ".txt"), w)) {
-    p.velocity_m_per_s = Vec3(0, 0, fm.speed_rad_per_s).cross(p.position_m);
-    eng.add_particle(p);
-  }
+  const auto bed = read_liggghts_dump(a.data_dir / ("settled_" + a.geom + ".txt"), w);
+  for (int k = 0; k < copies; ++k)
+    for (auto p : bed) {
+      p.position_m.z() += kSliceLength * k;
+      p.velocity_m_per_s = Vec3(0, 0, fm.speed_rad_per_s).cross(p.position_m);
+      eng.add_particle(p);
+    }
   eng.step(a.nwarm);
   Rate r;
   const long long b0 = eng.stats().list_builds;
@@ -264,6 +280,10 @@ int main(int argc, char** argv) {
       a.skin_m = std::stod(next());
       if (!(a.skin_m > 0)) { std::fprintf(stderr, "--skin must be > 0 [m]\n"); return 2; }
     }
+    else if (k == "--slice-copies") {
+      a.slice_copies = std::stoi(next());
+      if (a.slice_copies < 1) { std::fprintf(stderr, "--slice-copies must be >= 1\n"); return 2; }
+    }
     else if (k == "--resort") {
       a.resort_interval = std::stoi(next());
       if (a.resort_interval < 0) { std::fprintf(stderr, "--resort must be >= 0 (0: never)\n"); return 2; }
@@ -281,10 +301,13 @@ int main(int argc, char** argv) {
     else if (k == "--help" || k == "-h") {
       std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n"
                 "                 [--threads 1,2] [--repeats 1] [--checksum] [--skin 4e-4] [--resort 20] [--case FILE] [--data DIR]\n"
+                "                 [--slice-copies 1]\n"
                 "Runs pdrig then LIGGGHTS at each core count, --repeats times in turn; prints every run,\n"
                 "then per core count the median ratio pdrig/LIGGGHTS and its range over the repeats.\n"
                 "--skin sets pdrig's Verlet skin [m] (LIGGGHTS keeps the case's, 0.4 mm).\n"
                 "--resort N: pdrig re-sorts particles by cell every N list builds (0: never, file order).\n"
+                "--slice-copies K (with --geom slice and --no-liggghts): pdrig runs K slices end to end as one\n"
+                "periodic slice K times as long (K times the particles, the same bed): the rate against the working set.\n"
                 "--case: the workload both codes run (default bench/dem/damper_bench.json; LIGGGHTS's deck is\n"
                 "written from it by bench/dem/liggghts_deck.py). --data: the folder with settled_{full,slice}.txt\n"
                 "and damper_{full,slice}.stl (default ../shared/bench/liggghts beside the repository; docs/datasets.md).\n"
@@ -294,10 +317,15 @@ int main(int argc, char** argv) {
     } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
   if (a.geom != "full" && a.geom != "slice") { std::fprintf(stderr, "--geom must be full or slice\n"); return 2; }
+  if (a.slice_copies > 1 && (a.geom != "slice" || a.liggghts)) {
+    std::fprintf(stderr, "--slice-copies needs --geom slice and --no-liggghts (LIGGGHTS runs the one slice)\n");
+    return 2;
+  }
   const BenchCase c = load_case(a.case_file);
   const fs::path tmp = fs::temp_directory_path() / ("pdrig-dem-bench-" + std::to_string(getpid()));
   const double dt = dt_for(c, a.stiffness);
-  std::printf("workload: %s damper, E scale %g, dt %.3g s, %g rpm, nwarm %d, nprod %d (timed)\n", a.geom.c_str(),
+  std::printf("workload: %s damper%s, E scale %g, dt %.3g s, %g rpm, nwarm %d, nprod %d (timed)\n", a.geom.c_str(),
+              a.slice_copies > 1 ? (" x " + std::to_string(a.slice_copies) + " copies along z").c_str() : "",
               a.stiffness, dt, a.rpm, a.nwarm, a.nprod);
   std::printf("pdrig's pair contact kernel: %s (set PDRIG_DEM_KERNEL=reference|avx2|avx512 to choose)\n",
               hm_target_name(hm_target_chosen()));
@@ -311,7 +339,7 @@ int main(int argc, char** argv) {
       const Rate p = run_pdrig(a, c, t);
       std::printf("%-10s %-8d %14.3e %12.2f %10.4f %10.0f  (%lld list builds, %.3e psteps per CPU-s, %.2f listed pairs/p, %.3f wall contacts/p)\n",
                   "pdrig", t, p.psteps_per_s, p.contacts_per_particle,
-                  p.psteps_per_s / (a.geom == "full" ? 63063 : 4853) * dt * 3600, p.rss_mb, p.builds, p.psteps_per_cpu_s,
+                  p.psteps_per_s / (a.geom == "full" ? 63063 : 4853 * a.slice_copies) * dt * 3600, p.rss_mb, p.builds, p.psteps_per_cpu_s,
                   p.pairs_per_particle, p.wall_contacts_per_particle);
       if (a.checksum)
         std::printf("pdrig state checksum at %d thread(s): %016llx (trajectory alone: %016llx)\n", t, p.checksum,
