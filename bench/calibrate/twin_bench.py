@@ -30,6 +30,8 @@ usage (from the repository root):
   nice -n 19 /usr/bin/python3 bench/calibrate/twin_bench.py [--pdrig ./build/app/pdrig]
       [--sets 20] [--only-sets 3,13] [--parameters 3,6] [--loads 1200,600] [--speeds 300,600]
       [--seed 2026] [--jobs 1] [--keep DIR]
+  /usr/bin/python3 bench/calibrate/twin_bench.py --tables-from ROWS.txt ... (the tables of
+      earlier runs' rows, e.g. a stopped run and its resumption with --only-sets)
 Row: err/std per parameter, |fitted - true| / std; "(z/ratio)!" where the profile disputes
 the std (not identifiable, no std): z in the curvature's std, ratio = profile's std / the
 curvature's.
@@ -39,6 +41,7 @@ import json
 import math
 import os
 import random
+import re
 import subprocess
 import sys
 import tempfile
@@ -97,6 +100,52 @@ def nominal_case(load, speeds):
     return c
 
 
+def print_tables(table):
+    """Both tables; table rows: (n, load, fits, counts, joint, wall/fit, evals/fit, lowest load, highest load)."""
+    print("\nPer parameter (the issue's literal table: within 2 reported std on every parameter):")
+    print("parameters  load [N m]  fits  recovered  flagged  wrong-unflagged  failed")
+    for n, load, fits, c, jt, w, e, l0, l1 in table:
+        print("%10d  %10g  %4d  %9d  %7d  %15d  %6d" % (n, load, fits, c["recovered"], c["flagged"], c["wrong"],
+                                                      c["other"]))
+    print("\nJoint (the truth against the reported covariance; marginal: between the 95 and 99.9 % regions):")
+    print("parameters  load [N m]  fits  recovered  flagged  marginal (expected)  wrong-unflagged (expected)"
+          "  evals/fit  wall/fit [s]  host load")
+    for n, load, fits, c, jt, w, e, l0, l1 in table:
+        print("%10d  %10g  %4d  %9d  %7d  %8d (%8.2f)  %15d (%8.3f)  %9.0f  %12.1f  %.1f-%.1f" % (
+            n, load, fits, jt["recovered"], c["flagged"], jt["marginal"], 0.049 * jt["reported"], jt["wrong"],
+            0.001 * jt["reported"], e, w, l0, l1))
+
+
+ROW = re.compile(r"n=(\d+) load=(\S+) set +(\d+): (\S+) +joint (\S+) .* (\d+) evals ([\d.]+) s load ([\d.]+)")
+
+
+def tables_from_rows(files):
+    """The tables from the rows of earlier runs (a run stopped and resumed with --only-sets):
+    the last row of each (parameters, load, set) counts."""
+    last = {}
+    for f in files:
+        for line in open(f):
+            m = ROW.match(line.strip())
+            if m:
+                last[(int(m.group(1)), float(m.group(2)), int(m.group(3)))] = m
+    table = []
+    for n, load in sorted(set(k[:2] for k in last), key=lambda x: (x[0], -x[1])):
+        rows = [m for k, m in sorted(last.items()) if k[:2] == (n, load)]
+        counts = {"recovered": 0, "flagged": 0, "wrong": 0, "other": 0}
+        joint = {"recovered": 0, "marginal": 0, "wrong": 0, "reported": 0}
+        for m in rows:
+            counts["flagged" if m.group(4).startswith("flagged") else m.group(4)] += 1
+            if m.group(5) != "-":
+                joint[m.group(5)] += 1
+                joint["reported"] += 1
+        walls = [float(m.group(7)) for m in rows]
+        loads = [float(m.group(8)) for m in rows]
+        table.append((n, load, len(rows), counts, joint, sum(walls) / len(rows),
+                      sum(int(m.group(6)) for m in rows) / len(rows), min(loads), max(loads)))
+    print_tables(table)
+    return 1 if any(t[4]["wrong"] for t in table) else 0
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--pdrig", default="./build/app/pdrig")
@@ -108,7 +157,11 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only-sets", default="", help="run only these sets (the others are drawn and skipped)")
     ap.add_argument("--keep", default="", help="folder to keep each fit's --json output and truth in")
+    ap.add_argument("--tables-from", nargs="+", default=[], metavar="ROWS.txt",
+                    help="print the tables from the rows of earlier runs (no fit)")
     a = ap.parse_args()
+    if a.tables_from:
+        return tables_from_rows(a.tables_from)
     speeds = [float(s) for s in a.speeds.split(",")]
     rng = random.Random(a.seed)
     only = set(int(x) for x in a.only_sets.split(",")) if a.only_sets else None
@@ -164,7 +217,8 @@ def main():
                             # Disputed: no std; the curvature's error in its own std and the
                             # profile's std over the curvature's, "(z/ratio)!".
                             zc = abs(q["fitted"] - t) / q["std_curvature"]
-                            errors.append("(%.2f/%.2f)!" % (zc, q["std_profile"] / q["std_curvature"]))
+                            ratio = q["std_profile"] / q["std_curvature"] if q["std_profile"] else float("inf")
+                            errors.append("(%.2f/%.2f)!" % (zc, ratio))  # no rise at all: inf
                         else:
                             errors.append("%.2f" % z if z is not None else "-")
                         if reaches and std and z > 2:
@@ -209,18 +263,7 @@ def main():
                               r["evaluations"], wall, loads[-1]), flush=True)
                 table.append((n, load, len(walls), counts, joint, sum(walls) / max(1, len(walls)),
                               sum(evals) / max(1, len(evals)), min(loads or [0]), max(loads or [0])))
-    print("\nPer parameter (the issue's literal table: within 2 reported std on every parameter):")
-    print("parameters  load [N m]  fits  recovered  flagged  wrong-unflagged  failed")
-    for n, load, fits, c, jt, w, e, l0, l1 in table:
-        print("%10d  %10g  %4d  %9d  %7d  %15d  %6d" % (n, load, fits, c["recovered"], c["flagged"], c["wrong"],
-                                                      c["other"]))
-    print("\nJoint (the truth against the reported covariance; marginal: between the 95 and 99.9 % regions):")
-    print("parameters  load [N m]  fits  recovered  flagged  marginal (expected)  wrong-unflagged (expected)"
-          "  evals/fit  wall/fit [s]  host load")
-    for n, load, fits, c, jt, w, e, l0, l1 in table:
-        print("%10d  %10g  %4d  %9d  %7d  %8d (%8.2f)  %15d (%8.3f)  %9.0f  %12.1f  %.1f-%.1f" % (
-            n, load, fits, jt["recovered"], c["flagged"], jt["marginal"], 0.049 * jt["reported"], jt["wrong"],
-            0.001 * jt["reported"], e, w, l0, l1))
+    print_tables(table)
     print("seed %d, speeds %s rpm, load %s (host load at the end: %s)" % (
         a.seed, a.speeds, a.loads, open("/proc/loadavg").read().split()[:3]))
     return 1 if any(t[4]["wrong"] for t in table) else 0
