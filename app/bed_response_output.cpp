@@ -43,6 +43,7 @@ std::vector<Figure> point_figures(const sim::bed::BedResponsePoint& p) {
           {"particles", static_cast<double>(p.particles)},
           {"n_full", static_cast<double>(p.n_full)},
           {"dt_s", p.dt_s},
+          {"record_step_divisor", static_cast<double>(o.record_step_divisor)},
           {"rayleigh_time_s", p.rayleigh_time_s},
           {"stiffness_scale", p.stiffness_scale},
           {"load_scale", p.load_scale},
@@ -69,7 +70,8 @@ std::vector<Figure> energy_figures(const sim::bed::BedEnergyBalance& e) {
 
 bool is_count(const char* name) {
   const std::string n = name;
-  return n == "particles" || n == "n_full" || n == "dem_steps" || n == "periods" || n == "seed";
+  return n == "particles" || n == "n_full" || n == "dem_steps" || n == "periods" || n == "seed" ||
+         n == "record_step_divisor";
 }
 
 std::string point_name(std::size_t i) {

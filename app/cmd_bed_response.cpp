@@ -92,6 +92,9 @@ int run_bed_response(int argc, char** argv) {
     ("periods", po::value<int>()->default_value(4), "multisine periods in the record (H1 averages, >= 2)")
     ("seed", po::value<unsigned long long>()->default_value(1), "seed of the multisine's phases")
     ("frozen", po::bool_switch(), "glue the particles after the warm-up: a rigid bed (the estimator's control)")
+    ("record-step-divisor", po::value<int>()->default_value(1),
+     "K in [1, 64]: the record at the DEM step / K from the bed settled at the case's step (runs with "
+     "different K start from one state and differ by the step alone)")
     ("threads", po::value<int>()->default_value(1), "DEM OpenMP threads")
     ("out", po::value<std::string>(), "output HDF5 file")
     ("json", po::bool_switch(), "print the figures of every point as JSON on stdout")
@@ -139,6 +142,7 @@ int run_bed_response(int argc, char** argv) {
         o.periods = (*vm)["periods"].as<int>();
         o.seed = (*vm)["seed"].as<unsigned long long>();
         o.frozen = (*vm)["frozen"].as<bool>();
+        o.record_step_divisor = (*vm)["record-step-divisor"].as<int>();
         o.threads = threads;
         sim::bed::check_bed_response(c, o);
         points.push_back(o);

@@ -160,6 +160,8 @@ void check_bed_response(const SimCase& c, const BedResponseOptions& o) {
   if (!(o.duration_s > 0 && std::isfinite(o.duration_s)))
     throw ConfigError("--duration-s " + value_text(o.duration_s) + ": must be > 0 s");
   if (o.periods < 2) throw ConfigError("--periods " + std::to_string(o.periods) + ": must be >= 2 (the coherence needs averages)");
+  if (o.record_step_divisor < 1 || o.record_step_divisor > 64)
+    throw ConfigError("--record-step-divisor " + std::to_string(o.record_step_divisor) + ": must be in [1, 64]");
   const int n = period_samples(c, o);
   if (n < 4)
     throw ConfigError("--duration-s " + value_text(o.duration_s) + ": " + std::to_string(o.periods) +
@@ -210,6 +212,7 @@ BedResponsePoint run_bed_response(const SimCase& c, const BedResponseOptions& o,
   for (long long k = 0; k < total; ++k) {
     const double a = k >= warm ? ms.period[(k - warm) % n] : 0.0;
     const double t_k = static_cast<double>(k) / fs;
+    if (k == start && o.record_step_divisor > 1) eng.set_time_step(setup.dt_s / o.record_step_divisor);
     if (k == start && !o.frozen) {
       eng.prepare();
       e0 = eng.energies();
@@ -299,12 +302,13 @@ BedResponsePoint run_bed_response(const SimCase& c, const BedResponseOptions& o,
   r.centrifugal_field_m_per_s2 = w * w * r.cavity_axis_radius_m;
   r.particles = setup.particles;
   r.n_full = setup.n_full;
-  r.dt_s = setup.dt_s;
+  r.dt_s = setup.dt_s / o.record_step_divisor;  // the record's
   r.rayleigh_time_s = setup.rayleigh_time_s;
   r.stiffness_scale = setup.stiffness_scale;
   r.load_scale = scale;
   r.coupling_interval_s = setup.coupling_interval_s;
-  r.dem_steps = std::llround(eng.time_s() / setup.dt_s);
+  r.dem_steps = std::llround(static_cast<double>(start) / fs / setup.dt_s) +
+                std::llround(static_cast<double>(total - start) / fs / r.dt_s);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

@@ -62,6 +62,10 @@ struct BedResponseOptions {
   unsigned long long seed = 1;            ///< multisine phases
   bool frozen = false;
   int threads = 0;                        ///< DEM OpenMP threads (0: OpenMP default)
+  /// K >= 1: the record (and its energy balance) runs at the DEM step / K from the bed
+  /// settled and shaken through the transient period at the case's step, so that runs with
+  /// different K start from one state and differ by the step alone.
+  int record_step_divisor = 1;
 };
 
 struct BedEnergyBalance {

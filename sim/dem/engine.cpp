@@ -208,6 +208,11 @@ void Engine::prepare() {
   }
 }
 
+void Engine::set_time_step(double dt_s) {
+  if (!(dt_s > 0 && std::isfinite(dt_s))) throw std::invalid_argument("dem engine: set_time_step(" + value_text(dt_s) + " s): must be > 0");
+  opt_.dt_s = dt_s;
+}
+
 void Engine::step(long long nsteps) {
   prepare();
   if (nsteps <= 0) return;

@@ -142,6 +142,12 @@ class Engine {
   void step(long long n = 1);
   double time_s() const { return time_s_; }
   double dt_s() const { return opt_.dt_s; }
+  /// A new step for the following step() calls. Between two calls the state is one
+  /// instant's (positions, velocities and the forces of that state: the last step ends
+  /// with its closing half kick), so velocity Verlet restarts there with any step; the
+  /// contact histories are displacements, not counts of steps. Used to run one settled
+  /// state on at several steps (`pdrig bed-response --record-step-divisor`).
+  void set_time_step(double dt_s);
 
   std::size_t size() const { return pos_.size(); }
   /// Particle i in current storage order (changes at re-sorts); id(i) is stable.
@@ -247,7 +253,8 @@ class Engine {
   struct WallHit { int tri; TriangleRegion region; Vec3 q; double dist; };
   static constexpr int kMaxWallHits = 32;
   int find_wall_hits(std::size_t i, const Vec3& x_body, WallHit (&hits)[kMaxWallHits]) const;
-  int drop_repeated_hits(const WallHit* hits, int nh, double radius_m, int (&accepted)[kWallSlots]) const;
+  int drop_repeated_hits(const WallHit* hits, int nh, const Vec3& x_body, double radius_m, int (&accepted)[kWallSlots]) const;
+  bool bends_towards(int tri, int other, const Vec3& x_body, double radius_m) const;
   void wall_forces(std::size_t i, BlockSums& sums);
   WallLoadEntry wall_load_entry(const WallSlot& ws) const;
   void accumulate_wall_loads();
@@ -274,7 +281,14 @@ class Engine {
   }
   /// Moved more than half the skin relative to the cavity since the build (see build_lists).
   bool moved_beyond_skin(std::size_t i, const MeshPose& pose) const {
-    return z_.min_image(to_body(pose, pos_[i]) - body_build_[i]).squaredNorm() > 0.25 * opt_.skin_m * opt_.skin_m;
+    const Vec3 d = to_body(pose, pos_[i]) - body_build_[i];
+    // A particle that has wrapped round the periodic axis since the build holds the wall
+    // candidates of its old image, at the slice's other end: without a build it loses its
+    // wall, sinks into it under the field and meets it deep at the next build (the 35 W
+    // burst, docs/dem-config.md "The time step at real stiffness"). Positions are wrapped
+    // into the box, so a raw axial displacement beyond half the slice is a wrap.
+    if (z_.on && std::abs(d.z()) > 0.5 * z_.length_m) return true;
+    return z_.min_image(d).squaredNorm() > 0.25 * opt_.skin_m * opt_.skin_m;
   }
   /// Energy sums, wall-load sums and time advance after a force evaluation (thread 0).
   void end_of_step(After after);

@@ -24,21 +24,47 @@ int Engine::find_wall_hits(std::size_t i, const Vec3& pb, WallHit (&hits)[kMaxWa
   return nh;
 }
 
-// Faces first, then edges, then vertices (hits sorted so); an edge or vertex contact whose
-// point lies on a triangle already accepted is the same contact seen from a neighbour
-// (shared edge or vertex) or is covered by a face contact: it is dropped, so nothing
-// counts twice. Returns the accepted hits' indices, at most kWallSlots.
-int Engine::drop_repeated_hits(const WallHit* hits, int nh, double radius_m, int (&accepted)[kWallSlots]) const {
+// Faces first, then edges, then vertices (hits sorted so). An edge or vertex contact whose
+// point lies on a triangle already accepted is, where the surface there is flat or bends
+// away from the sphere (a convex edge), the same contact seen from a neighbour or one
+// covered by the neighbour's face contact: it is dropped, so nothing counts twice. Where
+// the neighbour bends towards the sphere (a concave edge: the inside of the faceted
+// cavity, whose facets meet at 180 - 360/N degrees), it is the contact of a second wall
+// and is kept: dropping it made the contact vanish with its full overlap as the centre
+// crossed the edge's normal plane (and reappear on the way back), a jump of the Hertz
+// energy without work at every facet crossing (about 1e-7 J for a 2 mm tungsten sphere
+// pressed at 1100 m/s^2 at E/1000; test DemEnergy.a_sphere_sliding_across_a_concave_edge_conserves_energy).
+// Kept, the force is continuous: the edge contact's distance equals the face contact's
+// at the face's boundary and grows past it. Returns the accepted hits' indices, at most
+// kWallSlots.
+int Engine::drop_repeated_hits(const WallHit* hits, int nh, const Vec3& x_body, double radius_m,
+                               int (&accepted)[kWallSlots]) const {
   const double tol2 = std::pow(1e-9 * radius_m + 1e-15, 2);
   int na = 0;
   for (int h = 0; h < nh && na < kWallSlots; ++h) {
     bool dup = false;
     if (hits[h].region != TriangleRegion::face)
-      for (int a = 0; a < na && !dup; ++a)
-        if ((closest_on(hits[accepted[a]].tri, hits[h].q).point - hits[h].q).squaredNorm() <= tol2) dup = true;
+      for (int a = 0; a < na && !dup; ++a) {
+        const WallHit& acc = hits[accepted[a]];
+        if ((closest_on(acc.tri, hits[h].q).point - hits[h].q).squaredNorm() > tol2) continue;  // not on it
+        dup = (acc.q - hits[h].q).squaredNorm() <= tol2 || !bends_towards(hits[h].tri, acc.tri, x_body, radius_m);
+      }
     if (!dup) accepted[na++] = h;
   }
   return na;
+}
+
+// Whether triangle `other` rises out of triangle `tri`'s plane on the side of the point x
+// (by more than 1e-6 of the radius, far above the round-off of coplanar neighbours): the
+// edge they share is concave as seen from x.
+bool Engine::bends_towards(int tri, int other, const Vec3& x_body, double radius_m) const {
+  const double side = tri_normal_[tri].dot(x_body) - tri_offset_m_[tri];
+  const double tol = 1e-6 * radius_m;
+  for (int v : mesh_.triangles[other]) {
+    const double h = tri_normal_[tri].dot(mesh_.vertices_m[v]) - tri_offset_m_[tri];
+    if ((side > 0 ? h : -h) > tol) return true;
+  }
+  return false;
 }
 
 void Engine::wall_forces(std::size_t i, BlockSums& sums) {
@@ -51,7 +77,7 @@ void Engine::wall_forces(std::size_t i, BlockSums& sums) {
   });
   const double r = radius_[i];
   int accepted[kWallSlots];
-  const int na = drop_repeated_hits(hits, nh, r, accepted);
+  const int na = drop_repeated_hits(hits, nh, pb, r, accepted);
   // Histories matched by triangle.
   std::array<WallSlot, kWallSlots> next;
   const auto& prev = wall_slots_[i];

@@ -166,18 +166,23 @@ TEST(BedResponse, a_frozen_bed_has_the_bed_mass_at_every_frequency) {
 namespace {
 
 // A small bed (3 % of the quick case's slice, 99 spheres, E/1000) at 1000 rpm after one
-// revolution of settling, shaken radially and tangentially at 20 m/s^2 RMS, at a step and
-// at half of it. The engine's energy book is first order in dt (its dissipation and work
-// sums take the forces' work with each step's velocity at one instant), so the residual
-// must halve with the step (ratio 1.5-2.5), and its Richardson extrapolation to dt -> 0,
-// 2 r(dt/2) - r(dt), must be within 1 % of the dissipated energy.
+// revolution of settling, shaken radially and tangentially at 20 m/s^2 RMS, its record run at
+// a step and at half of it FROM THE SAME SETTLED STATE (--record-step-divisor 1 and 2: the
+// settling and the transient period at the first step). The engine's energy book is first
+// order in dt (its dissipation and work sums take the forces' work with each step's velocity
+// at one instant), so the residual must halve with the step (ratio 1.5-2.5), and its
+// Richardson extrapolation to dt -> 0, 2 r(dt/2) - r(dt), must be within 1 % of the
+// dissipated energy. (Settled at each step separately, as this test did until session 12,
+// the two records started from different beds: one still compacting dissipated twice the
+// other's energy, and the ratio measured the beds, not the step: 3.3-3.5 once the DEM's wrap
+// and concave-edge fixes changed the settling.)
 // `rolling` false: without rolling resistance, at 0.04 and 0.02 T_R (at the case's 0.2 T_R
-// the residual is 7 %, at 0.1 T_R 3.7 %: first order, but a tangential slip event that
-// happens at one step and not at the other then changes the trajectory, and the pair no
-// longer measures the step's error alone).
-// `rolling` true: the quick case's rolling resistance (mu_r = 0.01), at 0.1 and 0.05 T_R
-// (residual radial -2.5 / -1.3 %, tangential -4.5 / -2.1 %; at 0.04 / 0.02 T_R it is about
-// 1 % and no longer halves). The constant rolling torque of a pinned sphere flips its spin
+// a tangential slip event that happens at one step and not at the other changes the
+// trajectory, and the pair no longer measures the step's error alone).
+// `rolling` true: the quick case's rolling resistance (mu_r = 0.01), at 0.1 and 0.05 T_R.
+// Measured (session 12): radial -2.55 / -1.27 %, tangential -4.44 / -2.26 %; without rolling
+// resistance at 0.04 / 0.02 T_R radial -0.90 / -0.45 %, tangential -1.38 / -0.69 %.
+// The constant rolling torque of a pinned sphere flips its spin
 // every step; the book takes the torques' work with the full-step spin (integrator.cpp,
 // docs/bed-response.md "Energy balance"). With the half-step spin it overstated the
 // dissipation, and this test failed: extrapolation -1.6 % radial, +5.1 % tangential
@@ -189,7 +194,7 @@ void expect_balance_closes_to_first_order(bool rolling) {
     base.push_back("damper.interactions.0.rolling_friction=0");
     base.push_back("damper.interactions.1.rolling_friction=0");
   }
-  const char* fractions[2] = {rolling ? "0.1" : "0.04", rolling ? "0.05" : "0.02"};
+  base.push_back(std::string("damper.time_step.rayleigh_fraction=") + (rolling ? "0.1" : "0.04"));
   auto o = shaken(1000, 50, 3000, 0.04);
   o.filling_rate = 0.03;
   o.level_m_per_s2 = 20;
@@ -197,9 +202,8 @@ void expect_balance_closes_to_first_order(bool rolling) {
     o.direction = dir;
     double residual[2];
     for (int h = 0; h < 2; ++h) {
-      auto set = base;
-      set.push_back(std::string("damper.time_step.rayleigh_fraction=") + fractions[h]);
-      const auto r = bed::run_bed_response(load_sim_case(kQuick, set), o);
+      o.record_step_divisor = 1 + h;
+      const auto r = bed::run_bed_response(load_sim_case(kQuick, base), o);
       ASSERT_GT(r.energy.dissipated_j, 0);
       if (rolling)
         ASSERT_GT(r.energy.dissipated_rolling_j, 0.05 * r.energy.dissipated_j);

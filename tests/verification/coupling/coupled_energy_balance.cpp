@@ -8,17 +8,23 @@
 //     -M g . (X + R(theta) r_cm), all times the load scale; masses from the density here.
 //     Round-off (1e-12 relative).
 //  2. A coupled run (the quick case's gear pair and damper, 600 rpm, 20 %, the bed falling
-//     onto the wall after 0.2 revolution of warm-up, 0.02 s recorded; rolling resistance
-//     off, whose book is known to overstate a pinned sphere's dissipation, docs/bed-response.md)
+//     from its fill lattice onto the wall, 0.02 s recorded from t = 0; rolling resistance off)
 //     at DEM steps 0.2 and 0.1 T_R: the inertial balance (walls' work + gravity's =
 //     dissipated + kinetic change + elastic change) and the gear-fixed frame's (body forces'
 //     work = ...) each leave a residual of first order in the step (the engine's books take
-//     the half-step velocities): it halves with the step (ratio 1.5-2.6: the two runs'
-//     chaotic beds differ) and its extrapolation to dt -> 0, 2 r(dt/2) - r(dt), is within
-//     1 % of the dissipated energy (the criterion). Measured: residuals -2.8 / -1.6 %
-//     of the dissipated (inertial), -2.0 / -1.2 % (frame). The coupling's excess (what the
-//     particles got that the gear did not give: the load lags one interval, and the interval
-//     is 5 steps) shrinks too (ratio > 1.5).
+//     the half-step velocities): it halves with the step (ratio 1.5-2.6) and its
+//     extrapolation to dt -> 0, 2 r(dt/2) - r(dt), is within 1 % of the dissipated energy
+//     (the criterion). Both runs start from one state (no warm-up), so they differ
+//     by the step alone until the bed's chaos separates them. Until session 12 the record
+//     began after 0.2 revolution of warm-up at each step, so the two records began from two
+//     different beds, and the ratio measured the beds as much as the step: it passed at that
+//     warm-up and failed at 0.22 and 0.25 revolution, before the DEM's wrap and concave-edge
+//     fixes as after them (ratios 1.37-4.8). From t = 0: residuals -3.66 / -1.63 % of the
+//     dissipated (inertial), -3.71 / -1.67 % (frame), with the fixes or without, at 0.01, 0.02,
+//     0.03 and 0.04 s. The coupling's excess (what the particles got that the gear did not
+//     give: the load lags one interval, and the interval is 5 steps) shrinks too (ratio > 1.5;
+//     1.9 here, and it holds at 0.01 s, while past 0.02 s the separated beds' chaos dominates
+//     this small term).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,7 +108,7 @@ TEST(CoupledEnergyBalance, a_coupled_run_closes_both_balances_to_first_order_in_
     coupling::CoupledOptions o;
     o.coupling_interval_s = setup.coupling_interval_s;
     o.sample_rate_hz = fs;
-    o.warmup_s = 0.2 * 60 / rpm;
+    o.warmup_s = 0;  // both steps from one state (top of file)
     o.duration_s = 0.02;
     const auto r = coupling::run_coupled(model, *setup.damper, o);
     EXPECT_TRUE(r.energy.has_value());

@@ -3,6 +3,7 @@
 // active, and the centrifugal equilibrium of a particle on a rotating cylinder wall.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -192,6 +193,110 @@ TEST(DemEnergy, elastic_frictionless_gas_conserves_energy_with_second_order_erro
   std::printf("max |dE|/E0: dt = 0.2 T_R %.3e, 0.1 T_R %.3e (ratio %.2f)\n", e1, e2, e1 / e2);
   EXPECT_LT(e2, 2e-4);
   EXPECT_GT(e1 / e2, 2.5);
+}
+
+// A sphere sliding without friction or damping (e = 1, mu = 0) across the concave edge
+// of a V-groove (two planes at 180 - 5.625 degrees, the angle between neighbouring facets
+// of a 64-sided cylinder, the cavity's faceting), pressed by a 1100 m/s^2 field (the
+// centrifugal field at 1000 rpm and 0.1 m): nothing dissipates, so the book's residual
+// KE + elastic - initial - body work must stay at the integrator's error, which is second
+// order and bounded (DemEnergy.elastic_frictionless_gas_*). Before the concave-edge rule
+// (wall_contacts.cpp, drop_repeated_hits) the contact with the plane being left vanished
+// with its full overlap as the centre crossed the edge's normal plane and reappeared on the
+// way back: a jump of the order of the Hertz energy at the static overlap,
+// E_H = (8/15) E* sqrt(R) d^(5/2), at each crossing (measured 0.50 E_H at 0.1 T_R and 0.54 E_H
+// at 0.2 T_R; with the rule 7e-4 and 3e-3 E_H). Bound: 1 % of E_H.
+double concave_edge_residual_over_hertz_energy(double dt_fraction) {
+  const double g = 1100, theta = std::numbers::pi / 32, half = 0.01, len = 0.01;
+  MaterialTable mats = rig_materials(1.0, 0.0, 0.0, 1e-3);
+  EngineOptions opt;
+  opt.skin_m = 0.2 * kR;
+  opt.gravity_m_per_s2 = Vec3(0, 0, -g);
+  opt.dt_s = dt_fraction * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
+  const double e_t = mats.scaled_youngs_modulus_pa(0), e_a = mats.scaled_youngs_modulus_pa(1);
+  const double e_star = 1.0 / ((1 - 0.28 * 0.28) / e_t + (1 - 0.33 * 0.33) / e_a);
+  Engine eng(std::move(mats), law("hertz_mindlin"), opt);
+  // A: z = 0 for x in [0, len]; B: rising towards -x, z = -x tan(theta).
+  WallMesh m;
+  m.vertices_m = {Vec3(0, -half, 0), Vec3(len, -half, 0), Vec3(len, half, 0), Vec3(0, half, 0),
+                  Vec3(-len, -half, len * std::tan(theta)), Vec3(-len, half, len * std::tan(theta))};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 0, 3}, {4, 3, 5}};
+  m.element_ids = {0, 1, 2, 3};
+  eng.set_walls(m, 1);
+  const double f = mass() * g;
+  const double d = std::pow(f / (4.0 / 3.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);  // static overlap
+  const double e_h = 8.0 / 15.0 * e_star * std::sqrt(kR) * std::pow(d, 2.5);
+  // At rest on A at its static overlap, 2 mm from the edge, sliding towards it at 0.5 m/s:
+  // it climbs B by v^2 / 2g = 0.11 mm, about 1.2 mm up the slope, and slides back across.
+  eng.add_particle({Vec3(0.002, 0, kR - d), Vec3(-0.5, 0, 0), Vec3::Zero(), kR, 0});
+  double worst = 0;
+  int crossings = 0;
+  bool on_b = false;
+  const long long n = static_cast<long long>(0.02 / opt.dt_s);
+  for (long long k = 0; k < n; ++k) {
+    eng.step();
+    worst = std::max(worst, std::abs(eng.energy_balance_residual_j()));
+    if ((eng.position(0).x() < 0) != on_b) on_b = !on_b, ++crossings;
+  }
+  EXPECT_GE(crossings, 2);  // over the edge and back
+  std::printf("dt %.2f T_R: static overlap %.3g um, E_H %.3g J, %d crossings, max |residual| %.3g J = %.3g E_H\n",
+              dt_fraction, 1e6 * d, e_h, crossings, worst, worst / e_h);
+  return worst / e_h;
+}
+
+TEST(DemEnergy, a_sphere_sliding_across_a_concave_edge_conserves_energy) {
+  EXPECT_LT(concave_edge_residual_over_hertz_energy(0.1), 0.01);
+  EXPECT_LT(concave_edge_residual_over_hertz_energy(0.2), 0.01);
+}
+
+// A sphere pressed on the wall of a periodic slice (a flat wall along the periodic axis in
+// two strips, as the slice's cavity has axial divisions), sliding along the axis across
+// the slice's end without friction or damping. Before the fix (a list build whenever a
+// particle wraps, engine.hpp moved_beyond_skin) it kept the wall candidates of its old
+// image at the other end: it lost the wall for the steps until it had moved half the skin,
+// sank into it under the field and met it deep at the next build (the 35 W burst of the
+// paper slice at real stiffness, docs/dem-config.md). Now it must touch the wall at every
+// step and the book's residual stay at the integrator's error: 1 % of E_H, as above.
+TEST(DemEnergy, a_sphere_on_the_wall_of_a_periodic_slice_keeps_it_across_the_slice_end) {
+  const double g = 1100, len = 0.0058, half = 0.01;
+  MaterialTable mats = rig_materials(1.0, 0.0, 0.0, 1e-3);
+  EngineOptions opt;
+  opt.skin_m = 0.4 * kR;
+  opt.gravity_m_per_s2 = Vec3(0, -g, 0);
+  opt.dt_s = 0.2 * rayleigh_time_s(kR, mats.scaled_youngs_modulus_pa(0), 0.28, 19350.0);
+  opt.periodic_z = true;
+  opt.z_lo_m = 0;
+  opt.z_hi_m = len;
+  const double e_t = mats.scaled_youngs_modulus_pa(0), e_a = mats.scaled_youngs_modulus_pa(1);
+  const double e_star = 1.0 / ((1 - 0.28 * 0.28) / e_t + (1 - 0.33 * 0.33) / e_a);
+  Engine eng(std::move(mats), law("hertz_mindlin"), opt);
+  WallMesh m;  // y = 0, x in [-half, half], z in [0, len] in two strips
+  for (int k = 0; k <= 2; ++k) {
+    m.vertices_m.emplace_back(-half, 0, 0.5 * len * k);
+    m.vertices_m.emplace_back(half, 0, 0.5 * len * k);
+  }
+  m.triangles = {{0, 1, 3}, {0, 3, 2}, {2, 3, 5}, {2, 5, 4}};
+  m.element_ids = {0, 1, 2, 3};
+  eng.set_walls(m, 1);
+  const double d = std::pow(mass() * g / (4.0 / 3.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);
+  const double e_h = 8.0 / 15.0 * e_star * std::sqrt(kR) * std::pow(d, 2.5);
+  eng.add_particle({Vec3(0, kR - d, len - 0.05e-3), Vec3(0, 0, 0.5), Vec3::Zero(), kR, 0});
+  double worst = 0;
+  int wraps = 0, steps_off_wall = 0;
+  double z_prev = eng.position(0).z();
+  const long long n = static_cast<long long>(0.004 / opt.dt_s);  // 2 mm along the axis
+  for (long long k = 0; k < n; ++k) {
+    eng.step();
+    if (eng.position(0).z() < z_prev) ++wraps;
+    z_prev = eng.position(0).z();
+    if (eng.wall_contacts().empty()) ++steps_off_wall;
+    worst = std::max(worst, std::abs(eng.energy_balance_residual_j()));
+  }
+  std::printf("%d wrap(s), %d step(s) off the wall of %lld, max |residual| %.3g J = %.3g E_H\n", wraps, steps_off_wall, n,
+              worst, worst / e_h);
+  EXPECT_EQ(wraps, 1);
+  EXPECT_EQ(steps_off_wall, 0);
+  EXPECT_LT(worst, 0.01 * e_h);
 }
 
 // Every channel on: Hertz-Mindlin with e = 0.5, mu = 0.3, rolling friction 0.01, gravity,
