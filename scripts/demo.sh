@@ -3,9 +3,11 @@
 # workflow against a KNOWN TRUTH: the shipped sample session recordings/twin-session.h5 is
 # a SYNTHETIC twin experiment (pdrig's own coupled simulator for a rig with known
 # parameters, seen through a sensor model; recordings/README.md), not bench data. The demo
-# analyses it, calibrates the quick case on its no-particle runs and prints the recovered
-# parameters beside the truth, predicts a particle run with the calibrated case and
-# writes the comparison report. Everything goes to out/demo/.
+# analyses it, calibrates the demo's fit case (config/sim/demo-fit.json) on its no-particle
+# runs and prints the recovered parameters beside the truth with their std and the verdict,
+# predicts a particle run with the calibrated case and writes the comparison report.
+# Everything goes to out/demo/. MODE=short bash scripts/demo.sh: a 3-parameter calibration
+# (about a minute) instead of the full 8-parameter one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -71,31 +73,58 @@ echo "beyond their spread: docs/analysis-json.md, \"Best filling rate\"):"
 $pdrig analyze "$sample" --out "$out" --quiet | sed -n '/by filling rate (rows)/,$p'
 echo
 
-# Calibration (docs/calibrate.md): fit the quick case's uncertain parameters to the twin's
-# no-particle runs at 300, 600 and 1000 rpm, then print them beside the truth the session
-# records (its true.* attributes). The quick case is a simpler model than the one that made
-# the session (rigid gear body, no sensor model, shorter record), so a perfect recovery is
-# not expected: the table shows how far the fit gets and how sure it says it is.
-echo "calibrating config/sim/quick.json on the no-particle runs of the SYNTHETIC twin session"
-params=(gear_pair.driver.bearing_stiffness_n_per_m=1e8:5e9 gear_pair.mesh_damping_ratio=0.01:0.2
-        gear_pair.transmission_error.0.amplitude_um=0.05:20 gear_pair.transmission_error.1.amplitude_um=0.02:10
-        housing.driver.stiffness_n_per_m.1=1e9:2e10)
-$pdrig calibrate "$sample" --config config/sim/quick.json "${params[@]/#/--parameter=}" \
-  --out "$out/quick-calibrated.json" --quiet --json > "$out/calibration.json"
-$py scripts/truth_table.py "$sample" "$out/calibration.json" | tee "$out/calibration.txt"
+# Calibration (docs/calibrate.md): fit the eight parameters the twin rig changes, from the
+# quick case's nominal values, to the twin's no-particle runs, then print them beside the
+# truth the session records (its true.* attributes). The fitted model is the rig model with
+# the parts a test engineer knows (config/sim/demo-fit.json): the FE driver body on a
+# coarser mesh than the twin's (16 against 12 mm), the sensor's anti-alias filter, its
+# mounting resonance (--sensor-response, its calibration sheet). The twin stays richer
+# (finer mesh, its own sensor filter on a 25.6 kHz model, noise, 16-bit ADC), so the fit is
+# not the same model run twice. What the fit leaves out, and why (recordings/README.md):
+#   1000 rpm: the twin's response there is chaotic (a 1e-9 change of the load diverges to
+#     full amplitude within 0.1 s), so no single simulated record can match it bin for bin;
+#   above 2500 Hz: the sensor's anti-alias filter rolls off and its noise is not white;
+#   bins more than 30 dB below a spectrum's peak: between the lines the PSD of a 0.32 s
+#     record depends on where the record starts against the shafts' angles.
+# MODE=short (environment) fits three of the eight parameters on the 300 rpm run, the other
+# five set to their true values (as the test TwinSession.* does): about 1 minute instead of
+# the full fit's several (see README.md, "Demo").
+mode=${MODE:-full}
+fit=(--config config/sim/demo-fit.json --sensor-response config/sensor/twin-mounting.csv
+     --band 10:2500 --dynamic-range-db 30)
+if [ "$mode" = short ]; then
+  fit+=(--speed-rpm 300 --set calibration=null --global-evaluations -1 --starts 1 --local-evaluations 30
+        --refine-iterations 6
+        --parameter gear_pair.mesh_damping_ratio=0.03:0.2 --parameter gear_pair.transmission_error.0.amplitude_um=0.5:20
+        --parameter gear_pair.transmission_error.1.amplitude_um=0.2:10)
+  for key in gear_pair.driver.bearing_stiffness_n_per_m gear_pair.transmission_error.2.amplitude_um \
+             housing.driver.stiffness_n_per_m.0 housing.driver.stiffness_n_per_m.1 housing.driver.stiffness_n_per_m.2; do
+    fit+=(--set "$key=$($py -c "import h5py, sys; print(repr(float(h5py.File(sys.argv[1]).attrs['true.' + sys.argv[2]])))" "$sample" "$key")")
+  done
+  echo "calibrating config/sim/demo-fit.json (MODE=short: 3 parameters, the other 5 set to the truth) on the"
+  echo "  300 rpm no-particle run of the SYNTHETIC twin session (progress on stderr) ..."
+else
+  fit+=(--speed-rpm 300,600 --global-evaluations 32 --starts 1 --local-evaluations 48 --refine-iterations 8)
+  echo "calibrating config/sim/demo-fit.json (8 parameters) on the 300 and 600 rpm no-particle runs of the"
+  echo "  SYNTHETIC twin session (progress on stderr; several minutes: each candidate is two FE runs) ..."
+fi
+$pdrig calibrate "$sample" "${fit[@]}" --out "$out/calibrated.json" --json > "$out/calibration.json"
+$py scripts/truth_table.py "$sample" "$out/calibration.json" "$out/calibrated.json" | tee "$out/calibration.txt"
 echo
 
-# Prediction with the calibrated case: the particle run (90 %) is simulated, not fitted;
-# the nominal case is simulated at the same speeds for the before/after figures.
+# Prediction with the calibrated case: the particle run at 300 rpm and 90 % is simulated, not
+# fitted (one DEM point with the FE body, a few minutes), with its no-particle partner; the
+# nominal fit case is simulated at 0 % for the before/after figures.
 rm -rf "$out/sim-calibrated.h5.points"
-$pdrig sweep --config "$out/quick-calibrated.json" --speed-rpm 300,600,1000 --fill 0.9 \
+echo "predicting the 300 rpm, 90 % run with the calibrated case (one DEM point, a few minutes) ..."
+$pdrig sweep --config "$out/calibrated.json" --speed-rpm 300 --fill 0.9 \
   --out "$out/sim-calibrated.h5" --quiet > /dev/null
-$pdrig sim --config config/sim/quick.json --speed-rpm 300,600,1000 --fill 0 --out "$out/sim-nominal.h5" --quiet
+$pdrig sim --config config/sim/demo-fit.json --speed-rpm 300 --fill 0 --out "$out/sim-nominal.h5" --quiet
 $pdrig report "$sample" --sim "$out/sim-calibrated.h5" \
   --uncalibrated-sim "$out/sim-nominal.h5" --out "$out/report" --quiet \
-  --title "pdrig demo: calibrated quick case against the SYNTHETIC twin-experiment session (known truth)"
-echo "report: the simulated side has one filled point per speed, so it names no best filling rate"
-echo "  (\"1 filled point(s): no optimum\"); the quick case's particles, like the twin's, are at reduced stiffness."
+  --title "pdrig demo: calibrated fit case against the SYNTHETIC twin-experiment session (known truth)"
+echo "report: the simulated side has one filled point, so it names no best filling rate"
+echo "  (\"1 filled point(s): no optimum\"); the fit case's particles, like the twin's, are at reduced stiffness."
 echo
 echo "demo outputs in $(pwd)/$out"
 echo "report: $(pwd)/$out/report/report.html"

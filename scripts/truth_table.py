@@ -3,7 +3,10 @@
 twin-experiment session records (its root attributes true.<key path>, written by
 scripts/twin_sensor_model.py), with the fit's std and the error in std.
 
-usage: /usr/bin/python3 scripts/truth_table.py SESSION.h5 CALIBRATION.json
+usage: /usr/bin/python3 scripts/truth_table.py SESSION.h5 CALIBRATION.json [CALIBRATED.json]
+  CALIBRATED.json (the case pdrig calibrate wrote): a true value that was not fitted is then
+  named "set to the truth" where the case holds it, else a model difference the fit cannot
+  remove.
 """
 import json
 import math
@@ -12,8 +15,21 @@ import sys
 import h5py
 
 
+def case_value(case, key):
+    """The number at a --set key path of a case (an array element by its index), or None."""
+    v = case
+    for part in key.split("."):
+        if isinstance(v, list) and part.isdigit() and int(part) < len(v):
+            v = v[int(part)]
+        elif isinstance(v, dict) and part in v:
+            v = v[part]
+        else:
+            return None
+    return v if isinstance(v, (int, float)) else None
+
+
 def main():
-    if len(sys.argv) != 3 or sys.argv[1] in ("-h", "--help"):
+    if len(sys.argv) not in (3, 4) or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
         raise SystemExit(0 if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help") else 2)
     with h5py.File(sys.argv[1], "r") as f:
@@ -40,9 +56,17 @@ def main():
     # case), not a parameter of the no-particle runs the fit sees.
     not_fitted = sorted(k for k in truth if k not in {p["key"] for p in cal["parameters"]} and
                         k != "damper.stiffness_scale")
-    if not_fitted:
+    known = []
+    if len(sys.argv) == 4:
+        case = json.load(open(sys.argv[3]))
+        known = [k for k in not_fitted if case_value(case, k) == truth[k]]
+        if known:
+            print("set to their true values, not fitted (known): " +
+                  ", ".join("%s = %.4g" % (k, truth[k]) for k in known))
+    left = [k for k in not_fitted if k not in known]
+    if left:
         print("true values not fitted (model differences the fit cannot remove): " +
-              ", ".join("%s = %.4g" % (k, truth[k]) for k in not_fitted))
+              ", ".join("%s = %.4g" % (k, truth[k]) for k in left))
     o = cal.get("objective", {})
     if o:
         print("objective %.4g -> %.4g dB^2 in %s evaluations" % (o.get("initial", float("nan")),

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -34,23 +35,18 @@ std::filesystem::path write_text(const test::TempDir& dir, const std::string& na
 /// One run at 600 rpm, fill 0: two tones and white noise per axis, axis a scaled by gain[a].
 SessionAnalysis tones(const test::TempDir& dir, const std::string& name, const std::string& source,
                       const std::vector<double>& gain) {
-  daq::SessionInfo s;
-  s.session_id = name;
-  s.source = source;
-  s.rig = {"test rig", 30, 90};
   daq::SensorInfo sensor;
-  sensor.id = "cap";
-  sensor.sample_rate_hz = 6400;
+  std::tie(sensor.id, sensor.sample_rate_hz) = std::make_tuple("cap", 6400.0);
   sensor.axes = {"x", "y", "z"};
-  s.sensors.push_back(sensor);
   daq::RunInfo run;
-  run.label = "run0";
-  run.sensor_id = "cap";
-  run.speed_rpm = 600;
-  run.filling_rate = 0;
+  std::tie(run.label, run.sensor_id, run.speed_rpm, run.filling_rate) = std::make_tuple("run0", "cap", 600.0, 0.0);
   run.first_sample = 0;
   run.sample_count = 8192;
-  s.runs.push_back(run);
+  daq::SessionInfo s;
+  std::tie(s.session_id, s.source) = std::make_tuple(name, source);
+  s.rig = {"test rig", 30, 90};
+  s.sensors = {sensor};
+  s.runs = {run};
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<float> samples;
@@ -61,15 +57,15 @@ SessionAnalysis tones(const test::TempDir& dir, const std::string& name, const s
           gain[a] * (std::sin(2 * M_PI * 300 * t + a) + 0.2 * std::sin(2 * M_PI * 1700 * t) + 0.05 * noise(rng))));
   }
   daq::write_recording(dir / name, s, {samples});
-  const config::AnalysisConfig analysis;
+  const config::AnalysisConfig analysis;  // named: GCC 12 warns on a temporary's strings
   return analyze_session(dir / name, analysis);
 }
 
-ObjectiveOptions no_floors() {
+/// Options with the floors off: every bin and the RMS term count as they are.
+ObjectiveOptions floors_off() {
   ObjectiveOptions o;
-  o.dynamic_range_db = 300;
-  o.noise_margin_db = -std::numeric_limits<double>::infinity();
-  o.add_noise_floor = false;
+  std::tie(o.dynamic_range_db, o.noise_margin_db, o.add_noise_floor) =
+      std::make_tuple(300.0, -std::numeric_limits<double>::infinity(), false);
   return o;
 }
 
@@ -116,7 +112,7 @@ TEST(SensorResponse, a_flat_gain_per_axis_is_matched_exactly_through_the_table) 
   const std::vector<double> h{1.5, 0.8, 1.0};
   const auto m = tones(dir, "m.h5", "measured", h);
   const auto s = tones(dir, "s.h5", "simulated", {1, 1, 1});
-  ObjectiveOptions o = no_floors();
+  ObjectiveOptions o = floors_off();
   const auto without = calibration_objective(m, s, o);
   double expected = 0;
   for (double g : h) expected += 2 * std::pow(20 * std::log10(g), 2) / 3;
@@ -131,7 +127,7 @@ TEST(SensorResponse, identical_sessions_differ_by_the_tables_gain_in_each_bin) {
   test::TempDir dir;
   const auto m = tones(dir, "m.h5", "measured", {1, 1, 1});
   const auto s = tones(dir, "s.h5", "simulated", {1, 1, 1});
-  ObjectiveOptions o = no_floors();
+  ObjectiveOptions o = floors_off();
   o.sensor_response = load_sensor_response(write_text(dir, "h.csv", "frequency_hz,x,y,z\n0,1,1,1\n3200,2,1,0.5\n"));
   const auto v = calibration_objective(m, s, o);
   const auto& f = m.runs[0].psd.frequency_hz;
