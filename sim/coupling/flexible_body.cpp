@@ -125,6 +125,12 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
   s.elastic_walls = walls != "none";
   s.full_walls = walls == "full";
   s.static_correction = p.choice_or("static_correction", {"mesh_contact", "none"}, "none") == "mesh_contact";
+  if (p.has("mode_shift")) {
+    auto ms = p.child("mode_shift");
+    s.shifted_mode = static_cast<int>(ms.integer_in("mode", 1, s.modes));
+    s.mode_frequency_factor = ms.number_in("factor", 0.5, 2.0);
+    ms.finish();
+  }
   if (s.static_correction && !s.two_way)
     p.fail("static_correction", "\"mesh_contact\" corrects the mesh of the gear model, which only two way sees: "
                                 "needs \"coupling\": \"two_way\"");
@@ -342,6 +348,14 @@ void check_spec(const FlexibleBodySpec& spec) {
   if (spec.modes < 1) throw std::invalid_argument("flexible body: modes = " + std::to_string(spec.modes) + ": must be >= 1");
   if (!(spec.damping_ratio >= 0))
     throw std::invalid_argument("flexible body: damping_ratio = " + nlohmann::json(spec.damping_ratio).dump() + ": must be >= 0");
+  if (spec.shifted_mode != 0 && (spec.shifted_mode < 1 || spec.shifted_mode > spec.modes ||
+                                 !(spec.mode_frequency_factor >= 0.5 && spec.mode_frequency_factor <= 2.0)))
+    throw std::invalid_argument("flexible body: mode_shift mode " + std::to_string(spec.shifted_mode) + " factor " +
+                                nlohmann::json(spec.mode_frequency_factor).dump() + ": needs 1 <= mode <= modes (" +
+                                std::to_string(spec.modes) + ") and factor in [0.5, 2]");
+  if (spec.shifted_mode != 0 && spec.static_correction)
+    throw std::invalid_argument("flexible body: mode_shift with static_correction: the residual flexibility is that "
+                                "of the unshifted modes; use one or the other");
   if (spec.static_correction && spec.static_correction_angles < 4)
     throw std::invalid_argument("flexible body: static_correction_angles = " +
                                 std::to_string(spec.static_correction_angles) + ": must be >= 4");
@@ -372,6 +386,7 @@ std::shared_ptr<const FlexibleBodyModel> build_flexible_body_model(fem::Mesh mes
   m.modal_seconds = seconds_since(t0);
   m.basis = fem::ModalBasis::from(modes, m.dofs);
   m.omega_rad_per_s = m.basis.omega_rad_per_s;
+  if (spec.shifted_mode != 0) m.omega_rad_per_s[spec.shifted_mode - 1] *= spec.mode_frequency_factor;
   m.zeta = Eigen::VectorXd::Constant(spec.modes, spec.damping_ratio);
   set_hub_participation(m, modes);
   m.body_mass_kg = spec.material.density_kg_per_m3 * fem::volume_m3(m.mesh);

@@ -56,6 +56,12 @@ struct FlexibleBodySpec {
   /// gear-fixed angles (static_correction_angles, C++ only).
   bool static_correction = false;
   int static_correction_angles = 360;
+  /// "mode_shift": {"mode": k, "factor": f}: kept mode k (1-based, in the ascending order of
+  /// the modal solve) at f times its frequency, f in [0.5, 2], its shape and participation
+  /// unchanged (its modal stiffness times f^2): a control that moves one mode alone, so that
+  /// a response that follows it shows a resonance effect. 0: none.
+  int shifted_mode = 0;
+  double mode_frequency_factor = 1.0;
 };
 
 /// Reads the `flexible_body` object: "gear" (file name, resolved against base_dir, or an
@@ -64,7 +70,7 @@ struct FlexibleBodySpec {
 /// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
 /// "one_way", default "two_way"; the former "feedback" key is rejected with a pointer to it),
 /// "elastic_walls" ("rigid_part" | "full" | "none", default "rigid_part"), "static_correction"
-/// ("mesh_contact" | "none", default "none").
+/// ("mesh_contact" | "none", default "none"), "mode_shift" ({"mode": k, "factor": f}).
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);
 

@@ -492,6 +492,63 @@ TEST(FlexibleTwoWay, two_way_is_the_json_default) {
   EXPECT_THROW(spec_of(R"(, "static_correction": "yes")"), pdrig::config::ConfigError);
 }
 
+// "mode_shift" (issue 23's control): kept mode k at f times its frequency, every other
+// mode, shape and participation as without it; its modal stiffness is then f^2 times, so
+// the body's free vibration in that mode has the period 2 pi / (f w_k sqrt(1 - zeta^2)),
+// checked on the modal integrator the gear model runs (ModalIntegrator, the model's
+// omega and zeta): the mode's free decay from q = 1, period from its zero crossings over
+// 20 cycles at 400 steps per period, 1e-4 relative (the integrator's phase error at that
+// step is below 1e-5). Bad values name the key.
+TEST(FlexibleTwoWay, a_shifted_mode_vibrates_at_the_shifted_frequency_and_the_others_do_not_move) {
+  auto spec = paper_spec(6, 0.04, "tet4");
+  const fem::Mesh mesh = fem::make_gear_body_mesh(spec.gear);
+  const auto plain = coupling::build_flexible_body_model(mesh, spec);
+  spec.shifted_mode = 3;
+  spec.mode_frequency_factor = 1.1;
+  const auto shifted = coupling::build_flexible_body_model(mesh, spec);
+  for (int r = 0; r < 6; ++r) {
+    const double expect = plain->omega_rad_per_s[r] * (r == 2 ? 1.1 : 1.0);
+    EXPECT_NEAR(shifted->omega_rad_per_s[r], expect, 1e-12 * expect) << "mode " << r + 1;
+  }
+  EXPECT_EQ((shifted->basis.shapes_full - plain->basis.shapes_full).norm(), 0.0);
+  const double w = shifted->omega_rad_per_s[2], zeta = shifted->zeta[2];
+  const double period = 2 * M_PI / (w * std::sqrt(1 - zeta * zeta));
+  fem::ModalIntegrator integ(shifted->omega_rad_per_s, shifted->zeta, period / 400);
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(6);
+  q0[2] = 1;
+  integ.set_state(q0, Eigen::VectorXd::Zero(6));
+  std::vector<double> crossings;
+  double prev = 1;
+  for (int k = 1; k <= 400 * 20 + 200; ++k) {
+    integ.step(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6));
+    const double q = integ.q()[2];
+    if ((q < 0) != (prev < 0)) crossings.push_back((k - q / (q - prev)) * period / 400);
+    prev = q;
+  }
+  ASSERT_GE(crossings.size(), 41u);
+  const double measured = (crossings[40] - crossings[0]) / 20;
+  EXPECT_NEAR(measured, period, 1e-4 * period);
+
+  auto spec_of = [](const std::string& extra) {
+    const std::string text = R"({"gear": "paper-gear.json", "material": {"youngs_modulus_pa": 2.1e11,
+        "poisson_ratio": 0.3, "density_kg_per_m3": 7850}, "modes": 3, "damping_ratio": 0.02,
+        "sensor_point_m": [0, 0.15, 0.065])" + extra + "}";
+    return coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(nlohmann::json::parse(text), "case"),
+                                                    std::string(PDRIG_SOURCE_DIR) + "/config/fem");
+  };
+  EXPECT_EQ(spec_of("").shifted_mode, 0);
+  EXPECT_EQ(spec_of(R"(, "mode_shift": {"mode": 2, "factor": 0.9})").shifted_mode, 2);
+  for (const char* bad : {R"(, "mode_shift": {"mode": 4, "factor": 1.1})", R"(, "mode_shift": {"mode": 1, "factor": 3})",
+                          R"(, "mode_shift": {"mode": 1})", R"(, "mode_shift": {"mode": 1, "factor": 1.1, "x": 1})"}) {
+    try {
+      spec_of(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const pdrig::config::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("mode_shift"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The static correction's samples are the residual flexibility of the kept modes at the
 // contact (FlexibleBodyModel::rim_residual_compliance_m_per_n; MacNeal, Computers &
 // Structures 1, 1971: the static compliance less the kept modes' part, sum_r g_r g_r^T /
