@@ -6,8 +6,8 @@
 # analyses it, calibrates the demo's fit case (config/sim/demo-fit.json) on its no-particle
 # runs and prints the recovered parameters beside the truth with their std and the verdict,
 # predicts a particle run with the calibrated case and writes the comparison report.
-# Everything goes to out/demo/. MODE=short bash scripts/demo.sh: a 3-parameter calibration
-# (about a minute) instead of the full 8-parameter one.
+# Everything goes to out/demo/. MODE=full bash scripts/demo.sh: the 8-parameter calibration
+# (about 8 minutes of CPU) instead of the default 3-parameter one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -86,10 +86,13 @@ echo
 #   above 2500 Hz: the sensor's anti-alias filter rolls off and its noise is not white;
 #   bins more than 30 dB below a spectrum's peak: between the lines the PSD of a 0.32 s
 #     record depends on where the record starts against the shafts' angles.
-# MODE=short (environment) fits three of the eight parameters on the 300 rpm run, the other
-# five set to their true values (as the test TwinSession.* does): about 1 minute instead of
-# the full fit's several (see README.md, "Demo").
-mode=${MODE:-full}
+# By default three of the eight parameters are fitted on the 300 rpm run, the other five set
+# to their true values (known, as from a separate test of the rig; what the test TwinSession.*
+# runs): about two minutes of CPU, and it recovers the three within their std. MODE=full
+# fits all eight on 300 and 600 rpm: 505 s of CPU, and on the shipped session it ends in a
+# local minimum (the driver bearing stiffness near its nominal value) and says so
+# (recordings/README.md, "What calibration makes of it").
+mode=${MODE:-short}
 fit=(--config config/sim/demo-fit.json --sensor-response config/sensor/twin-mounting.csv
      --band 10:2500 --dynamic-range-db 30)
 if [ "$mode" = short ]; then
@@ -101,12 +104,13 @@ if [ "$mode" = short ]; then
              housing.driver.stiffness_n_per_m.0 housing.driver.stiffness_n_per_m.1 housing.driver.stiffness_n_per_m.2; do
     fit+=(--set "$key=$($py -c "import h5py, sys; print(repr(float(h5py.File(sys.argv[1]).attrs['true.' + sys.argv[2]])))" "$sample" "$key")")
   done
-  echo "calibrating config/sim/demo-fit.json (MODE=short: 3 parameters, the other 5 set to the truth) on the"
+  echo "calibrating config/sim/demo-fit.json (3 parameters, the other 5 set to the truth; MODE=full: all 8) on the"
   echo "  300 rpm no-particle run of the SYNTHETIC twin session (progress on stderr) ..."
 else
   fit+=(--speed-rpm 300,600 --global-evaluations 32 --starts 1 --local-evaluations 48 --refine-iterations 8)
-  echo "calibrating config/sim/demo-fit.json (8 parameters) on the 300 and 600 rpm no-particle runs of the"
-  echo "  SYNTHETIC twin session (progress on stderr; several minutes: each candidate is two FE runs) ..."
+  echo "calibrating config/sim/demo-fit.json (MODE=full: 8 parameters) on the 300 and 600 rpm no-particle runs"
+  echo "  of the SYNTHETIC twin session (progress on stderr; 505 s of CPU; on the shipped session it ends in"
+  echo "  a local minimum and its verdict says so) ..."
 fi
 $pdrig calibrate "$sample" "${fit[@]}" --out "$out/calibrated.json" --json > "$out/calibration.json"
 $py scripts/truth_table.py "$sample" "$out/calibration.json" "$out/calibrated.json" | tee "$out/calibration.txt"
