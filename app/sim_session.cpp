@@ -286,7 +286,12 @@ void print_point_summary(const sim::PointResult& r) {
                 r.energy_elastic_change_j, r.energy_inertial_residual_j, r.energy_frame_body_work_j,
                 r.energy_frame_residual_j, -r.work_on_gear_j, r.energy_coupling_excess_j);
   if (r.energy_balance) {
-    const std::string warning = energy_balance_warning(point_label(r.speed_rpm, r.filling_rate), r.energy_inertial_residual_j,
+    // With an FE body the cavity walls also move by the body's elastic motion, whose work on
+    // the particles the gear-fixed frame's balance holds (as body work, or the deforming
+    // walls' work) and the inertial one does not (docs/sim-case.md): there the frame's
+    // residual is the DEM's error. A contact begun deep shows in both (docs/study.md).
+    const double residual = r.flexible ? r.energy_frame_residual_j : r.energy_inertial_residual_j;
+    const std::string warning = energy_balance_warning(point_label(r.speed_rpm, r.filling_rate), residual,
                                                        r.dissipated_j, r.dem_dt_s, r.rayleigh_time_s);
     if (!warning.empty()) std::fprintf(stderr, "pdrig sim: %s\n", warning.c_str());
   }
