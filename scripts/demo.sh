@@ -90,7 +90,7 @@ echo
 # to their true values (known, as from a separate test of the rig; what the test TwinSession.*
 # runs): about two minutes of CPU, and it recovers the three within their std. MODE=full
 # fits all eight on 300 and 600 rpm: 505 s of CPU, and on the shipped session it ends in a
-# local minimum (the driver bearing stiffness near its nominal value) and says so
+# local minimum (driver bearing stiffness 6.4e8 against the true 1.2e9 N/m) and says so
 # (recordings/README.md, "What calibration makes of it").
 mode=${MODE:-short}
 fit=(--config config/sim/demo-fit.json --sensor-response config/sensor/twin-mounting.csv
