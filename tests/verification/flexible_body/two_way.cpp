@@ -313,6 +313,16 @@ std::shared_ptr<const FlexibleBodyModel> check_ritz(const fem::Mesh& mesh, const
   return model;
 }
 
+// The spec of a 3-mode `flexible_body` object of the paper gear with `extra` keys appended
+// (`, "key": value`), as a case file gives it.
+coupling::FlexibleBodySpec spec_of(const std::string& extra) {
+  const std::string text = R"({"gear": "paper-gear.json", "material": {"youngs_modulus_pa": 2.1e11,
+      "poisson_ratio": 0.3, "density_kg_per_m3": 7850}, "modes": 3, "damping_ratio": 0.02,
+      "sensor_point_m": [0, 0.15, 0.065])" + extra + "}";
+  return coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(nlohmann::json::parse(text), "case"),
+                                                  std::string(PDRIG_SOURCE_DIR) + "/config/fem");
+}
+
 }  // namespace
 
 static void compare_with_fe_body(double km) {
@@ -474,13 +484,6 @@ TEST(FlexibleTwoWay, two_way_without_the_gear_models_modes_is_refused) {
 // The JSON default is two way (docs/flexible-body.md, "coupling"); "one_way" stays available
 // and the former "feedback" key is refused with a pointer to "coupling".
 TEST(FlexibleTwoWay, two_way_is_the_json_default) {
-  auto spec_of = [](const std::string& extra) {
-    const std::string text = R"({"gear": "paper-gear.json", "material": {"youngs_modulus_pa": 2.1e11,
-        "poisson_ratio": 0.3, "density_kg_per_m3": 7850}, "modes": 3, "damping_ratio": 0.02,
-        "sensor_point_m": [0, 0.15, 0.065])" + extra + "}";
-    return coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(nlohmann::json::parse(text), "case"),
-                                                    std::string(PDRIG_SOURCE_DIR) + "/config/fem");
-  };
   EXPECT_TRUE(spec_of("").two_way);
   EXPECT_TRUE(spec_of(R"(, "coupling": "two_way")").two_way);
   EXPECT_FALSE(spec_of(R"(, "coupling": "one_way")").two_way);
@@ -529,13 +532,6 @@ TEST(FlexibleTwoWay, a_shifted_mode_vibrates_at_the_shifted_frequency_and_the_ot
   const double measured = (crossings[40] - crossings[0]) / 20;
   EXPECT_NEAR(measured, period, 1e-4 * period);
 
-  auto spec_of = [](const std::string& extra) {
-    const std::string text = R"({"gear": "paper-gear.json", "material": {"youngs_modulus_pa": 2.1e11,
-        "poisson_ratio": 0.3, "density_kg_per_m3": 7850}, "modes": 3, "damping_ratio": 0.02,
-        "sensor_point_m": [0, 0.15, 0.065])" + extra + "}";
-    return coupling::flexible_body_spec_from_params(pdrig::config::Params::from_json(nlohmann::json::parse(text), "case"),
-                                                    std::string(PDRIG_SOURCE_DIR) + "/config/fem");
-  };
   EXPECT_EQ(spec_of("").shifted_mode, 0);
   EXPECT_EQ(spec_of(R"(, "mode_shift": {"mode": 2, "factor": 0.9})").shifted_mode, 2);
   for (const char* bad : {R"(, "mode_shift": {"mode": 4, "factor": 1.1})", R"(, "mode_shift": {"mode": 1, "factor": 3})",
