@@ -258,6 +258,9 @@ double Engine::energy_balance_residual_j() const {
 }
 
 std::vector<PairContact> Engine::pair_contacts() const {
+  if (!pair_forces_kept_)
+    throw std::logic_error("dem engine: pair_contacts() needs keep_pair_forces(true) before the force evaluation");
+  require_forces("pair_contacts()");
   std::vector<PairContact> out;
   for (std::size_t i = 0; i + 1 < pairs_.offset.size(); ++i)
     for (int p = pairs_.offset[i]; p < pairs_.offset[i + 1]; ++p) {

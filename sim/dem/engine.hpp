@@ -12,10 +12,12 @@
 // Data layout: structure of arrays (one contiguous array per particle quantity).
 // Threading: step() runs the force loop on OpenMP threads; results are bitwise
 // independent of the thread count: pair forces are computed once per pair (half list,
-// owner = lower index) and the partner's share is gathered in a fixed order; energy sums
-// run over fixed blocks of particles (kChunk) whose partial sums are added in order.
+// owner = lower index) and added to the partner's sum in one fixed order, owners decreasing
+// (integrator.cpp, top: straight into the sum, or through a share where the partner lies in
+// another thread's range); energy sums run over fixed blocks of particles whose partial
+// sums are added in order.
 // Step structure: one parallel region for all steps up to the next list build; per step
-// two passes: (1) pair forces; (2) gather of partner shares, wall and body forces, then at
+// two passes: (1) pair forces; (2) partner sums, wall and body forces, then at
 // once the closing kick of this step, the opening kick and the drift of the next one and
 // the list-displacement test (velocity Verlet, kick-drift-kick, with the two half kicks
 // fused); then the step's sums on one thread. Each thread keeps its blocks of particles
@@ -156,6 +158,8 @@ class Engine {
   const Vec3& velocity(std::size_t i) const { return vel_[i]; }
   const Vec3& omega(std::size_t i) const { return omega_[i]; }
   double radius(std::size_t i) const { return radius_[i]; }
+  /// Force on particle i at the last force evaluation (pairs, walls, body forces) [N].
+  const Vec3& force(std::size_t i) const { return force_[i]; }
   double mass_kg(std::size_t i) const { return mass_[i]; }
   /// Storage index of a stable id.
   std::size_t index_of(int id) const;
@@ -187,6 +191,12 @@ class Engine {
   /// loads are formed as in wall_loads() and added in step order.
   void keep_wall_load_sums(bool on, bool per_triangle) { wall_book_.keep_sums(on, per_triangle); }
   const WallLoads& wall_load_sums() const { return wall_book_.sums(); }
+  /// Keeps every touching pair's force on its partner after each force evaluation (off by
+  /// default: it costs the step a quarter of its time on a large bed), for pair_contacts().
+  /// Takes effect from the next force evaluation; results do not depend on it.
+  void keep_pair_forces(bool on) { keep_pair_forces_ = on; }
+  /// The touching pairs with their forces at the last force evaluation; needs that
+  /// evaluation to have run with keep_pair_forces(true) (throws std::logic_error otherwise).
   std::vector<PairContact> pair_contacts() const;
   std::vector<WallContact> wall_contacts() const;
   const EngineStats& stats() const { return stats_; }
@@ -271,8 +281,11 @@ class Engine {
   bool open_step(PassContext& ctx, int tid, int team);
   void run_steps(PassContext& ctx, ContactBatch& batch, int tid, int team);
   StepPlan plan_step(const PassContext& ctx, long long step) const;
-  BlockSums pair_forces(const PassContext& ctx, ContactBatch& batch, std::ptrdiff_t block, long long& contacts);
-  void flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, BlockSums& sums, long long& contacts);
+  BlockSums pair_forces(const PassContext& ctx, ContactBatch& batch, std::ptrdiff_t block, std::ptrdiff_t mine_end,
+                        long long& contacts);
+  void flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, std::ptrdiff_t mine_end, BlockSums& sums,
+                   long long& contacts);
+  void count_cross_shares(const PassContext& ctx, int team);
   void update_block(const PassContext& ctx, const StepPlan& plan, std::ptrdiff_t block, int& rebuild_flag);
   void add_body_forces(const PassContext& ctx, std::ptrdiff_t i, BlockSums& sums);
   void drift(Vec3& x, const Vec3& v) const {
@@ -337,6 +350,15 @@ class Engine {
   // The force pass's threads and the step's books.
   BlockPartition blocks_;  // force_pass's blocks per thread (both passes)
   std::vector<BlockSums> block_sums_;
+  // The partners' sums of the pair pass (integrator.cpp, top): zero between passes.
+  std::vector<Vec3> partner_force_, partner_torque_, partner_rolling_;
+  // Per particle, its first partner slots that are shares (owners in an earlier thread's
+  // range), for the thread ends cross_ends_ and list build cross_build_.
+  std::vector<int> cross_count_;
+  std::vector<std::ptrdiff_t> cross_ends_;
+  long long cross_build_ = -1;
+  bool keep_pair_forces_ = false;  // every pair's share kept (pair_contacts)
+  bool pair_forces_kept_ = false;  // the last force pass kept them
   EnergyBook energy_;
   WallLoadBook wall_book_;
   EngineStats stats_;

@@ -20,6 +20,17 @@
 // is -T_lever . w_{n-1/2} dt), so the update pass adds -T_lever,i . (w_i,n - w_{n-1/2}) dt
 // to it, T_lever,i the particle's contact torques less M_r,i (the normal force has no
 // lever torque). Only the book changes: the trajectory's arithmetic is untouched.
+// The partners' sums: a pair's force and torque on its partner j (j > owner i) are added
+// straight into j's partner sums (partner_force_, partner_torque_, partner_rolling_), which
+// the update pass adds to j's own sum and clears. Storing a 48-byte share per pair instead
+// made the full damper's working set (38 MB) exceed the last-level cache: the sums cut it to
+// about 26 MB and the step's time by about a fifth (bench/dem/README.md, "What limits the full
+// damper"). The order of every sum stays independent of the thread count: each thread runs
+// its owners in decreasing order, so j's partner sum adds its owners from the largest down;
+// a partner in a later thread's range gets a share (by slot) instead, and its update adds
+// those shares after its own thread's sum, again from the largest owner down (those owners
+// lie in earlier ranges, so they are the smallest): one order, owners decreasing, whatever the
+// split. Each particle's force = its own pairs' sum (partners increasing) + its partner sum.
 #include <algorithm>
 #include <atomic>
 
@@ -78,6 +89,11 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
   if (ctx.n > 0 && std::all_of(material_.begin(), material_.end(), [&](int m) { return m == material_[0]; }))
     ctx.uniform = ctx.pair_table[material_[0] * ctx.nmat + material_[0]];
   block_sums_.assign(ctx.blocks, BlockSums{});
+  if (partner_force_.size() != pos_.size()) {  // zero between passes; sized with the particles
+    partner_force_.assign(pos_.size(), Vec3::Zero());
+    partner_torque_.assign(pos_.size(), Vec3::Zero());
+  }
+  if (rolling_ && partner_rolling_.size() != pos_.size()) partner_rolling_.assign(pos_.size(), Vec3::Zero());
 
 // One parallel region for the steps up to the next list build: per step the pair pass,
 // a barrier, the update pass, a barrier, the step's bookkeeping on thread 0, a barrier.
@@ -93,11 +109,13 @@ long long Engine::force_pass(After last_after, long long nsteps, bool& rebuild_n
     if (tid == 0) {
       blocks_.rebalance(ctx.blocks, team);
       if (ctx.walls && wall_book_.keeps_sums()) wall_book_.resize_blocks(ctx.blocks);
+      count_cross_shares(ctx, team);
     }
     ctx.barrier.wait(team);
     if (!open_first || open_step(ctx, tid, team)) run_steps(ctx, batch, tid, team);
   }
   rebuild_needed = ctx.rebuild.load() != 0;
+  if (ctx.done > 0) pair_forces_kept_ = keep_pair_forces_;
   return ctx.done;
 }
 
@@ -130,13 +148,32 @@ Engine::StepPlan Engine::plan_step(const PassContext& ctx, long long step) const
   return plan;
 }
 
+// Per particle, how many of its first partner slots belong to owners in an earlier thread's
+// range (shares, not partner sums: top of this file), for the split just made; zero for
+// one thread. Recounted when the split or the lists change.
+void Engine::count_cross_shares(const PassContext& ctx, int team) {
+  std::vector<std::ptrdiff_t> ends(team);
+  for (int t = 0; t < team; ++t) ends[t] = std::min(ctx.n, blocks_.end(t) * kBlock);
+  if (cross_build_ == stats_.list_builds && cross_ends_ == ends && static_cast<std::ptrdiff_t>(cross_count_.size()) == ctx.n) return;
+  cross_count_.assign(ctx.n, 0);
+  const std::ptrdiff_t listed = std::min<std::ptrdiff_t>(ctx.n, static_cast<std::ptrdiff_t>(pairs_.offset.size()) - 1);
+  std::ptrdiff_t i = 0;
+  for (int t = 0; t + 1 < team; ++t)
+    for (; i < std::min(ends[t], listed); ++i)
+      for (int p = pairs_.offset[i]; p < pairs_.offset[i + 1]; ++p)
+        if (pairs_.j[p] >= ends[t]) ++cross_count_[pairs_.j[p]];
+  cross_build_ = stats_.list_builds;
+  cross_ends_ = std::move(ends);
+}
+
 void Engine::run_steps(PassContext& ctx, ContactBatch& batch, int tid, int team) {
+  const std::ptrdiff_t mine_end = std::min(ctx.n, blocks_.end(tid) * kBlock);
   for (long long step = 0;; ++step) {
     const StepPlan plan = plan_step(ctx, step);
     long long contacts = 0;
-    for (std::ptrdiff_t c = blocks_.begin(tid); c < blocks_.end(tid); ++c) {
+    for (std::ptrdiff_t c = blocks_.end(tid) - 1; c >= blocks_.begin(tid); --c) {  // owners decreasing
       const BlockTimer timer(blocks_, c);
-      block_sums_[c] = pair_forces(ctx, batch, c, contacts);
+      block_sums_[c] = pair_forces(ctx, batch, c, mine_end, contacts);
     }
     ctx.step_contacts.fetch_add(contacts, std::memory_order_relaxed);
     ctx.barrier.wait(team);
@@ -158,11 +195,13 @@ void Engine::run_steps(PassContext& ctx, ContactBatch& batch, int tid, int team)
   }
 }
 
-// The pair forces of one block's owners, on the owners themselves (from zero) and as the
-// partners' shares. (1) The distance test of every listed pair, touching pairs appended
-// to the batch without a branch (about a third of the listed pairs touch, in no
-// predictable pattern); (2) per full batch flush_batch().
-BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::ptrdiff_t c, long long& contacts) {
+// The pair forces of one block's owners, in decreasing order, on the owners themselves (from
+// zero) and into the partners' sums, or shares for partners at or beyond `mine_end` (a later
+// thread's). (1) The distance test of every listed pair, touching pairs appended to the batch
+// without a branch (most listed pairs touch in a pinned bed, in no predictable pattern);
+// (2) per full batch flush_batch().
+BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::ptrdiff_t c, std::ptrdiff_t mine_end,
+                              long long& contacts) {
   const Vec3* const pos = pos_.data();
   const double* const radius = radius_.data();
   const int* const offset = pairs_.offset.data();
@@ -172,6 +211,7 @@ BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::
   const int* const slot = pairs_.slot.data();
   unsigned char* const active = pairs_.active.data();
   const PeriodicAxis z = z_;
+  const bool keep = keep_pair_forces_;
   const std::ptrdiff_t i_begin = c * kBlock, i_end = std::min(ctx.n, (c + 1) * kBlock);
   for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
     force_[i] = Vec3::Zero();
@@ -181,7 +221,7 @@ BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::
     for (std::ptrdiff_t i = i_begin; i < i_end; ++i) rolling_torque_[i] = Vec3::Zero();
   BlockSums sums;
   int nb = 0;
-  for (std::ptrdiff_t i = i_begin; i < i_end; ++i) {
+  for (std::ptrdiff_t i = i_end - 1; i >= i_begin; --i) {
     const double xx = pos[i].x(), xy = pos[i].y(), xz = pos[i].z();
     const double ri = radius[i];
     const int p_end = offset[i + 1];
@@ -202,27 +242,34 @@ BlockSums Engine::pair_forces(const PassContext& ctx, ContactBatch& batch, std::
       nb += touch;
       // Only pairs that were touching need clearing: most listed pairs are not in
       // contact, and not writing them saves most of the loop's memory traffic.
+      // A share (partner in a later thread's range, or kept for pair_contacts) is read
+      // whether or not the pair touches: cleared when it does not. One rarely taken branch.
       const unsigned char was = active[p];
       active[p] = touch;
-      if (was & !touch) {
-        hist[p] = ContactHistory{};
-        share[slot[p]] = PairList::Share{Vec3::Zero(), Vec3::Zero()};
-        if (rolling_) pairs_.rolling_share[slot[p]] = Vec3::Zero();
+      const unsigned char shared = static_cast<unsigned char>((j >= mine_end) | keep);
+      if ((was | shared) & !touch) {
+        if (was) hist[p] = ContactHistory{};
+        if (shared) {
+          share[slot[p]] = PairList::Share{Vec3::Zero(), Vec3::Zero()};
+          if (rolling_) pairs_.rolling_share[slot[p]] = Vec3::Zero();
+        }
       }
       if (nb == ContactBatch::kCap) {
-        flush_batch(ctx, batch, nb, sums, contacts);
+        flush_batch(ctx, batch, nb, mine_end, sums, contacts);
         nb = 0;
       }
     }
   }
-  flush_batch(ctx, batch, nb, sums, contacts);
+  flush_batch(ctx, batch, nb, mine_end, sums, contacts);
   return sums;
 }
 
 // The bodies' state of the batch's contacts gathered, the law's batch evaluation, then the
 // results added to the owners in pair order (the order and arithmetic of a per-pair
-// loop), stored as the partners' shares, and the energies to the block's sums.
-void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, BlockSums& cs, long long& contacts) {
+// loop), to the partners' sums (shares for partners at or beyond `mine_end`), and the
+// energies to the block's sums.
+void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, std::ptrdiff_t mine_end, BlockSums& cs,
+                         long long& contacts) {
   if (nb == 0) return;
   const Vec3* const vel = vel_.data();
   const Vec3* const omega = omega_.data();
@@ -234,6 +281,9 @@ void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, Bl
   ContactHistory* const hist = pairs_.history.data();
   PairList::Share* const share = pairs_.share.data();
   const int* const slot = pairs_.slot.data();
+  Vec3* const partner_force = partner_force_.data();
+  Vec3* const partner_torque = partner_torque_.data();
+  const bool keep = keep_pair_forces_;
   batch.n = nb;
   bool any_rolling = false;
   constexpr int kAhead = 6;  // partners' state is scattered: fetch a few contacts ahead
@@ -285,9 +335,13 @@ void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, Bl
     h.tangential_energy_j = batch.he[k];
     fx += batch.fx[k]; fy += batch.fy[k]; fz += batch.fz[k];
     tx += batch.tix[k]; ty += batch.tiy[k]; tz += batch.tiz[k];
-    PairList::Share& sh = share[slot[p]];
-    sh.force_n = Vec3(-batch.fx[k], -batch.fy[k], -batch.fz[k]);
-    sh.torque_nm = Vec3(batch.tjx[k], batch.tjy[k], batch.tjz[k]);
+    const Vec3 f_j(-batch.fx[k], -batch.fy[k], -batch.fz[k]), t_j(batch.tjx[k], batch.tjy[k], batch.tjz[k]);
+    const int j = batch.partner[k];
+    if (j < mine_end) {
+      partner_force[j] += f_j;
+      partner_torque[j] += t_j;
+    }
+    if ((j >= mine_end) | keep) share[slot[p]] = PairList::Share{f_j, t_j};
     cs.e_el += batch.e_el[k];
     cs.d_n += batch.d_n[k];
     cs.d_f += batch.d_f[k];
@@ -300,7 +354,10 @@ void Engine::flush_batch(const PassContext& ctx, ContactBatch& batch, int nb, Bl
   Vec3* const rolling_share = pairs_.rolling_share.data();
   for (int k = 0; k < nb; ++k) {
     rolling[batch.owner[k]] += Vec3(batch.rx[k], batch.ry[k], batch.rz[k]);
-    rolling_share[slot[batch.pair[k]]] = Vec3(-batch.rx[k], -batch.ry[k], -batch.rz[k]);
+    const Vec3 r_j(-batch.rx[k], -batch.ry[k], -batch.rz[k]);
+    const int j = batch.partner[k];
+    if (j < mine_end) partner_rolling_[j] += r_j;
+    if ((j >= mine_end) | keep) rolling_share[slot[batch.pair[k]]] = r_j;
   }
 }
 
@@ -332,23 +389,30 @@ void Engine::update_block(const PassContext& ctx, const StepPlan& plan, std::ptr
   const double* const inv_mass = inv_mass_.data();
   const PairList::Share* const share = pairs_.share.data();
   const int* const partner_offset = pairs_.partner_offset.data();
+  const int* const cross_count = cross_count_.data();
   // A local copy, written back once: neighbouring blocks run on other threads, and
   // per-particle updates of a shared cache line would bounce it between cores.
   BlockSums cs = block_sums_[c];
   if (plan.collect_walls) wall_book_.block(c).clear();
   const std::ptrdiff_t i_end = std::min(ctx.n, (c + 1) * kBlock);
   for (std::ptrdiff_t i = c * kBlock; i < i_end; ++i) {
-    Vec3 f = force[i], tq = torque[i];
-    for (int q = partner_offset[i]; q < partner_offset[i + 1]; ++q) {  // zero when not touching
-      f += share[q].force_n;
-      tq += share[q].torque_nm;
+    // The partner sum, then the shares of earlier threads' owners, owners decreasing (top of
+    // this file); the sums cleared for the next pass.
+    const int q_cross = partner_offset[i] + cross_count[i];
+    Vec3 pf = partner_force_[i], pt = partner_torque_[i];
+    for (int q = q_cross - 1; q >= partner_offset[i]; --q) {
+      pf += share[q].force_n;
+      pt += share[q].torque_nm;
     }
-    force[i] = f;
-    torque[i] = tq;
+    force[i] += pf;
+    torque[i] += pt;
+    partner_force_[i] = Vec3::Zero();
+    partner_torque_[i] = Vec3::Zero();
     if (rolling_) {
-      Vec3 m_r = rolling_torque_[i];
-      for (int q = partner_offset[i]; q < partner_offset[i + 1]; ++q) m_r += pairs_.rolling_share[q];
-      rolling_torque_[i] = m_r;  // wall_forces adds the walls' below
+      Vec3 pr = partner_rolling_[i];
+      for (int q = q_cross - 1; q >= partner_offset[i]; --q) pr += pairs_.rolling_share[q];
+      rolling_torque_[i] += pr;  // wall_forces adds the walls' below
+      partner_rolling_[i] = Vec3::Zero();
     }
     if (ctx.walls) {
       // A particle's wall slots are far apart in memory: fetch those a few particles on.

@@ -332,6 +332,7 @@ Scenario load_scenario(const config::Params& p, const std::filesystem::path& bas
   p.finish();
 
   s.engine = std::make_unique<Engine>(std::move(mats), std::move(law), opt);
+  s.engine->keep_pair_forces(true);  // the frames list every contact with its force
   s.engine->set_walls(std::move(walls.mesh), wmat);
   s.engine->set_frame(fm);
   add_particles(*s.engine, std::move(parts), init, fm);

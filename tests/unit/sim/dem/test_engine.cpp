@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -70,6 +71,70 @@ TEST(DemEngine, results_are_bitwise_independent_of_the_thread_count) {
     EXPECT_EQ(dissipated[k], dissipated[0]);
     for (std::size_t i = 0; i < runs[0].size(); ++i) ASSERT_EQ(runs[k][i], runs[0][i]) << "particle " << i;
   }
+}
+
+// The force sums (integrator.cpp: each particle's own pairs' sum plus the sum of its
+// partners' forces, owners decreasing, partners of a later thread's range through shares)
+// are the exact sum of the particle's pair forces up to the round-off of a sum of m terms,
+// |error| <= (m - 1) u sum |F| with u = 2^-53 (Higham, Accuracy and Stability of Numerical
+// Algorithms, 2002, eq. 4.4; one more addition joins the two partial sums), at 1, 2 and 3
+// threads, with the same bits: a partner sum or share lost or added twice at a thread
+// boundary would be off by a whole contact force. Any summation order obeys the bound, so
+// it also bounds what the change of the order (session 12, bench/dem/README.md) changed:
+// at most twice the bound per force evaluation.
+TEST(DemEngine, each_force_is_the_sum_of_its_pair_forces_to_round_off_at_every_thread_count) {
+  const int saved = omp_get_max_threads();
+  std::vector<std::vector<Vec3>> forces;
+  for (int t : {1, 2, 3}) {
+    omp_set_num_threads(t);
+    EngineOptions opt;
+    opt.skin_m = 0.2 * kR;
+    opt.dt_s = 1e-8;
+    MaterialTable mats = rig_materials(0.5, 0.3, 0.01);
+    Engine e(std::move(mats), law("hertz_mindlin"), opt);
+    // A compressed cubic lattice (spacing 1.98 mm: 20 um overlaps) with jitter and random
+    // velocities and spins, so that normal, damping and tangential parts all contribute.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    constexpr int kSide = 11;  // 1331 particles: the parallel path
+    for (int a = 0; a < kSide; ++a)
+      for (int b = 0; b < kSide; ++b)
+        for (int c = 0; c < kSide; ++c)
+          e.add_particle({Vec3(a, b, c) * 1.98e-3 + 5e-6 * Vec3(u(rng), u(rng), u(rng)),
+                          0.01 * Vec3(u(rng), u(rng), u(rng)), 10.0 * Vec3(u(rng), u(rng), u(rng)), kR, 0});
+    e.keep_pair_forces(true);
+    e.prepare();
+    std::vector<std::array<long double, 3>> exact(e.size(), {0, 0, 0});
+    std::vector<Vec3> magnitude(e.size(), Vec3::Zero());
+    std::vector<int> terms(e.size(), 0);
+    for (const PairContact& pc : e.pair_contacts()) {
+      for (int k = 0; k < 3; ++k) {
+        exact[pc.id_i][k] += pc.force_on_i_n[k];
+        exact[pc.id_j][k] -= pc.force_on_i_n[k];
+      }
+      magnitude[pc.id_i] += pc.force_on_i_n.cwiseAbs();
+      magnitude[pc.id_j] += pc.force_on_i_n.cwiseAbs();
+      ++terms[pc.id_i];
+      ++terms[pc.id_j];
+    }
+    std::vector<Vec3> by_id(e.size());
+    int with_six = 0;
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      const int id = e.id(i);
+      by_id[id] = e.force(i);
+      with_six += terms[id] >= 6;
+      for (int k = 0; k < 3; ++k) {
+        const double bound = terms[id] * std::ldexp(1.0, -53) * magnitude[id][k];
+        ASSERT_LE(std::abs(static_cast<long double>(e.force(i)[k]) - exact[id][k]), bound)
+            << "particle id " << id << " axis " << k << " at " << t << " thread(s), " << terms[id] << " contacts";
+      }
+    }
+    EXPECT_GT(with_six, 700);  // the lattice's interior: six contacts each
+    forces.push_back(by_id);
+  }
+  omp_set_num_threads(saved);
+  for (std::size_t k = 1; k < forces.size(); ++k)
+    for (std::size_t i = 0; i < forces[0].size(); ++i) ASSERT_EQ(forces[k][i], forces[0][i]) << "particle " << i;
 }
 
 TEST(DemEngine, re_sorting_changes_storage_order_but_not_the_physics) {
