@@ -37,7 +37,7 @@ COMMON=(--set 'damper.periodic_z_m=[0,0.0058]' --set damper.walls.length_m=0.005
         --set damper.walls.caps=false --set damper.walls.axial_divisions=2
         --set damper.stiffness_scale=1 --set flexible_body.coupling=two_way
         --set flexible_body.elastic_walls=full --set output.energy_balance=true)
-FILLS=0.88,0.6,0.95,0.8,0.9,0.85,0.92,0.87,0.89  # coarse first: an interrupted phase has the overview
+FILLS=0.6,0.8,0.85,0.87,0.88,0.89,0.9,0.92,0.95  # pdrig sweep runs them in this (ascending) order
 SEED_FILLS=0.85,0.87,0.88,0.89,0.9,0.92
 CONTROL_FILLS=0.85,0.88,0.92
 
