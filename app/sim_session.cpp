@@ -90,6 +90,7 @@ const RunAttribute kRunAttributes[] = {
     {"stiffness_scale", &sim::PointResult::stiffness_scale},
     {"coupling_interval_s", &sim::PointResult::coupling_interval_s},
     {"load_scale", &sim::PointResult::load_scale},
+    {"frozen_bed", &sim::PointResult::frozen_bed, When::always, true},
     {"anti_alias_oversampling", &sim::PointResult::anti_alias_oversampling, When::anti_aliased},
     {"energy_window_s", &sim::PointResult::energy_window_s, When::anti_aliased},
     {"dissipated_j", &sim::PointResult::dissipated_j},
@@ -263,9 +264,11 @@ void print_point_summary(const sim::PointResult& r) {
                 r.duration_s(), r.wall_time_total_s);
   } else {
     std::printf("  %s: %lld particles (N_full %lld, load x %.3g), DEM dt %.3g s (T_R %.3g s, stiffness x %g), "
-                "coupling %.3g s; %.3g s recorded, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
+                "coupling %.3g s; %.3g s recorded%s, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
                 point_label(r.speed_rpm, r.filling_rate).c_str(), r.particles, r.n_full, r.load_scale, r.dem_dt_s,
-                r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(), r.dissipated_power_w(),
+                r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(),
+                r.frozen_bed ? " with the bed FROZEN (glued after the warm-up: added mass and inertia only)" : "",
+                r.dissipated_power_w(),
                 r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
   }
   if (r.flexible)

@@ -12,11 +12,11 @@
 #                     the study can use: docs/dem-config.md "The time step at real stiffness")
 #           fills-RPM the study's fills at RPM (300, 600 or 1000), seed 1
 #           seeds-RPM seeds 2 and 3 at 85, 87, 88, 89, 90, 92 % at RPM
-#           driven-RPM, friction-RPM, mode-RPM: the controls at 85, 88, 92 % (damper in the
-#                     driven gear; wall friction 0.1 and 0.3; the body's first mode, the
-#                     1999 Hz torsion nearest the bed's resonances, at 0.9 and 1.1 times its
-#                     frequency); the frozen-bed control needs a coupled frozen bed, which
-#                     pdrig sim does not have yet (bed-response has one)
+#           driven-RPM, friction-RPM, mode-RPM, frozen-RPM: the controls at 85, 88, 92 %
+#                     (damper in the driven gear; wall friction 0.1 and 0.3; the body's first
+#                     mode, the 1999 Hz torsion nearest the bed's resonances, at 0.9 and 1.1
+#                     times its frequency; the bed frozen after the warm-up, coupling.frozen_bed:
+#                     added mass and inertia only)
 #   env     PDRIG (default build/app/pdrig), RAYLEIGH (the study's fraction, default 0.2),
 #           NICE (default 19)
 # Example: scripts/study_real.sh out/real dt fills-300
@@ -76,6 +76,7 @@ for phase in "$@"; do
                 --set housing.sensor.housing=driven --set output.sensor_gear=driven --set output.revolutions=3 ;;
     friction-*) for mu in 0.1 0.3; do sweep "wallmu$mu-${phase#friction-}" "${phase#friction-}" "$CONTROL_FILLS" \
                   "${rate[@]}" --set "damper.interactions.1.sliding_friction=$mu"; done ;;
+    frozen-*) sweep "$phase" "${phase#frozen-}" "$CONTROL_FILLS" "${rate[@]}" --set coupling.frozen_bed=true ;;
     mode-*) for f in 0.9 1.1; do sweep "mode1x$f-${phase#mode-}" "${phase#mode-}" "$CONTROL_FILLS" "${rate[@]}" \
               --set "flexible_body.mode_shift={\"mode\":1,\"factor\":$f}"; done ;;
     *) echo "study_real.sh: unknown phase '$phase' (see --help)" >&2; exit 2 ;;

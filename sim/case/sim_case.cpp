@@ -133,7 +133,11 @@ SimCase load_sim_case(const std::filesystem::path& file, const std::vector<std::
     c.dem_steps_per_interval = static_cast<int>(cp.integer_in("dem_steps_per_interval", 1, 100000));
     c.cavity_length_m = cp.positive("cavity_length_m");
     c.damper_gear = cp.choice_or("damper_gear", {"driver", "driven"}, "driver") == "driver" ? 1 : 2;
+    c.frozen_bed = cp.flag_or("frozen_bed", false);
     cp.finish();
+    if (c.frozen_bed && !(c.output.warmup_revolutions > 0))
+      throw ConfigError(c.file + ": coupling.frozen_bed = true: needs output.warmup_revolutions > 0 (the bed settles "
+                        "through the warm-up and is glued where it lies at the record's start)");
   }
   if (root.has("flexible_body")) {
     (void)root.optional_child("flexible_body");  // validated by the body's loader, below
@@ -302,6 +306,8 @@ void simulate_coupled(const SimCase& c, gear::GearPairParams& gp, gear::GearPair
   co.duration_s = m.duration_s;
   co.warmup_s = m.warmup_s;
   co.sensor_gear = c.output.sensor_gear;
+  co.freeze_bed = c.frozen_bed && phi > 0;
+  r.frozen_bed = co.freeze_bed ? 1 : 0;
   auto cr = coupling::run_coupled(model, *damper, co, progress);
   take_sensors(c, std::move(cr.sensors), r);
   if (phi > 0) {

@@ -67,6 +67,9 @@ struct SimCase {
   /// coupling.damper_gear: the gear whose lightening hole holds the damper, 1 driver
   /// (default), 2 driven; the DEM runs in that gear's co-rotating frame.
   int damper_gear = 1;
+  /// coupling.frozen_bed: the mechanism control of docs/study.md; the bed settles through
+  /// the warm-up, then is glued (sim/coupling/frozen_bed.hpp).
+  bool frozen_bed = false;
   CaseOutput output;
   std::vector<double> speeds_rpm, filling_rates;
   int driver_teeth = 0, driven_teeth = 0;
@@ -100,6 +103,7 @@ struct PointResult {
   double dissipated_j = 0, work_on_gear_j = 0, stored_change_j = 0;
   long long particles = 0, n_full = 0;
   double dem_dt_s = 0, rayleigh_time_s = 0, stiffness_scale = 1, coupling_interval_s = 0, load_scale = 1;
+  int frozen_bed = 0;                         ///< 1: the bed was glued at the record's start (coupling.frozen_bed)
   int anti_alias_oversampling = 1;            ///< the case's output.anti_alias_oversampling
   double wall_time_gear_s = 0, wall_time_dem_s = 0, wall_time_total_s = 0;
   // With a flexible body (docs/flexible-body.md): its share of the wall time, peak elastic

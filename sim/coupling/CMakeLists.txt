@@ -5,6 +5,7 @@ add_library(pdrig_sim_coupling
   dem_damper.cpp
   flexible_body.cpp
   flexible_gear.cpp
+  frozen_bed.cpp
   wall_gamma_meter.cpp)
 add_library(pdrig::sim_coupling ALIAS pdrig_sim_coupling)
 target_link_libraries(pdrig_sim_coupling PUBLIC pdrig::sim_gear pdrig::sim_dem pdrig::sim_fem nlohmann_json::nlohmann_json)

@@ -111,6 +111,7 @@ CoupledResult run_coupled(const gear::GearPairModel& m, DamperSubsystem& damper,
   };
   for (long long i = 0; i < total; ++i) {
     if (i == warm) {
+      if (o.freeze_bed) damper.freeze_bed();
       stored0 = damper.stored_energy_j();
       dissipated0 = damper.dissipated_j();
       energy0 = damper.energy_state(before);

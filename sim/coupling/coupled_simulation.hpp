@@ -31,6 +31,9 @@ struct CoupledOptions {
   double warmup_s = 0.0;
   int sensor_gear = 1;                 ///< whose centre acceleration is recorded
   double rtol = 1e-7;
+  /// The frozen-bed control: the damper's bed is glued at the recorded stretch's start
+  /// (DamperSubsystem::freeze_bed), having settled through the warm-up.
+  bool freeze_bed = false;
 };
 
 /// The particles' energy balance over the recorded stretch, load scale applied [J], two ways:

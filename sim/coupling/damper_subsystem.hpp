@@ -94,6 +94,10 @@ class DamperSubsystem {
   virtual void sample_wall_acceleration(const GearMotion& /*now*/) {}
   /// The Gamma of the samples taken; nullopt without any (or without walls).
   virtual std::optional<WallGamma> wall_gamma() const { return std::nullopt; }
+  /// Glues a particle bed where it lies (the frozen-bed control, sim/coupling/frozen_bed.hpp);
+  /// the loop calls it at the recorded stretch's start with CoupledOptions::freeze_bed. A
+  /// subsystem without particles ignores it.
+  virtual void freeze_bed() {}
 };
 
 }  // namespace pdrig::sim::coupling

@@ -37,28 +37,44 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
                             Eigen::Vector2d(std::cos(thm) * ae.x() - std::sin(thm) * ae.y(),
                                             std::sin(thm) * ae.x() + std::cos(thm) * ae.y());
   f.origin_acceleration_m_per_s2 = dem::Vec3(a.x(), a.y(), ae.z());
-  engine_->update_frame(f);
 
-  // One step(n) call: the engine sums each step's wall loads itself (in step order, the
-  // same sums as n single steps), which keeps its fused kick-drift across the interval.
-  engine_->keep_wall_load_sums(true, keep_triangles_);
-  engine_->step(n);
-  const dem::WallLoads& sums = engine_->wall_load_sums();
-  dem::Vec3 force = sums.total_force_n;
-  dem::Vec3 moment = sums.total_moment_nm;
-  double torque = sums.total_moment_nm.z();
-  if (keep_triangles_) {
-    tri_force_.resize(sums.force_n.size());
-    tri_moment_.resize(sums.moment_nm.size());
-    for (std::size_t t = 0; t < tri_force_.size(); ++t) {
-      tri_force_[t] = sums.force_n[t] / static_cast<double>(n);
-      tri_moment_[t] = sums.moment_nm[t] / static_cast<double>(n);
+  dem::Vec3 force, moment;
+  double per = 1;  // what the sums are divided by: the steps they add, 1 for the frozen bed's means
+  if (frozen_) {
+    // No DEM step: the glued bed's inertial reaction at the interval's mid angle.
+    dem::WallLoads& fl = frozen_load_;
+    frozen_->load(thm, f.speed_rad_per_s, f.angular_acceleration_rad_per_s2, f.origin_acceleration_m_per_s2,
+                  keep_triangles_, fl);
+    force = fl.total_force_n;
+    moment = fl.total_moment_nm;
+    if (keep_triangles_) {
+      tri_force_ = fl.force_n;
+      tri_moment_ = fl.moment_nm;
+    }
+  } else {
+    engine_->update_frame(f);
+    // One step(n) call: the engine sums each step's wall loads itself (in step order, the
+    // same sums as n single steps), which keeps its fused kick-drift across the interval.
+    engine_->keep_wall_load_sums(true, keep_triangles_);
+    engine_->step(n);
+    const dem::WallLoads& sums = engine_->wall_load_sums();
+    force = sums.total_force_n;
+    moment = sums.total_moment_nm;
+    per = static_cast<double>(n);
+    if (keep_triangles_) {
+      tri_force_.resize(sums.force_n.size());
+      tri_moment_.resize(sums.moment_nm.size());
+      for (std::size_t t = 0; t < tri_force_.size(); ++t) {
+        tri_force_[t] = sums.force_n[t] / per;
+        tri_moment_[t] = sums.moment_nm[t] / per;
+      }
     }
   }
-  mean_force_ = force / static_cast<double>(n);
-  force *= scale_ / static_cast<double>(n);
-  torque *= scale_ / static_cast<double>(n);
-  moment *= scale_ / static_cast<double>(n);
+  double torque = moment.z();
+  mean_force_ = force / per;
+  force *= scale_ / per;
+  torque *= scale_ / per;
+  moment *= scale_ / per;
   // Frame axes -> inertial axes at the interval's mid angle.
   const double th = 0.5 * (s.angle_rad + e.angle_rad);
   DamperLoad load;
@@ -86,7 +102,13 @@ std::optional<WallGamma> DemDamper::wall_gamma() const { return gamma_ ? gamma_-
 // step (a no-op once it has stepped).
 double DemDamper::stored_energy_j() const {
   engine_->prepare();
-  return scale_ * engine_->energies().mechanical_j();
+  const dem::Energies e = engine_->energies();
+  return scale_ * (frozen_ ? e.elastic_j : e.mechanical_j());  // a glued bed is at rest in the frame
+}
+
+void DemDamper::freeze() {
+  engine_->prepare();
+  if (!frozen_) frozen_.emplace(*engine_);
 }
 
 double DemDamper::dissipated_j() const {
@@ -101,8 +123,10 @@ std::optional<DamperEnergyState> DemDamper::energy_state(const GearMotion& now) 
   const dem::FrameMotion& f = eng.frame();
   // The frame's angle and speed as the engine integrates them (the relative velocities are
   // relative to that frame); the gear centre's velocity turned into the frame's axes.
-  const double w = f.speed_rad_per_s;
-  const double th = f.prescribed ? f.angle_rad + w * (eng.time_s() - f.since_s) : w * eng.time_s();
+  // A glued bed takes no steps, so the engine's frame stands still: the gear's own angle.
+  const double w = frozen_ ? now.speed_rad_per_s : f.speed_rad_per_s;
+  const double th = frozen_ ? now.angle_rad
+                            : f.prescribed ? f.angle_rad + w * (eng.time_s() - f.since_s) : w * eng.time_s();
   const double c = std::cos(th), s = std::sin(th);
   const Eigen::Vector2d& vc = now.centre_velocity_m_per_s;
   const dem::Vec3 v_origin(c * vc.x() + s * vc.y(), -s * vc.x() + c * vc.y(), 0.0);
@@ -111,8 +135,9 @@ std::optional<DamperEnergyState> DemDamper::energy_state(const GearMotion& now) 
   for (std::size_t i = 0; i < eng.size(); ++i) {
     const double m = eng.mass_kg(i), rad = eng.radius(i);
     const dem::Vec3 r = eng.position(i) - f.axis_origin_m;
-    const dem::Vec3 v = eng.velocity(i) + dem::Vec3(-w * r.y(), w * r.x(), 0.0) + v_origin;
-    const dem::Vec3 spin = eng.omega(i) + dem::Vec3(0.0, 0.0, w);
+    const dem::Vec3 v_rel = frozen_ ? dem::Vec3::Zero() : eng.velocity(i);
+    const dem::Vec3 v = v_rel + dem::Vec3(-w * r.y(), w * r.x(), 0.0) + v_origin;
+    const dem::Vec3 spin = (frozen_ ? dem::Vec3::Zero() : eng.omega(i)) + dem::Vec3(0.0, 0.0, w);
     kinetic += 0.5 * m * v.squaredNorm() + 0.5 * 0.4 * m * rad * rad * spin.squaredNorm();  // I = 2/5 m R^2
     mass += m;
     moment += m * r;
@@ -131,7 +156,7 @@ std::optional<DamperEnergyState> DemDamper::energy_state(const GearMotion& now) 
   out.dissipated_rolling_j = scale_ * e.dissipated_rolling_j;
   out.frame_body_work_j = scale_ * e.body_work_j;
   out.frame_wall_work_j = scale_ * e.wall_work_j;  // the walls' own motion in the frame (elastic), else 0
-  out.frame_kinetic_j = scale_ * (e.kinetic_translational_j + e.kinetic_rotational_j);
+  out.frame_kinetic_j = frozen_ ? 0.0 : scale_ * (e.kinetic_translational_j + e.kinetic_rotational_j);
   out.elastic_j = scale_ * e.elastic_j;
   out.inertial_kinetic_j = scale_ * kinetic;
   out.gravity_potential_j = -scale_ * mass * g.dot(x_cm);

@@ -7,7 +7,8 @@
 // mean); the mean force and moment of the particles on the cavity walls, turned into
 // the inertial axes, are the damper load on the gear. The walls stay rigid in shape; the
 // rigid part of their elastic motion (GearMotion::wall_elastic_*, set by FlexibleGear) adds
-// to the frame's origin and angular acceleration.
+// to the frame's origin and angular acceleration. freeze() glues the bed (frozen_bed.hpp):
+// the mechanism control "added mass and inertia only".
 //
 // The damper is described by a DEM scenario object (docs/dem-config.md) without
 // `frame`, `vibration`, `initial_velocity`, `duration_s` and `output_interval_s`,
@@ -20,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/coupling/damper_subsystem.hpp"
+#include "sim/coupling/frozen_bed.hpp"
 #include "sim/coupling/wall_gamma_meter.hpp"
 #include "sim/dem/engine.hpp"
 
@@ -48,6 +50,14 @@ class DemDamper final : public DamperSubsystem {
   void sample_wall_acceleration(const GearMotion& now, const Eigen::VectorXd* vertex_elastic_m_per_s2);
   std::optional<WallGamma> wall_gamma() const override;
 
+  /// Glues the bed where it lies now (frozen_bed.hpp): from the next advance() on, no DEM
+  /// step is taken and the load is the glued bed's inertial reaction; the energy figures
+  /// hold the bed at rest in the frame. Idempotent.
+  void freeze_bed() override { freeze(); }
+  void freeze();
+  bool frozen() const { return frozen_.has_value(); }
+  const FrozenBed* frozen_bed() const { return frozen_ ? &*frozen_ : nullptr; }
+
   dem::Engine& engine() { return *engine_; }
   const dem::Engine& engine() const { return *engine_; }
   std::size_t particles() const { return engine_->size(); }
@@ -69,6 +79,8 @@ class DemDamper final : public DamperSubsystem {
   std::vector<dem::Vec3> tri_force_, tri_moment_;
   dem::Vec3 mean_force_ = dem::Vec3::Zero();
   std::optional<WallGammaMeter> gamma_;
+  std::optional<FrozenBed> frozen_;
+  dem::WallLoads frozen_load_;
 };
 
 struct DemDamperSetup {

@@ -146,6 +146,9 @@ class FlexibleGear final : public DamperSubsystem {
   /// rigid_part through GearMotion::wall_elastic_*, full through each vertex's S q''.
   void sample_wall_acceleration(const GearMotion& now) override;
   std::optional<WallGamma> wall_gamma() const override { return inner_ ? inner_->wall_gamma() : std::nullopt; }
+  void freeze_bed() override {
+    if (inner_) inner_->freeze();
+  }
 
   const FlexibleBodyModel& model() const { return *model_; }
   DemDamper* inner() { return inner_.get(); }

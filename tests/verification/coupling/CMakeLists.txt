@@ -13,3 +13,6 @@ pdrig_test(test_coupled_energy_balance LABEL verification
 pdrig_test(test_wall_gamma LABEL verification
   SOURCES wall_gamma.cpp
   LIBS pdrig::sim_coupling pdrig::config)
+pdrig_test(test_frozen_bed LABEL verification
+  SOURCES frozen_bed.cpp
+  LIBS pdrig::sim_coupling)

@@ -148,6 +148,44 @@ TEST(SimCli, quick_case_with_particles_records_the_damper) {
   EXPECT_EQ(r.session().runs[0].sample_count, 128);  // 0.02 s at 6400 Hz
 }
 
+// coupling.frozen_bed (docs/sim-case.md): the bed settles through the warm-up, then is glued.
+// A glued bed has no contacts that work: the run books no dissipation and its gear-fixed
+// energy terms stay constant (frame residual exactly 0); its point line says FROZEN and the
+// run's attribute frozen_bed is 1. Without a warm-up there is no settled bed to glue: refused,
+// naming the key.
+TEST(SimCli, a_frozen_bed_run_dissipates_nothing_and_says_so) {
+  pdrig::test::TempDir dir;
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/quick.json");
+  json c = json::parse(in);
+  c["output"]["duration_s"] = 0.02;
+  c["output"]["warmup_revolutions"] = 0.1;
+  c["output"]["energy_balance"] = true;
+  c["coupling"]["frozen_bed"] = true;
+  const auto cfg = dir / "quick-frozen.json";
+  std::ofstream(cfg) << c.dump();
+  const std::string out = (dir / "f.h5").string();
+  const std::string log = run_command(pdrig_exe + " sim --config " + cfg.string() + " --fill 0.88 --out " + out + " 2>&1");
+  EXPECT_NE(log.find("bed FROZEN"), std::string::npos) << log;
+  const std::string probe = std::string(PDRIG_PYTHON) +
+                            " -c \"import h5py,json; a=dict(h5py.File('" + out +
+                            "')['simulation/run_0000'].attrs); print(json.dumps({k: float(v) for k, v in a.items()}))\"";
+  json a = json::parse(run_command(probe));
+  EXPECT_EQ(a["frozen_bed"].get<double>(), 1.0);
+  EXPECT_EQ(a["dissipated_j"].get<double>(), 0.0);
+  EXPECT_EQ(a["energy_frame_residual_j"].get<double>(), 0.0);
+  EXPECT_EQ(a["energy_frame_kinetic_change_j"].get<double>(), 0.0);
+  EXPECT_GT(std::abs(a["energy_walls_work_j"].get<double>()), 0.0);
+
+  c["output"]["warmup_revolutions"] = 0;
+  std::ofstream(cfg) << c.dump();
+  int code = 0;
+  const std::string msg =
+      run_command(pdrig_exe + " sim --config " + cfg.string() + " --fill 0.88 --out " + (dir / "g.h5").string() + " 2>&1", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(msg.find("coupling.frozen_bed = true: needs output.warmup_revolutions > 0"), std::string::npos) << msg;
+  EXPECT_FALSE(std::filesystem::exists(dir / "g.h5"));
+}
+
 // The finite-element driver body in the loop, one way (docs/flexible-body.md): the body
 // follows the hub and carries the loads, so the recorded gear-centre response must be
 // the same, sample for sample, as without it, while the body's figures are recorded:
