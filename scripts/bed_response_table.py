@@ -16,6 +16,10 @@ For each point (speed, fill, direction, stiffness scale) of the files given:
 Then, per (speed, fill, direction), the change of M(f) between successive scales:
   rms |M_s - M_next| / bed mass over the lines up to 3.2 kHz (the mesh harmonics to the
   6.4 kHz output's Nyquist frequency) and up to 12 kHz (the FE body's modes at 6-8 kHz).
+Then, where one scale has points at several DEM steps (scripts/step_convergence.sh: one
+settled state, the record at dt_s = the settling step / record_step_divisor), each step
+against the finest: the same rms change of M(f), and the change of the walls' power and of
+the book's dissipation, % of the finest step's.
 
 With --spectra OUT.csv, every point's M(f) and coherence in one long CSV (4 digits).
 
@@ -52,7 +56,7 @@ def row(p):
     neg = -p["m"].imag
     k = int(np.argmax(neg))
     e = p["energy"]
-    return {"scale": p["stiffness_scale"], "record_s": p["record_s"], "rpm": p["speed_rpm"], "fill_pct": p["fill_pct"], "direction": p["direction"],
+    return {"scale": p["stiffness_scale"], "dt_over_tr": p["dt_s"] / p["rayleigh_time_s"], "record_s": p["record_s"], "rpm": p["speed_rpm"], "fill_pct": p["fill_pct"], "direction": p["direction"],
             "bed_kg": p["bed_mass_kg"], "peak_hz": p["f"][k], "peak_neg_im_kg": neg[k], "m_low_kg": p["m"][0].real,
             "wall_w": p["wall_power_w"], "spectral_w": p["spectral_power_w"], "dissipated_w": p["dissipated_power_w"],
             "residual_pct": 100 * e["residual_fraction"], "coherence_min": float(np.min(p["coh"])),
@@ -163,12 +167,33 @@ def main(argv):
     for key, g in sorted(groups.items()):
         g = sorted(g, key=lambda p: p["stiffness_scale"])
         for a, b in zip(g, g[1:]):
+            if a["stiffness_scale"] == b["stiffness_scale"]:
+                continue  # the same scale at another step: the step table below
             if len(a["f"]) != len(b["f"]) or not np.allclose(a["f"], b["f"]):
                 continue
             d = np.abs(a["m"] - b["m"]) / a["bed_mass_kg"]
             lo = a["f"] <= 3200
             print("%g,%g,%d,%s,%g,%g,%.3g,%.3g" % (key[0], key[1], key[2], key[3], a["stiffness_scale"], b["stiffness_scale"],
                                                100 * math.sqrt(np.mean(d[lo] ** 2)), 100 * math.sqrt(np.mean(d ** 2))))
+    steps = {}
+    for p in pts:
+        steps.setdefault((p["record_s"], p["speed_rpm"], p["fill_pct"], p["direction"], p["stiffness_scale"]), []).append(p)
+    steps = {k: sorted(g, key=lambda p: p["dt_s"]) for k, g in steps.items() if len({p["dt_s"] for p in g}) > 1}
+    if steps:
+        print()
+        print("record_s,rpm,fill_pct,direction,scale,dt_over_tr,finest_dt_over_tr,m_change_to_3200hz_pct,"
+              "m_change_to_12000hz_pct,wall_power_change_pct,dissipated_change_pct")
+    for key, g in sorted(steps.items()):
+        fine = g[0]
+        for a in g[1:]:
+            if len(a["f"]) != len(fine["f"]) or not np.allclose(a["f"], fine["f"]):
+                continue
+            d = np.abs(a["m"] - fine["m"]) / fine["bed_mass_kg"]
+            lo = fine["f"] <= 3200
+            print("%g,%g,%d,%s,%g,%.3g,%.3g,%.3g,%.3g,%.3g,%.3g" % (
+                key[0], key[1], key[2], key[3], key[4], a["dt_s"] / a["rayleigh_time_s"],
+                fine["dt_s"] / fine["rayleigh_time_s"], 100 * math.sqrt(np.mean(d[lo] ** 2)), 100 * math.sqrt(np.mean(d ** 2)),
+                100 * (a["wall_power_w"] / fine["wall_power_w"] - 1), 100 * (a["dissipated_power_w"] / fine["dissipated_power_w"] - 1)))
     if spectra:
         with open(spectra, "w") as f:
             f.write("scale,rpm,fill_pct,direction,frequency_hz,effective_mass_real_kg,effective_mass_imag_kg,coherence\n")

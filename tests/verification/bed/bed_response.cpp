@@ -237,6 +237,60 @@ TEST(BedResponse, the_energy_balance_with_rolling_resistance_closes_to_first_ord
   expect_balance_closes_to_first_order(true);
 }
 
+// The study's step (docs/dem-config.md, "The Rayleigh fraction the study uses"), kept at
+// reduced cost: a small bed (3 % of the quick case's slice, 99 spheres) at REAL stiffness and
+// 1000 rpm settles at 0.6 T_R, then its record runs at 0.6 T_R / 3 (the study's 0.2 T_R) and
+// / 6 (0.1 T_R) FROM THAT ONE STATE (--record-step-divisor), shaken at 20 m/s^2 RMS, 100-3000
+// Hz. A step the study may use must leave what it reads unchanged: the effective mass M(f)
+// (the bed's load on the gear; RMS of |M_0.2 - M_0.1| over the lines below 1 % of the bed
+// mass) and the walls' power (within 5 %, the study's stated tolerance), with the case's
+// rolling resistance. The book's dissipation is held to 1 % only without rolling resistance:
+// with it, the constant rolling torque of a sphere at rest flips its spin every step and the
+// bed creeps (compacts) at a rate first order in the step, which the book rightly books
+// (docs/dem-config.md). Measured (session 13): M(f) 0.20 / 0.17 % of the bed mass (radial /
+// tangential), walls' power 0.33 / 3.0 %; without rolling resistance the book 0.21 % (with it
+// +60 % radially: the creep).
+TEST(BedResponse, at_real_stiffness_the_study_step_leaves_the_beds_response_as_at_half_of_it) {
+  const std::vector<std::string> real = {"damper.stiffness_scale=1", "damper.time_step.rayleigh_fraction=0.6",
+                                         "output.warmup_revolutions=1"};
+  std::vector<std::string> no_rolling = real;
+  no_rolling.push_back("damper.interactions.0.rolling_friction=0");
+  no_rolling.push_back("damper.interactions.1.rolling_friction=0");
+  auto o = shaken(1000, 50, 3000, 0.02);
+  o.periods = 2;
+  o.filling_rate = 0.03;
+  o.level_m_per_s2 = 20;
+  auto run = [&](const std::vector<std::string>& set, bed::Direction dir, int k) {
+    o.direction = dir;
+    o.record_step_divisor = k;
+    return bed::run_bed_response(load_sim_case(kQuick, set), o);
+  };
+  for (auto dir : {bed::Direction::radial, bed::Direction::tangential}) {
+    SCOPED_TRACE(bed::direction_name(dir));
+    const auto a = run(real, dir, 3), b = run(real, dir, 6);
+    ASSERT_EQ(a.particles, b.particles);
+    ASSERT_GT(a.particles, 50);
+    EXPECT_NEAR(a.dt_s, 2 * b.dt_s, 1e-12 * a.dt_s);
+    EXPECT_NEAR(a.dt_s / a.rayleigh_time_s, 0.2, 0.01);
+    ASSERT_EQ(a.frequency_hz.size(), b.frequency_hz.size());
+    double sq = 0;
+    for (std::size_t i = 0; i < a.frequency_hz.size(); ++i)
+      sq += std::pow(a.effective_mass_real_kg[i] - b.effective_mass_real_kg[i], 2) +
+            std::pow(a.effective_mass_imag_kg[i] - b.effective_mass_imag_kg[i], 2);
+    const double change = std::sqrt(sq / static_cast<double>(a.frequency_hz.size())) / b.bed_mass_kg;
+    std::printf("%s: M(f) change %.3g %% of the bed mass, walls' power %.4g / %.4g W, book %.4g / %.4g W\n",
+                bed::direction_name(dir), 100 * change, a.wall_power_w, b.wall_power_w, a.dissipated_power_w,
+                b.dissipated_power_w);
+    EXPECT_LT(change, 0.01);
+    ASSERT_GT(b.wall_power_w, 0);
+    EXPECT_NEAR(a.wall_power_w, b.wall_power_w, 0.05 * b.wall_power_w);
+  }
+  const auto a = run(no_rolling, bed::Direction::radial, 3), b = run(no_rolling, bed::Direction::radial, 6);
+  ASSERT_GT(b.dissipated_power_w, 0);
+  std::printf("radial without rolling resistance: book %.4g / %.4g W\n", a.dissipated_power_w, b.dissipated_power_w);
+  EXPECT_NEAR(a.dissipated_power_w, b.dissipated_power_w, 0.01 * b.dissipated_power_w);
+}
+
 // One sphere pinned on the wall by the centrifugal field (the resonance test's set-up at
 // E/1000, with the quick case's rolling resistance mu_r = 0.01 on its wall contact),
 // shaken radially at 1 m/s^2 RMS, far below lift-off: it hardly rolls, so the walls' work
