@@ -21,12 +21,15 @@
 # Not a test, and its absolute times are only comparable on a quiet machine (check `uptime`).
 #   bench/dem/revolution_bench.sh [PDRIG [DEM_BENCH]]     (from the project root of a built tree)
 #   WARMUP=0.2 RECORD=0.1 bench/dem/revolution_bench.sh  (a settled bed, longer stretches)
+#   THREADS=2 bench/dem/revolution_bench.sh              (DEM threads of the pdrig runs, default 1;
+#                                                          their CPU time is then the threads' sum)
 set -e
 PDRIG=${1:-build/app/pdrig}
 DEM_BENCH=${2:-build/bench/dem/dem_bench}
 WARMUP=${WARMUP:-0.01}
 RECORD=${RECORD:-0.02}
 RPM=300
+THREADS=${THREADS:-1}
 CASE=config/sim/paper-rig-calibrated.json
 SLICE="--set damper.periodic_z_m=[0,0.0058] --set damper.walls.length_m=0.0058 --set damper.walls.caps=false --set damper.walls.axial_divisions=2"
 tmp=$(mktemp -d)
@@ -36,9 +39,9 @@ echo "DEM alone (dem_bench, benchmark slice, real stiffness, 1 thread):"
 "$DEM_BENCH" --geom slice --nwarm 200 --nprod 1000 --no-liggghts --threads 1 | grep -E '^(workload|pdrig )'
 RECORD2=$(/usr/bin/python3 -c "print(2 * $RECORD)")
 for rec in "$RECORD" "$RECORD2"; do
-  echo "pdrig sim: paper slice, 300 rpm, 88 %, real stiffness, FE body in the loop, $WARMUP + $rec revolutions ..."
+  echo "pdrig sim: paper slice, 300 rpm, 88 %, real stiffness, FE body in the loop, $WARMUP + $rec revolutions, $THREADS DEM thread(s) ..."
   # The run's CPU time (user + system) beside its wall time: one thread, so it is the work.
-  OMP_NUM_THREADS=1 /usr/bin/python3 -c 'import resource, subprocess, sys
+  OMP_NUM_THREADS=$THREADS /usr/bin/python3 -c 'import resource, subprocess, sys
 subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)
 r = resource.getrusage(resource.RUSAGE_CHILDREN)
 print(r.ru_utime + r.ru_stime)' "$PDRIG" sim --config $CASE $SLICE --set damper.stiffness_scale=1 \
