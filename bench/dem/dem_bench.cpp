@@ -51,6 +51,7 @@ struct Args {
   double skin_m = 0;  // pdrig's Verlet skin (default: the case's; LIGGGHTS keeps the case's)
   int resort_interval = EngineOptions{}.resort_interval;  // pdrig's cell re-sort every N list builds
   int slice_copies = 1;  // pdrig: the slice's bed and mesh repeated along its periodic axis
+  int steps_per_call = 0; // pdrig: the timed steps in calls of this many (0: one call), as the coupling's intervals
   fs::path case_file = fs::path(PDRIG_BENCH_DIR) / "damper_bench.json";
   fs::path data_dir = fs::path(PDRIG_SHARED_DIR) / "bench" / "liggghts";  // bed and STL
 };
@@ -149,7 +150,10 @@ Rate run_pdrig(const Args& a, const BenchCase& c, int threads) {
   const long long b0 = eng.stats().list_builds;
   const double c0 = cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
-  eng.step(a.nprod);
+  if (a.steps_per_call > 0)
+    for (int done = 0; done < a.nprod; done += a.steps_per_call) eng.step(std::min(a.steps_per_call, a.nprod - done));
+  else
+    eng.step(a.nprod);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.psteps_per_cpu_s = eng.size() * static_cast<double>(a.nprod) / (cpu_s() - c0);
   r.psteps_per_s = eng.size() * static_cast<double>(a.nprod) / s;
@@ -284,6 +288,10 @@ int main(int argc, char** argv) {
       a.slice_copies = std::stoi(next());
       if (a.slice_copies < 1) { std::fprintf(stderr, "--slice-copies must be >= 1\n"); return 2; }
     }
+    else if (k == "--steps-per-call") {
+      a.steps_per_call = std::stoi(next());
+      if (a.steps_per_call < 1) { std::fprintf(stderr, "--steps-per-call must be >= 1\n"); return 2; }
+    }
     else if (k == "--resort") {
       a.resort_interval = std::stoi(next());
       if (a.resort_interval < 0) { std::fprintf(stderr, "--resort must be >= 0 (0: never)\n"); return 2; }
@@ -301,13 +309,16 @@ int main(int argc, char** argv) {
     else if (k == "--help" || k == "-h") {
       std::printf("usage: dem_bench [--geom full|slice] [--stiffness 1|0.01] [--rpm 300] [--nwarm 100] [--nprod 300] [--no-liggghts]\n"
                 "                 [--threads 1,2] [--repeats 1] [--checksum] [--skin 4e-4] [--resort 20] [--case FILE] [--data DIR]\n"
-                "                 [--slice-copies 1]\n"
+                "                 [--slice-copies 1] [--steps-per-call K]\n"
                 "Runs pdrig then LIGGGHTS at each core count, --repeats times in turn; prints every run,\n"
                 "then per core count the median ratio pdrig/LIGGGHTS and its range over the repeats.\n"
                 "--skin sets pdrig's Verlet skin [m] (LIGGGHTS keeps the case's, 0.4 mm).\n"
                 "--resort N: pdrig re-sorts particles by cell every N list builds (0: never, file order).\n"
                 "--slice-copies K (with --geom slice and --no-liggghts): pdrig runs K slices end to end as one\n"
                 "periodic slice K times as long (K times the particles, the same bed): the rate against the working set.\n"
+                "--steps-per-call K: pdrig's timed steps run as step(K) calls, as the coupled loop runs its\n"
+                "intervals (5 DEM steps each in the study): the cost of a call's parallel region and rebalance.\n"
+                "Not with --checksum (a call ends with a half kick, so the bits differ from one long call).\n"
                 "--case: the workload both codes run (default bench/dem/damper_bench.json; LIGGGHTS's deck is\n"
                 "written from it by bench/dem/liggghts_deck.py). --data: the folder with settled_{full,slice}.txt\n"
                 "and damper_{full,slice}.stl (default ../shared/bench/liggghts beside the repository; docs/datasets.md).\n"
@@ -316,6 +327,7 @@ int main(int argc, char** argv) {
       return 0;
     } else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
+  if (a.steps_per_call > 0 && a.checksum) { std::fprintf(stderr, "--steps-per-call: not with --checksum\n"); return 2; }
   if (a.geom != "full" && a.geom != "slice") { std::fprintf(stderr, "--geom must be full or slice\n"); return 2; }
   if (a.slice_copies > 1 && (a.geom != "slice" || a.liggghts)) {
     std::fprintf(stderr, "--slice-copies needs --geom slice and --no-liggghts (LIGGGHTS runs the one slice)\n");
