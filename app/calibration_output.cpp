@@ -72,6 +72,18 @@ std::string verdict_key(const FitResult& r) {
 std::string verdict_sentence(const FitResult& r) {
   if (!r.has_floor)
     return "the measurement's noise floor could not be computed, so nothing says whether the fit reaches it";
+  if (r.has_repeat && r.repeat.chaotic) {
+    char b[600];
+    std::snprintf(b, sizeof b,
+                  "the objective is chaotic at the fitted point (reruns perturbed by 1e-9 relative move it by up to "
+                  "%s dB^2, more than the noise floor): judged by what the model can repeat, the reruns' mean %s "
+                  "against the noise floor plus the model's own scatter (%s + %s = %s dB^2), %s; no std",
+                  g(r.repeat.spread).c_str(), g(r.repeat.repeat_mean).c_str(), g(r.floor.value).c_str(),
+                  g(r.repeat.model_scatter).c_str(), g(r.repeat.floor_with_scatter).c_str(),
+                  r.verdict.reaches ? "the fit reaches what the model can repeat"
+                                    : "it does not: a local minimum or a model that cannot represent these data");
+    return b;
+  }
   if (r.verdict.reaches) return "the fit reaches the measurement's noise floor";
   std::string s = "it does not: a local minimum or a model that cannot represent these data";
   if (!r.verdict.excess.empty()) {
@@ -128,6 +140,7 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
                      {"std_curvature", number_or_null(f.std_curvature)}};
     e["std_check"] = f.std_check.empty() ? nlohmann::json() : nlohmann::json(f.std_check);
     e["at_bound"] = f.at_bound.empty() ? nlohmann::json() : nlohmann::json(f.at_bound);
+    e["trades_off_with"] = f.trades_off_with.empty() ? nlohmann::json() : nlohmann::json(f.trades_off_with);
     if (!f.note.empty()) e["note"] = f.note;
     params.push_back(e);
   }
@@ -150,6 +163,15 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
   objective["noise_floor"] = r.has_floor ? nlohmann::json(r.floor.value) : nlohmann::json();
   objective["ratio"] = r.has_floor ? number_or_null(r.verdict.ratio) : nlohmann::json();
   objective["threshold"] = r.has_floor ? number_or_null(r.verdict.threshold) : nlohmann::json();
+  // The optimum's reruns (docs/calibrate.md, "Chaotic responses"); with a chaotic objective
+  // `ratio` is the reruns' mean over floor_with_scatter.
+  objective["reruns"] = r.has_repeat ? nlohmann::json(r.repeat.objectives) : nlohmann::json();
+  objective["rerun_spread"] = r.has_repeat ? nlohmann::json(r.repeat.spread) : nlohmann::json();
+  objective["chaotic"] = r.has_repeat ? nlohmann::json(r.repeat.chaotic) : nlohmann::json();
+  const bool chaotic = r.has_repeat && r.repeat.chaotic;
+  objective["model_scatter"] = chaotic ? nlohmann::json(r.repeat.model_scatter) : nlohmann::json();
+  objective["repeat_mean"] = chaotic ? nlohmann::json(r.repeat.repeat_mean) : nlohmann::json();
+  objective["floor_with_scatter"] = chaotic ? nlohmann::json(r.repeat.floor_with_scatter) : nlohmann::json();
   // The noise added to the simulated PSD (docs/calibrate.md, "Noise model"): the estimate
   // needs the floor's split of the record; without a floor the decile is used.
   objective["noise_model"] = !p.objective.add_noise_floor                     ? "none"
@@ -167,6 +189,7 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
             {"ended_at", ends},
             {"warning", single_start_warning(r).empty() ? nlohmann::json() : nlohmann::json(single_start_warning(r))}}},
           {"design_points", r.design_points},
+          {"zoom_points", r.zoom_points},
           {"evaluations", r.evaluations}};
 }
 
@@ -189,6 +212,9 @@ void print_calibration(const CalibrationProblem& p, const FitResult& r, const co
       std::printf("WARNING: %s: the profile of the objective gives a std of %.4g against the curvature's %.4g: "
                   "not identifiable, no std\n",
                   p.parameters[j].key.c_str(), f.std_profile, f.std_curvature);
+    else if (f.std_check == "trades-off")
+      std::printf("WARNING: %s: it trades off against %s, whose std the profile disputes: not identifiable, no std\n",
+                  p.parameters[j].key.c_str(), f.trades_off_with.c_str());
   }
   std::printf("\nobjective %.5g -> %.5g dB^2 (mean over runs and axes of LSD^2 + RMS level error^2)\n",
               r.initial.objective.value, r.final.objective.value);

@@ -36,7 +36,8 @@ const char* usage_text =
     "\"upper\"}, ...]}), then each --parameter (one with a key the case lists replaces its bounds).\n"
     "Objective: per run and axis, the mean squared log-spectral distance of the amplitude\n"
     "spectra over the band plus the squared RMS level error, both in dB (docs/calibrate.md).\n"
-    "Optimiser: a global stage (a Sobol design over the bounds), then from each of --starts distinct\n"
+    "Optimiser: a global stage (a Sobol design over the bounds and --zoom-levels finer designs round\n"
+    "the best candidates), then from each of --starts distinct\n"
     "best candidates a local stage (NLopt's BOBYQA) and a Levenberg-Marquardt refinement on the\n"
     "residuals, in normalised coordinates (logarithmic where the bounds span a decade or more);\n"
     "the lowest objective wins. Each candidate's speeds are simulated\n"
@@ -47,7 +48,10 @@ const char* usage_text =
     "two quarters of each record, then replicas of the noisy spectrum scored as a fit is) gives\n"
     "the verdict, \"the fit reaches the measurement's noise floor\" or not (a warning naming the\n"
     "runs and axes with the excess); the std are given only when it reaches, checked against\n"
-    "the objective's profile along each parameter. Writes the case with the\n"
+    "the objective's profile along each parameter. Where reruns of the optimum (the --ensemble-key value\n"
+    "perturbed by 1e-9) move the objective by more than the floor, the response is chaotic: the fit is\n"
+    "judged by the reruns' mean against the floor plus the model's own scatter, and no std is given.\n"
+    "Writes the case with the\n"
     "fitted values and the provenance in case.description; nothing is written on an error.\n"
     "Predict the particle runs with it: pdrig sim --config CALIBRATED.json. Example:\n"
     "  pdrig calibrate recordings/twin-session.h5 --config config/sim/quick.json \\\n"
@@ -168,6 +172,14 @@ po::options_description calibrate_options() {
     ("starts", po::value<int>()->default_value(0),
      "local stage and refinement from this many best candidates scored so far (initial and global stage), "
      "each at least 0.1 from the others in normalised coordinates (max norm); 0: 3 + n/3")
+    ("zoom-levels", po::value<int>()->default_value(2),
+     "adaptive levels after the Sobol design: at level l a Sobol design of --zoom-points points in a box of "
+     "half-width (the design's spacing) / 2^l round each of the --starts best distinct candidates (0: none)")
+    ("zoom-points", po::value<int>()->default_value(16), "Sobol points per box and zoom level")
+    ("reruns", po::value<int>()->default_value(8),
+     "reruns at the optimum with --ensemble-key x (1 + 1e-9 k): one that moves the objective by more than the "
+     "noise floor marks it chaotic, and the fit is then judged against the floor plus the model's own scatter "
+     "(0: none)")
     ("global-algorithm", po::value<std::string>()->default_value("sobol"),
      "global stage: sobol (a Sobol design, simulated in parallel) | NLopt's direct-l (GN_DIRECT_L) | "
      "crs2 (GN_CRS2_LM) | isres (GN_ISRES)")
@@ -190,6 +202,12 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   fo.refine_iterations = vm["refine-iterations"].as<int>();
   fo.starts = vm["starts"].as<int>();
   fo.fd_step = vm["fd-step"].as<double>();
+  fo.zoom_levels = vm["zoom-levels"].as<int>();
+  fo.zoom_points = vm["zoom-points"].as<int>();
+  fo.reruns = vm["reruns"].as<int>();
+  if (fo.reruns < 0) throw config::ConfigError("--reruns " + std::to_string(fo.reruns) + ": expected >= 0");
+  if (fo.zoom_levels < 0 || fo.zoom_points < 0)
+    throw config::ConfigError("--zoom-levels / --zoom-points: expected >= 0 (0: no adaptive levels)");
   if (!(fo.fd_step > 0 && fo.fd_step <= 0.1))
     throw config::ConfigError("--fd-step " + std::to_string(fo.fd_step) + ": expected in (0, 0.1]");
   if (fo.starts < 0) throw config::ConfigError("--starts " + std::to_string(fo.starts) + ": expected >= 1 (0: automatic)");

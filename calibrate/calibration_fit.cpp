@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "config/value_text.hpp"
@@ -106,14 +107,8 @@ void run_stage(Search& s, nlopt::algorithm algorithm, const std::string& name, i
   }
 }
 
-/// The global stage's space-filling design: the first `count` points of the Sobol
-/// sequence in [0, 1]^n, simulated in parallel batches (every candidate's speeds at once).
-void sobol_stage(Search& s, std::size_t n, int count) {
-  boost::random::sobol gen(n);
-  s.stage = "global (Sobol design)";
-  std::vector<std::vector<double>> design(static_cast<std::size_t>(count), std::vector<double>(n));
-  for (auto& u : design)
-    for (auto& x : u) x = std::ldexp(static_cast<double>(gen()), -64);
+/// Scores a design's candidates in parallel batches (every candidate's speeds at once).
+void score_design(Search& s, const std::vector<std::vector<double>>& design) {
   constexpr std::size_t batch = 16;  // progress between batches
   for (std::size_t a = 0; a < design.size(); a += batch) {
     const std::vector<std::vector<double>> part(design.begin() + static_cast<std::ptrdiff_t>(a),
@@ -124,6 +119,46 @@ void sobol_stage(Search& s, std::size_t n, int count) {
       s.record(x.failed ? failed_objective : x.objective.value, x.u);
     }
   }
+}
+
+/// The global stage's space-filling design: the first `count` points of the Sobol
+/// sequence in [0, 1]^n.
+void sobol_stage(Search& s, std::size_t n, int count) {
+  boost::random::sobol gen(n);
+  s.stage = "global (Sobol design)";
+  std::vector<std::vector<double>> design(static_cast<std::size_t>(count), std::vector<double>(n));
+  for (auto& u : design)
+    for (auto& x : u) x = std::ldexp(static_cast<double>(gen()), -64);
+  score_design(s, design);
+}
+
+/// The adaptive levels of the global stage (calibration_fit.hpp): at level l a Sobol design
+/// of `points` points in a box of half-width spacing / 2^l round each of the `centres`
+/// best distinct candidates scored so far (at least the box's width apart), the box moved
+/// inside [0, 1]^n where it would cross a bound; all boxes of a level in parallel batches.
+/// Returns the candidates scored.
+std::size_t zoom_stage(Search& s, std::size_t n, double spacing, int levels, int points, std::size_t centres) {
+  std::size_t scored = 0;
+  for (int level = 1; level <= levels; ++level) {
+    const double w = spacing / std::ldexp(1.0, level);
+    const auto around = distinct_starts(s.history, centres, 2 * w);
+    s.stage = "global (zoom level " + std::to_string(level) + ", half-width " + config::value_text(w) + ")";
+    std::vector<std::vector<double>> design;
+    for (const auto& c : around) {
+      boost::random::sobol gen(n);
+      for (int k = 0; k < points; ++k) {
+        std::vector<double> u(n);
+        for (std::size_t j = 0; j < n; ++j) {
+          const double lo = std::clamp(c[j] - w, 0.0, std::max(0.0, 1.0 - 2 * w));
+          u[j] = std::min(1.0, lo + 2 * w * std::ldexp(static_cast<double>(gen()), -64));
+        }
+        design.push_back(std::move(u));
+      }
+    }
+    score_design(s, design);
+    scored += design.size();
+  }
+  return scored;
 }
 
 /// Central (one-sided at a bound) differences of the residual vector, one batch.
@@ -319,7 +354,7 @@ void uncertainty(FitResult& r, const std::vector<CalibrationParameter>& params, 
 /// with a std, u_j +- 2 std_u,j with the others at their linearised conditional optimum,
 /// all 2n candidates in one batch.
 void profile_check(CalibrationEvaluator& ev, FitResult& r, const std::vector<CalibrationParameter>& params,
-                   const Eigen::MatrixXd& J, const Evaluation& at) {
+                   const Eigen::MatrixXd& J, const Evaluation& at, double fd_step) {
   const std::size_t n = params.size();
   std::vector<std::size_t> checked;
   std::vector<std::vector<double>> batch;
@@ -341,7 +376,9 @@ void profile_check(CalibrationEvaluator& ev, FitResult& r, const std::vector<Cal
     }
     checked.push_back(j);
     for (const double sign : {-1.0, 1.0}) {
-      const double want = sign * 2 * p.std_u;
+      // Not below the Jacobian's step: the curvature is a chord over +-fd_step, and finer
+      // ripple of a rough objective says nothing against it.
+      const double want = sign * std::max(2 * p.std_u, fd_step);
       const double uj = std::clamp(at.u[j] + want, 0.0, 1.0);
       const double d = uj - at.u[j];
       std::vector<double> u = at.u;
@@ -366,12 +403,128 @@ void profile_check(CalibrationEvaluator& ev, FitResult& r, const std::vector<Cal
       const double rise = (x.objective.value - at.objective.value) * groups / unit;  // in units of c s^2
       const double su = rise > 0 ? d / std::sqrt(rise) : std::numeric_limits<double>::infinity();
       worst = std::max(worst, su);
+      p.profile_step_u = std::max(p.profile_step_u, d);
     }
     if (worst == 0) continue;
     p.std_profile = std::abs(params[checked[q]].slope_at(at.u[checked[q]])) * worst;
     const double ratio = worst / p.std_u;
     p.std_check = ratio >= 1 / 1.5 && ratio <= 1.5 ? "agrees" : "disagrees";
   }
+}
+
+/// A std whose own profile agrees but which trades off against a disputed parameter
+/// (calibration_fit.hpp): j is disputed through k when sqrt(1 - rho^2 + rho^2 R_k^2) lies
+/// outside [1/1.5, 1.5]: no std, and the note names k.
+void trade_off_check(FitResult& r, const std::vector<CalibrationParameter>& params) {
+  const std::size_t n = r.parameters.size();
+  if (r.covariance_u.size() != n) return;
+  std::vector<double> implied(n, 1.0);
+  std::vector<std::size_t> through(n, n);
+  std::vector<double> rho_of(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& pk = r.parameters[k];
+    if (pk.std_check != "disagrees" || !(pk.std_u > 0)) continue;
+    const double rk = std::isfinite(pk.std_profile) ? pk.std_profile / pk.std_curvature
+                                                    : pk.profile_step_u / pk.std_u;  // no rise: at least this
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == k || r.parameters[j].std_check != "agrees") continue;
+      const double cjk = r.covariance_u[j][k], cjj = r.covariance_u[j][j], ckk = r.covariance_u[k][k];
+      if (!std::isfinite(cjk) || !(cjj > 0) || !(ckk > 0)) continue;
+      const double rho = cjk / std::sqrt(cjj * ckk);
+      const double f = std::sqrt(std::max(0.0, 1 - rho * rho + rho * rho * rk * rk));
+      if (std::abs(std::log(f)) > std::abs(std::log(implied[j]))) {
+        implied[j] = f;
+        through[j] = k;
+        rho_of[j] = rho;
+      }
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    if (through[j] == n || (implied[j] >= 1 / 1.5 && implied[j] <= 1.5)) continue;
+    auto& p = r.parameters[j];
+    p.std_check = "trades-off";
+    p.trades_off_with = params[through[j]].key;
+    char why[480];
+    std::snprintf(why, sizeof why,
+                  "no std: it trades off against %s (correlation %.2f), whose std the profile disputes; with that "
+                  "parameter's spread as its profile gives it, this std would be %.3g times the curvature's (outside "
+                  "a factor 1.5), so the curvature's std (%s) does not say where the value may lie",
+                  params[through[j]].key.c_str(), rho_of[j], implied[j], config::value_text(p.std_curvature).c_str());
+    p.identifiable = false;
+    p.std = std::numeric_limits<double>::quiet_NaN();
+    p.note = p.note.empty() ? std::string(why) : p.note + "; " + why;
+  }
+}
+
+/// A simulated session as a perfect model's measurement would be on average: each group's
+/// PSD (through the sensor's response, as the objective sees a simulation) plus the
+/// measurement's noise PSD N_g, its mean square plus N_g fs / 2; `noise` gets N_g keyed
+/// by this session's run labels, for the objective's noise model.
+compare::SessionAnalysis as_measured(const Evaluation& e, const compare::NoiseFloor& floor,
+                                     const compare::ObjectiveOptions& o,
+                                     std::map<std::pair<std::string, std::string>, double>& noise) {
+  compare::SessionAnalysis m = e.simulated;
+  for (const auto& g : e.objective.groups) {
+    const compare::NoiseFloorGroup* fg = floor.group(g.measured_run, g.axis);
+    for (auto& run : m.runs) {
+      if (run.run.label != g.simulated_run) continue;
+      const std::size_t x = compare::axis_index(run, g.axis);
+      if (x >= run.axes.size() || x >= run.psd.value.size()) continue;
+      const double n = fg ? fg->noise_psd : 0.0;
+      double seen = 0, all = 0;
+      for (std::size_t k = 0; k < run.psd.value[x].size(); ++k) {
+        double& v = run.psd.value[x][k];
+        all += v;
+        if (!o.sensor_response.empty() && o.sensor_response.has_axis(g.axis))
+          v *= o.sensor_response.power_gain(g.axis, run.psd.frequency_hz[k]);
+        seen += v;
+        v += n;
+      }
+      double rms = run.axes[x].stats.rms;
+      if (all > 0 && !o.sensor_response.empty()) rms *= std::sqrt(seen / all);
+      run.axes[x].stats.rms = std::sqrt(rms * rms + n * run.psd.sample_rate_hz / 2);
+      noise[{run.run.label, g.axis}] = n;
+    }
+  }
+  return m;
+}
+
+/// The optimum's reruns and, when they show a chaotic objective, the model's own scatter
+/// (calibration_fit.hpp).
+Repeatability repeatability(CalibrationEvaluator& ev, const Evaluation& at, const compare::NoiseFloor& floor,
+                            int reruns, std::size_t& failed) {
+  Repeatability q;
+  std::vector<Evaluation> runs = ev.evaluate_reruns(at.u, reruns);
+  std::vector<const Evaluation*> all = {&at};
+  for (const auto& e : runs) {
+    if (e.failed) {
+      ++failed;
+      continue;
+    }
+    q.objectives.push_back(e.objective.value);
+    q.spread = std::max(q.spread, std::abs(e.objective.value - at.objective.value));
+    all.push_back(&e);
+  }
+  q.chaotic = q.spread > floor.value;
+  if (!q.chaotic || all.size() < 2) return q;
+  for (const double f : q.objectives) q.repeat_mean += f / static_cast<double>(q.objectives.size());
+  // D: each realisation as the measurement, every other scored against it.
+  double sum = 0;
+  std::size_t pairs = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    compare::ObjectiveOptions o = ev.problem().objective;
+    o.noise_psd.clear();
+    const compare::SessionAnalysis m = as_measured(*all[i], floor, o, o.noise_psd);
+    for (std::size_t j = 0; j < all.size(); ++j) {
+      if (j == i) continue;
+      sum += compare::calibration_objective(m, all[j]->simulated, o).value;
+      ++pairs;
+    }
+  }
+  q.model_scatter = sum / static_cast<double>(pairs);
+  q.floor_with_scatter = floor.value + q.model_scatter;
+  q.ratio = q.repeat_mean / q.floor_with_scatter;
+  return q;
 }
 
 }  // namespace
@@ -397,7 +550,15 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
   const int local = o.local_evaluations == 0 ? static_cast<int>(15 * (n + 1)) : o.local_evaluations;
   if (global > 0) {
     r.design_points = static_cast<std::size_t>(global);
-    if (o.global_algorithm == "sobol") sobol_stage(s, n, global);
+    if (o.global_algorithm == "sobol") {
+      sobol_stage(s, n, global);
+      if (o.zoom_levels > 0 && o.zoom_points > 0) {
+        const double spacing = std::pow(static_cast<double>(global), -1.0 / static_cast<double>(n));
+        const int nstarts = o.starts > 0 ? o.starts : static_cast<int>(3 + n / 3);
+        r.zoom_points = zoom_stage(s, n, spacing, o.zoom_levels, o.zoom_points, static_cast<std::size_t>(nstarts));
+        r.design_points += r.zoom_points;
+      }
+    }
     else if (o.global_algorithm == "direct-l") run_stage(s, nlopt::GN_DIRECT_L, "global (DIRECT-L)", global, u0);
     else if (o.global_algorithm == "crs2") run_stage(s, nlopt::GN_CRS2_LM, "global (CRS2)", global, u0);
     else if (o.global_algorithm == "isres") run_stage(s, nlopt::GN_ISRES, "global (ISRES)", global, u0);
@@ -440,8 +601,26 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
     const double dof = r.verdict.dof_fit;
     const double tolerance = compare::f_quantile_99(dof, dof);
     for (const auto& [f, v] : r.local_minima) r.starts_in_best_basin += f <= at->objective.value * tolerance;
-    if (r.verdict.reaches) {
-      profile_check(ev, r, params, J, *at);
+    if (o.reruns > 0) {
+      r.repeat = repeatability(ev, *at, *floor, o.reruns, r.failed);
+      r.has_repeat = !r.repeat.objectives.empty();
+    }
+    if (r.has_repeat && r.repeat.chaotic) {
+      char why[400];
+      std::snprintf(why, sizeof why,
+                    "no std: the objective is chaotic at the fitted point (reruns perturbed by 1e-9 relative move it "
+                    "by up to %.3g dB^2, more than the noise floor of %.3g), so one trajectory's curvature does not "
+                    "say where the value may lie",
+                    r.repeat.spread, floor->value);
+      for (auto& p : r.parameters) {
+        if (p.kept_initial) continue;
+        p.std = std::numeric_limits<double>::quiet_NaN();
+        p.identifiable = false;
+        p.note = p.note.empty() ? std::string(why) : p.note + "; " + why;
+      }
+    } else if (r.verdict.reaches) {
+      profile_check(ev, r, params, J, *at, o.fd_step);
+      trade_off_check(r, params);
       for (std::size_t j = 0; j < n; ++j) {
         auto& p = r.parameters[j];
         if (p.std_check != "disagrees") continue;
@@ -490,6 +669,11 @@ FitResult fit_parameters(CalibrationEvaluator& ev, const FitOptions& o, const Fi
   r.final = reset ? std::move(ev.evaluate({written})[0]) : std::move(*at);
   if (r.final.failed) throw config::ConfigError("the case at the fitted values: " + r.final.error);
   if (floor && reset) r.verdict = compare::noise_floor_verdict(r.final.objective, *floor, ev.problem().objective);
+  if (r.has_repeat && r.repeat.chaotic) {
+    // Judged by what the model can repeat (calibration_fit.hpp), under the same threshold.
+    r.verdict.ratio = r.repeat.ratio;
+    r.verdict.reaches = r.repeat.ratio <= r.verdict.threshold;
+  }
   r.evaluations = ev.evaluations();
   return r;
 }

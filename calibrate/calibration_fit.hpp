@@ -4,6 +4,10 @@
 //  1. global: a space-filling design, the first `global_evaluations` points of a Sobol
 //     sequence over [0, 1]^n (Boost.Random's sobol: low discrepancy, deterministic),
 //     simulated as parallel batches (or NLopt's GN_DIRECT_L, GN_CRS2_LM or GN_ISRES);
+//     then (Sobol only) `zoom_levels` adaptive levels: at level l a Sobol design of
+//     `zoom_points` points in a box of half-width w_l = s / 2^l (s = N^(-1/n), the first
+//     design's spacing) round each of the `starts` best distinct candidates so far, so a
+//     well narrower than the design's spacing next to a good candidate is sampled;
 //  2. local: NLopt LN_BOBYQA from each of `starts` distinct best candidates so far, to
 //     `local_evaluations` or until u moves less than 1e-4;
 //  3. refinement: Levenberg-Marquardt on the residual vector (F is a sum of squares) for
@@ -35,6 +39,20 @@
 // identifiable and has no std: the objective is not the quadratic well the curvature
 // assumes, so neither number describes where the truth may lie (twin bench, 6 parameters,
 // 1200 N m, set 4: two such std were 15.5 and 17.7 times short of the error).
+// The profile probes at max(2 std_u, fd_step): the curvature is a chord over +-fd_step and
+// claims nothing about the objective at finer scales, where a rough objective's ripple
+// would dispute a right std. A parameter j whose own profile agrees but which is
+// correlated (rho_jk, from Cov_u) with a disputed k is disputed too when
+// sqrt(1 - rho^2 + rho^2 R_k^2) lies outside [1/1.5, 1.5], R_k = k's profile std over its
+// curvature std (a profile that does not rise: R_k >= the probe's distance over std_u,k):
+// the std j would have, were k's marginal std R_k times the curvature's with the
+// conditional spread of j given k unchanged (the Gaussian regression of j on k).
+// Chaotic objective: with a floor, `reruns` reruns at the optimum (the ensemble key x
+// (1 + 1e-9 k)); when one moves the objective by more than the floor the response is
+// chaotic there, and the fit is judged by what the model can repeat: the reruns' mean
+// objective against F_floor + D, D the objective between the realisations (each as the
+// measurement would see it), under the same threshold; no std is reported (one
+// trajectory's curvature does not say where the value may lie).
 // Starts in the best basin: local starts that ended within the verdict's statistical
 // tolerance of the best objective (F_k <= F_best q99(dof, dof)).
 #include <functional>
@@ -54,6 +72,24 @@ struct FitOptions {
   int refine_iterations = 8;   ///< Levenberg-Marquardt iterations after the local stage
   int starts = 0;              ///< local stages from this many distinct best candidates; 0: 3 + n / 3
   double start_separation = 0.1;  ///< in u (max norm) between starts
+  int zoom_levels = 2;         ///< adaptive levels after the Sobol design (0: none)
+  int zoom_points = 16;        ///< Sobol points per box and level
+  int reruns = 8;              ///< reruns at the optimum that tell a chaotic objective (0: none)
+};
+
+/// The optimum's reruns (docs/calibrate.md, "Chaotic responses"): the objective of each
+/// rerun (the ensemble key perturbed by 1e-9 relative: another realisation where the
+/// response is chaotic), and, when one moves it by more than the noise floor, the model's
+/// own scatter D (the objective between the realisations, each as the measurement would
+/// see it: its PSD plus the measurement's noise PSD) that the fit is judged against too.
+struct Repeatability {
+  std::vector<double> objectives;  ///< F of each rerun [dB^2]
+  double spread = 0;               ///< max |F_k - F_fit| [dB^2]
+  bool chaotic = false;            ///< spread > the noise floor
+  double model_scatter = 0;        ///< D, mean over ordered pairs of realisations [dB^2] (chaotic only)
+  double repeat_mean = 0;          ///< mean_k F_k, what the model repeats [dB^2]
+  double floor_with_scatter = 0;   ///< F_floor + D [dB^2]
+  double ratio = 0;                ///< repeat_mean / floor_with_scatter
 };
 
 struct ParameterFit {
@@ -62,7 +98,9 @@ struct ParameterFit {
   double std = 0;               ///< NaN when not identifiable by sensitivity or the fit misses the floor
   double std_u = 0;             ///< in normalised coordinates
   double std_profile = 0;       ///< from the objective's profile (NaN when not checked)
-  std::string std_check;        ///< "agrees", "disagrees" or "" (not checked)
+  std::string std_check;        ///< "agrees", "disagrees", "trades-off" (agrees, but correlated with a disputed one) or ""
+  double profile_step_u = 0;    ///< the profile's probe distance in u (the larger side); 0: not checked
+  std::string trades_off_with;  ///< with std_check "trades-off": the disputed parameter's key
   double std_curvature = 0;     ///< the curvature's std even where it is not reported (NaN: none)
   bool kept_initial = false;    ///< near-zero sensitivity: the written case keeps the initial value
   double sensitivity_db = 0;    ///< S_j
@@ -83,10 +121,13 @@ struct FitResult {
   /// Where each local start ended: (F, u), in start order.
   std::vector<std::pair<double, std::vector<double>>> local_minima;
   std::size_t starts_in_best_basin = 0;
-  std::size_t design_points = 0;  ///< global stage candidates
+  std::size_t design_points = 0;  ///< global stage candidates (the first design and the zoom levels)
+  std::size_t zoom_points = 0;    ///< of which in the adaptive levels
   bool has_floor = false;
   compare::NoiseFloor floor;
-  compare::NoiseFloorVerdict verdict;  ///< of `final`, when has_floor
+  compare::NoiseFloorVerdict verdict;  ///< of `final`, when has_floor (chaotic: of the reruns' mean, below)
+  Repeatability repeat;                ///< when has_floor and reruns were run
+  bool has_repeat = false;
 };
 
 /// progress(stage, evaluations so far, best objective so far)

@@ -14,7 +14,7 @@ namespace pdrig::calibrate {
 
 CalibrationEvaluator::CalibrationEvaluator(CalibrationProblem problem) : p_(std::move(problem)) {
   reference_ = sim::load_sim_case(p_.case_file, p_.overrides);
-  if (p_.ensemble > 1) {
+  {
     nlohmann::json j = config::load_json_file(p_.case_file);
     config::apply_overrides(j, p_.overrides, p_.case_file.string());
     const nlohmann::json* v = &j;
@@ -28,10 +28,11 @@ CalibrationEvaluator::CalibrationEvaluator(CalibrationProblem problem) : p_(std:
                std::stoul(part) < v->size()) v = &(*v)[std::stoul(part)];
       else v = nullptr;
     }
-    if (!v || !v->is_number())
+    has_ensemble_value_ = v && v->is_number();
+    if (!has_ensemble_value_ && p_.ensemble > 1)
       throw config::ConfigError(p_.case_file.string() + ": --ensemble-key " + p_.ensemble_key +
                                 ": not a number in the case");
-    ensemble_value_ = v->get<double>();
+    if (has_ensemble_value_) ensemble_value_ = v->get<double>();
   }
   temp_dir_ = std::filesystem::temp_directory_path() /
               ("pdrig-calibrate-" + std::to_string(::getpid()) + "-" +
@@ -81,15 +82,26 @@ void accumulate(compare::SessionAnalysis& sum, const compare::SessionAnalysis& a
 }  // namespace
 
 std::vector<Evaluation> CalibrationEvaluator::evaluate(const std::vector<std::vector<double>>& candidates) {
-  if (p_.ensemble > 1) return evaluate_ensemble(candidates);
+  if (p_.ensemble > 1) return evaluate_ensemble(candidates, 0);
   return evaluate_members(candidates, 0);
 }
 
-std::vector<Evaluation> CalibrationEvaluator::evaluate_ensemble(const std::vector<std::vector<double>>& candidates) {
+std::vector<Evaluation> CalibrationEvaluator::evaluate_reruns(const std::vector<double>& u, int count) {
+  std::vector<Evaluation> out;
+  if (!has_ensemble_value_ || p_.case_file.empty()) return out;
+  for (int k = 1; k <= count; ++k) {
+    auto e = p_.ensemble > 1 ? evaluate_ensemble({u}, k * p_.ensemble) : evaluate_members({u}, k);
+    out.push_back(std::move(e[0]));
+  }
+  return out;
+}
+
+std::vector<Evaluation> CalibrationEvaluator::evaluate_ensemble(const std::vector<std::vector<double>>& candidates,
+                                                                int first_member) {
   const std::size_t count = count_;
   std::vector<Evaluation> out;
   for (int k = 0; k < p_.ensemble; ++k) {
-    auto member = evaluate_members(candidates, k);
+    auto member = evaluate_members(candidates, first_member + k);
     if (k == 0) {
       out = std::move(member);
       continue;

@@ -70,6 +70,12 @@ class CalibrationEvaluator {
   void set_objective_noise_psd(std::map<std::pair<std::string, std::string>, double> n) {
     p_.objective.noise_psd = std::move(n);
   }
+  /// Reruns of candidate `u` (docs/calibrate.md, "Chaotic responses"): rerun k = 1..count
+  /// is the candidate with the ensemble key x (1 + 1e-9 (k E + i)) for its E members
+  /// i = 0..E-1 (E = `ensemble`): where the response is chaotic each is another realisation
+  /// of the same model, elsewhere it changes nothing measurable. Empty when the case has no
+  /// such number (or for an objective that is not a simulation).
+  virtual std::vector<Evaluation> evaluate_reruns(const std::vector<double>& u, int count);
   /// Candidates evaluated so far.
   std::size_t evaluations() const { return count_; }
 
@@ -81,9 +87,10 @@ class CalibrationEvaluator {
 
  private:
   std::vector<Evaluation> evaluate_members(const std::vector<std::vector<double>>& candidates, int member);
-  std::vector<Evaluation> evaluate_ensemble(const std::vector<std::vector<double>>& candidates);
+  std::vector<Evaluation> evaluate_ensemble(const std::vector<std::vector<double>>& candidates, int first_member);
   CalibrationProblem p_;
   double ensemble_value_ = 0;  ///< the ensemble key's value in the case
+  bool has_ensemble_value_ = false;  ///< whether the case has that number (reruns need it)
   sim::SimCase reference_;  ///< the case at its initial values (shares its FE body model)
   std::filesystem::path temp_dir_;
 };

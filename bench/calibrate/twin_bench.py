@@ -11,6 +11,9 @@ The issue's literal table, per parameter:
              reported not identifiable (its std disputed by the profile, poorly
              constrained, or on a bound: the table says so; "flagged-p" in the row);
              a parameter without effect (near-zero sensitivity) flags nothing;
+             "flagged-c" when the objective is chaotic at the fit (its reruns move
+             it by more than the noise floor): judged against what the model can
+             repeat, and no std;
   wrong:     the verdict is "reaches" but a parameter reported identifiable lies more than
              2 std from its truth.
 The sound table, joint, from the reported covariance over the identifiable parameters
@@ -29,12 +32,13 @@ and the host's load.
 usage (from the repository root):
   nice -n 19 /usr/bin/python3 bench/calibrate/twin_bench.py [--pdrig ./build/app/pdrig]
       [--sets 20] [--only-sets 3,13] [--parameters 3,6] [--loads 1200,600] [--speeds 300,600]
-      [--seed 2026] [--jobs 1] [--keep DIR]
+      [--seed 2026] [--jobs 1] [--keep DIR] [--rejudge-from DIR]
   /usr/bin/python3 bench/calibrate/twin_bench.py --tables-from ROWS.txt ... (the tables of
       earlier runs' rows, e.g. a stopped run and its resumption with --only-sets)
 Row: err/std per parameter, |fitted - true| / std; "(z/ratio)!" where the profile disputes
 the std (not identifiable, no std): z in the curvature's std, ratio = profile's std / the
-curvature's.
+curvature's; "(z)~" where its own profile agrees but it trades off against a disputed one
+(not identifiable, no std; z in the curvature's std).
 """
 import argparse
 import json
@@ -157,6 +161,10 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only-sets", default="", help="run only these sets (the others are drawn and skipped)")
     ap.add_argument("--keep", default="", help="folder to keep each fit's --json output and truth in")
+    ap.add_argument("--rejudge-from", default="", metavar="DIR",
+                    help="no fit where DIR holds a kept fit of the set (--keep): calibrate from its optimum with no "
+                         "search (--global-evaluations -1 --local-evaluations -1 --refine-iterations 0), so the "
+                         "verdict, std and checks of today's code are judged at yesterday's end point")
     ap.add_argument("--tables-from", nargs="+", default=[], metavar="ROWS.txt",
                     help="print the tables from the rows of earlier runs (no fit)")
     a = ap.parse_args()
@@ -192,6 +200,13 @@ def main():
                             d + "/nominal.json", "--out", d + "/cal.json", "--jobs", str(a.jobs)]
                     for key, lo, hi in PARAMETERS[:n]:
                         args += ["--parameter", "%s=%g:%g" % (key, lo, hi)]
+                    kept = os.path.join(a.rejudge_from, "n%d-l%g-set%02d.json" % (n, load, k)) if a.rejudge_from else ""
+                    old_fit = None
+                    if kept and os.path.exists(kept):
+                        old_fit = json.load(open(kept))["fit"]
+                        for q in old_fit["parameters"]:
+                            args += ["--set", "%s=%r" % (q["key"], q["optimum"])]
+                        args += ["--global-evaluations", "-1", "--local-evaluations", "-1", "--refine-iterations", "0"]
                     t0 = time.time()
                     p = subprocess.run(args, capture_output=True, text=True)
                     wall = time.time() - t0
@@ -202,6 +217,8 @@ def main():
                         print("n=%d load=%g set %d: calibrate failed: %s" % (n, load, k, p.stderr.strip()[-300:]))
                         continue
                     r = json.loads(p.stdout)
+                    if old_fit is not None:
+                        r["starts"] = old_fit["starts"]  # the search's, not the re-judging's single start
                     if a.keep:
                         os.makedirs(a.keep, exist_ok=True)
                         json.dump({"truth": true_values, "fit": r}, open(
@@ -219,6 +236,10 @@ def main():
                             zc = abs(q["fitted"] - t) / q["std_curvature"]
                             ratio = q["std_profile"] / q["std_curvature"] if q["std_profile"] else float("inf")
                             errors.append("(%.2f/%.2f)!" % (zc, ratio))  # no rise at all: inf
+                        elif q.get("std_check") == "trades-off":
+                            # Its own profile agrees, but it trades off against a disputed one:
+                            # no std; the curvature's error in its own std, "(z)~".
+                            errors.append("(%.2f)~" % (abs(q["fitted"] - t) / q["std_curvature"]))
                         else:
                             errors.append("%.2f" % z if z is not None else "-")
                         if reaches and std and z > 2:
@@ -229,6 +250,8 @@ def main():
                             flag_p = True
                     if not reaches:
                         kind = "flagged"
+                    elif r["objective"].get("chaotic"):
+                        kind = "flagged-c"  # reaches what the chaotic model repeats; no std
                     elif flag_p:
                         kind = "flagged-p"
                     elif wrong:
@@ -238,7 +261,7 @@ def main():
                     counts["flagged" if kind.startswith("flagged") else kind] += 1
                     # Joint: the Mahalanobis distance in u over the identifiable parameters.
                     d2, jkind = None, "-"
-                    if reaches and not flag_p and ident:
+                    if kind in ("recovered", "wrong") and ident:
                         cov = np.array([[r["covariance_u"][i][j] for j in ident] for i in ident], dtype=float)
                         du = []
                         for i in ident:
@@ -255,12 +278,14 @@ def main():
                         joint[jkind] += 1
                         joint["reported"] += 1
                     print("n=%d load=%g set %2d: %-9s joint %-9s d2 %s F %.4g floor %.4g ratio %.3g (thr %.3g) "
-                          "starts %d/%d err/std [%s] %d evals %.1f s load %.1f" % (
+                          "starts %d/%d err/std [%s] %d evals %.1f s load %.1f%s" % (
                               n, load, k, kind, jkind, "%.2f" % d2 if d2 is not None else "-",
                               r["objective"]["final"], r["objective"]["noise_floor"] or float("nan"),
                               r["objective"]["ratio"] or float("nan"), r["objective"]["threshold"] or float("nan"),
                               r["starts"]["in_best_basin"], r["starts"]["count"], " ".join(errors),
-                              r["evaluations"], wall, loads[-1]), flush=True)
+                              r["evaluations"], wall, loads[-1],
+                              " (re-judged at the kept optimum of %s)" % kept if old_fit is not None else ""),
+                          flush=True)
                 table.append((n, load, len(walls), counts, joint, sum(walls) / max(1, len(walls)),
                               sum(evals) / max(1, len(evals)), min(loads or [0]), max(loads or [0])))
     print_tables(table)

@@ -484,7 +484,8 @@ TEST(Calibrate, the_fit_is_the_same_whatever_the_threads_and_their_order) {
     return run_command(pdrig_exe + " calibrate --quiet --json " + measured + " --config " + nominal + " --out " +
                        (dir / name).string() + " --jobs " + std::to_string(jobs) + " --parameter " + k_key +
                        "=1e8:5e9 --parameter " + zeta_key +
-                       "=0.01:0.2 --global-evaluations 8 --starts 2 --local-evaluations 6 --refine-iterations 1");
+                       "=0.01:0.2 --global-evaluations 8 --zoom-points 4 --starts 2 --local-evaluations 6 --refine-iterations 1 "
+                       "--reruns 2");
   };
   const std::string two = fit(2, "a.json"), again = fit(2, "b.json"), one = fit(1, "c.json");
   EXPECT_EQ(two, again);
