@@ -107,6 +107,8 @@ const RunAttribute kRunAttributes[] = {
     {"modal_dissipated_j", &sim::PointResult::modal_dissipated_j, When::flexible},
     {"body_mass_kg", &sim::PointResult::body_mass_kg, When::flexible, true},
     {"body_inertia_kg_m2", &sim::PointResult::body_inertia_kg_m2, When::flexible, true},
+    {"hub_attachment_mass_kg", &sim::PointResult::hub_attachment_mass_kg, When::flexible, true},
+    {"hub_attachment_inertia_kg_m2", &sim::PointResult::hub_attachment_inertia_kg_m2, When::flexible, true},
     // output.energy_balance (docs/sim-case.md, "Energy balance"); energy_walls_work_j marks them.
     {"energy_walls_work_j", &sim::PointResult::energy_walls_work_j, When::energy_balance},
     {"energy_elastic_walls_work_j", &sim::PointResult::energy_elastic_walls_work_j, When::energy_balance},
@@ -298,12 +300,19 @@ void print_point_summary(const sim::PointResult& r) {
                                                        r.dissipated_j, r.dem_dt_s, r.rayleigh_time_s);
     if (!warning.empty()) std::fprintf(stderr, "pdrig sim: %s\n", warning.c_str());
   }
+  // The lumped driver is the hub's rigid mass M_rr; the FE body holds the blank only, so
+  // the comparison adds what the case states moves rigidly with the hub and is not meshed
+  // (flexible_body.hub_attachment: a shaft's share, a flange; docs/flexible-body.md).
   auto differs = [](double a, double b) { return std::abs(a - b) > 0.05 * std::max(std::abs(a), std::abs(b)); };
+  const double rigid_mass_kg = r.body_mass_kg + r.hub_attachment_mass_kg;
+  const double rigid_inertia_kg_m2 = r.body_inertia_kg_m2 + r.hub_attachment_inertia_kg_m2;
   if (r.flexible && r.driver_mass_kg > 0 &&
-      (differs(r.body_mass_kg, r.driver_mass_kg) || differs(r.body_inertia_kg_m2, r.driver_inertia_kg_m2)))
+      (differs(rigid_mass_kg, r.driver_mass_kg) || differs(rigid_inertia_kg_m2, r.driver_inertia_kg_m2)))
     std::printf("    warning: the lumped driver (gear_pair.driver: %.4g kg, %.4g kg m^2) differs by more than 5 %% from "
-                "the FE body (%.4g kg, %.4g kg m^2); they describe the same gear\n",
-                r.driver_mass_kg, r.driver_inertia_kg_m2, r.body_mass_kg, r.body_inertia_kg_m2);
+                "the FE body (%.4g kg, %.4g kg m^2) with its hub attachment (flexible_body.hub_attachment: %.4g kg, "
+                "%.4g kg m^2); they describe the same gear\n",
+                r.driver_mass_kg, r.driver_inertia_kg_m2, r.body_mass_kg, r.body_inertia_kg_m2, r.hub_attachment_mass_kg,
+                r.hub_attachment_inertia_kg_m2);
 }
 
 std::string case_digest(const std::string& text) {

@@ -363,6 +363,8 @@ void simulate_coupled(const SimCase& c, gear::GearPairParams& gp, gear::GearPair
     r.body_inertia_kg_m2 = flexible->model().body_inertia_kg_m2;
     r.driver_mass_kg = gp.driver.mass_kg;
     r.driver_inertia_kg_m2 = gp.driver.inertia_kg_m2;
+    r.hub_attachment_mass_kg = flexible->model().spec.hub_attachment_mass_kg;
+    r.hub_attachment_inertia_kg_m2 = flexible->model().spec.hub_attachment_inertia_kg_m2;
   }
 }
 

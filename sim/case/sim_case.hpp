@@ -112,9 +112,11 @@ struct PointResult {
   bool flexible = false;
   double wall_time_flexible_s = 0, cavity_displacement_peak_m = 0, modal_dissipated_j = 0;
   double cavity_followed_peak_m = 0, cavity_unfollowed_peak_m = 0;
-  /// The FE body's rigid mass and inertia about the gear axis next to the lumped driver's:
-  /// they should agree (the lumped driver is the hub of the same body).
+  /// The FE body's rigid mass and inertia about the gear axis, the parts stated to move
+  /// rigidly with its hub (flexible_body.hub_attachment), and the lumped driver's: the last
+  /// should equal the first two together (the lumped driver is the hub of that same gear).
   double body_mass_kg = 0, body_inertia_kg_m2 = 0, driver_mass_kg = 0, driver_inertia_kg_m2 = 0;
+  double hub_attachment_mass_kg = 0, hub_attachment_inertia_kg_m2 = 0;
   /// With anti_alias_oversampling > 1: the stretch the model recorded and the energy figures
   /// cover [s], the output's duration plus the filter's reach at both ends; else 0.
   double energy_window_s = 0;

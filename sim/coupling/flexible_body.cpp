@@ -131,6 +131,13 @@ FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const s
     s.mode_frequency_factor = ms.number_in("factor", 0.5, 2.0);
     ms.finish();
   }
+  if (p.has("hub_attachment")) {
+    auto ha = p.child("hub_attachment");
+    s.hub_attachment_mass_kg = ha.number_in("mass_kg", 0, 1e6);
+    s.hub_attachment_inertia_kg_m2 = ha.number_in("inertia_kg_m2", 0, 1e6);
+    s.hub_attachment_description = ha.text("description");
+    ha.finish();
+  }
   if (s.static_correction && !s.two_way)
     p.fail("static_correction", "\"mesh_contact\" corrects the mesh of the gear model, which only two way sees: "
                                 "needs \"coupling\": \"two_way\"");

@@ -62,6 +62,13 @@ struct FlexibleBodySpec {
   /// a response that follows it shows a resonance effect. 0: none.
   int shifted_mode = 0;
   double mode_frequency_factor = 1.0;
+  /// "hub_attachment": {"mass_kg", "inertia_kg_m2", "description"}: parts that move rigidly
+  /// with the hub and are not in the FE mesh (a shaft's share, a flange), stated so that the
+  /// lumped driver (gear_pair.driver, the hub's rigid mass M_rr) can be checked against the
+  /// body plus them. It does not enter the equations: M_rr stays the lumped driver's. 0: none.
+  double hub_attachment_mass_kg = 0;
+  double hub_attachment_inertia_kg_m2 = 0;
+  std::string hub_attachment_description;
 };
 
 /// Reads the `flexible_body` object: "gear" (file name, resolved against base_dir, or an
@@ -70,7 +77,8 @@ struct FlexibleBodySpec {
 /// optional "clamp_set", "cavity_set", "rim_set", "axial_stations", "coupling" ("two_way" |
 /// "one_way", default "two_way"; the former "feedback" key is rejected with a pointer to it),
 /// "elastic_walls" ("rigid_part" | "full" | "none", default "rigid_part"), "static_correction"
-/// ("mesh_contact" | "none", default "none"), "mode_shift" ({"mode": k, "factor": f}).
+/// ("mesh_contact" | "none", default "none"), "mode_shift" ({"mode": k, "factor": f}),
+/// "hub_attachment" ({"mass_kg" >= 0, "inertia_kg_m2" >= 0, "description"}).
 /// Unknown keys are rejected; errors name the file and key.
 FlexibleBodySpec flexible_body_spec_from_params(const config::Params& p, const std::filesystem::path& base_dir);
 

@@ -236,3 +236,51 @@ TEST(SimCli, flexible_body_one_way_leaves_the_gear_response_and_records_the_body
   EXPECT_EQ(a["cavity_followed_peak_m"].get<double>(), 0.0);
   EXPECT_EQ(a["cavity_unfollowed_peak_m"].get<double>(), a["cavity_displacement_peak_m"].get<double>());
 }
+
+// The lumped driver is the hub's rigid mass M_rr in the loop with an FE body; the body holds
+// the meshed blank only, so `pdrig sim` compares M_rr with the body's rigid mass plus the
+// case's flexible_body.hub_attachment (docs/flexible-body.md, Coupling). The demo's fit case
+// states 72.2 kg = the blank + 18.66 kg of attachment. Closed form of the blank
+// (config/fem/paper-gear.json): rho pi b (R^2 - r_bore^2 - 4 r_hole^2) with R = 0.15 m,
+// r_bore = 0.03 m, r_hole = 0.035 m, b = 0.13 m, rho = 7850 kg/m^3: 53.54 kg. On the coarse
+// 30 mm Tet4 mesh used here (the test is about the check, not the modes) the bore, the holes
+// and the rim are polygons of a few segments inscribed in their circles: the holes lose
+// area (the body gains mass), the rim loses mass. Measured 54.56 kg (+1.9 %); allowed 3 %,
+// which still tells the blank from the 72.2 kg driver (+35 %) by a factor of ten.
+TEST(SimCli, the_lumped_driver_is_checked_against_the_fe_body_with_its_hub_attachment) {
+  pdrig::test::TempDir dir;
+  std::ifstream in(std::string(PDRIG_SOURCE_DIR) + "/config/sim/demo-fit.json");
+  json c = json::parse(in);
+  c["output"]["duration_s"] = 0.005;
+  c["output"]["warmup_revolutions"] = 0.03;  // the anti-alias filter needs 4.8 ms
+  c["flexible_body"]["gear"]["mesh"] = {{"size_m", 0.03}, {"element", "tet4"}};
+  c["flexible_body"]["modes"] = 4;
+  const auto cfg = dir / "fit.json";
+  std::ofstream(cfg) << c.dump();
+  const std::string with = (dir / "with.h5").string();
+  const std::string log = run_command(pdrig_exe + " sim --config " + cfg.string() + " --speed-rpm 300 --fill 0 --out " + with + " 2>&1");
+  EXPECT_EQ(log.find("warning: the lumped driver"), std::string::npos) << log;
+  const std::string probe = std::string(PDRIG_PYTHON) + " -c \"import h5py,json; a=dict(h5py.File('" + with +
+                            "')['simulation/run_0000'].attrs); print(json.dumps({k: float(v) for k, v in a.items() "
+                            "if k != 'model'}))\"";
+  const json a = json::parse(run_command(probe));
+  const double blank_kg = 7850 * M_PI * 0.13 * (0.15 * 0.15 - 0.03 * 0.03 - 4 * 0.035 * 0.035);
+  EXPECT_NEAR(a["body_mass_kg"].get<double>(), blank_kg, 0.03 * blank_kg);
+  EXPECT_EQ(a["hub_attachment_mass_kg"].get<double>(), c["flexible_body"]["hub_attachment"]["mass_kg"].get<double>());
+  EXPECT_EQ(a["hub_attachment_inertia_kg_m2"].get<double>(),
+            c["flexible_body"]["hub_attachment"]["inertia_kg_m2"].get<double>());
+  // Without the attachment the 72.2 kg driver is 35 % heavier than the blank: warned, naming both.
+  const std::string without = run_command(pdrig_exe + " sim --config " + cfg.string() +
+                                          " --set flexible_body.hub_attachment=null --speed-rpm 300 --fill 0 --out " +
+                                          (dir / "without.h5").string() + " 2>&1");
+  EXPECT_NE(without.find("warning: the lumped driver (gear_pair.driver: 72.2 kg, 0.812 kg m^2) differs by more than 5 %"),
+            std::string::npos) << without;
+  EXPECT_NE(without.find("hub attachment (flexible_body.hub_attachment: 0 kg"), std::string::npos) << without;
+  // A negative attachment is refused, naming the key.
+  int rc = 0;
+  const std::string bad = run_command(pdrig_exe + " sim --config " + cfg.string() +
+                                          " --set flexible_body.hub_attachment.mass_kg=-1 --speed-rpm 300 --fill 0 --out " +
+                                          (dir / "bad.h5").string() + " 2>&1", &rc);
+  EXPECT_NE(rc, 0);
+  EXPECT_NE(bad.find("hub_attachment.mass_kg"), std::string::npos) << bad;
+}
