@@ -50,7 +50,7 @@ std::string provenance(const CalibrationProblem& p, const FitResult& r, const co
   text += " Objective " + g(r.initial.objective.value) + " -> " + g(r.final.objective.value) +
           " dB^2 (docs/calibrate.md), " + std::to_string(r.evaluations) + " evaluations.";
   if (r.has_floor) text += " Noise floor of the objective " + g(r.floor.value) + " dB^2:";
-  text += std::string(r.has_floor && r.verdict.reaches ? " " : " WARNING: ") + verdict_sentence(r) + ".";
+  text += std::string(verdict_is_plain(r) ? " " : " WARNING: ") + verdict_sentence(r) + ".";
   if (const std::string w = single_start_warning(r); !w.empty()) text += " WARNING: " + w + ".";
   return text;
 }
@@ -62,6 +62,10 @@ std::string single_start_warning(const FitResult& r) {
   return "only 1 of the " + std::to_string(r.local_minima.size()) +
          " local starts ended in the best basin: it was found once, so a lower one may exist that no start reached "
          "(more --starts or --global-evaluations would tell)";
+}
+
+bool verdict_is_plain(const FitResult& r) {
+  return r.has_floor && r.verdict.reaches && !(r.has_repeat && r.repeat.chaotic);
 }
 
 std::string verdict_key(const FitResult& r) {
@@ -218,11 +222,15 @@ void print_calibration(const CalibrationProblem& p, const FitResult& r, const co
   }
   std::printf("\nobjective %.5g -> %.5g dB^2 (mean over runs and axes of LSD^2 + RMS level error^2)\n",
               r.initial.objective.value, r.final.objective.value);
-  if (r.has_floor)
+  if (r.has_floor && r.has_repeat && r.repeat.chaotic)
+    std::printf("noise floor %.5g dB^2 (what a perfect model scores on these data); chaotic: the reruns' mean / "
+                "(floor + the model's own scatter) = %.3g, threshold %.3g\n",
+                r.floor.value, r.verdict.ratio, r.verdict.threshold);
+  else if (r.has_floor)
     std::printf("noise floor %.5g dB^2 (what a perfect model scores on these data; final / floor = %.3g, "
                 "threshold %.3g)\n",
                 r.floor.value, r.verdict.ratio, r.verdict.threshold);
-  std::printf("%s%s\n", r.has_floor && r.verdict.reaches ? "verdict: " : "WARNING: ", verdict_sentence(r).c_str());
+  std::printf("%s%s\n", verdict_is_plain(r) ? "verdict: " : "WARNING: ", verdict_sentence(r).c_str());
   std::printf("local starts: %zu, %zu of them in the best basin\n", r.local_minima.size(), r.starts_in_best_basin);
   if (const std::string w = single_start_warning(r); !w.empty()) std::printf("WARNING: %s\n", w.c_str());
   std::printf("\n%-14s %5s %12s %12s %12s %9s %9s %9s %9s\n", "measured run", "axis", "rms meas", "rms before",

@@ -25,6 +25,9 @@ nlohmann::json calibration_json(const CalibrationProblem& p, const FitResult& r)
 
 /// "reaches", "does-not-reach" or "unknown" (no noise floor).
 std::string verdict_key(const FitResult& r);
+/// Whether the verdict is printed plainly, not as a WARNING: it reaches the floor and the
+/// objective is not chaotic (a chaotic fit that reaches what the model repeats gives no std).
+bool verdict_is_plain(const FitResult& r);
 /// A warning when only one of several local starts ended in the best basin, else "". A
 /// warning, not a lower verdict: in the twin bench's 39 three-parameter fits the 6 that
 /// reached the floor with a single start in the best basin were all recovered

@@ -319,7 +319,7 @@ int run_calibrate(int argc, char** argv) {
     say("local starts ended at objective " + ends + " dB^2; the lowest is kept (" +
         std::to_string(r.starts_in_best_basin) + " of " + std::to_string(r.local_minima.size()) +
         " in the best basin)");
-    if (!r.has_floor || !r.verdict.reaches) say("WARNING: " + verdict_sentence(r));
+    if (!verdict_is_plain(r)) say("WARNING: " + verdict_sentence(r));
     if (const std::string w = single_start_warning(r); !w.empty()) say("WARNING: " + w);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -492,3 +492,60 @@ TEST(Calibrate, the_fit_is_the_same_whatever_the_threads_and_their_order) {
   EXPECT_EQ(two, one);
   EXPECT_GT(json::parse(two)["evaluations"].get<int>(), 8);
 }
+
+// Chaotic responses (docs/calibrate.md, "Chaotic responses"): the light-load case, the
+// identifiability truth at 600 N m, where the teeth lose contact at mesh damping 0.03. No
+// fit: the case's own values, the damping listed, its Jacobian, the optimum's 8 reruns
+// (the load x (1 + 1e-9 k)) and the verdict. At the truth one rerun moves the objective by
+// far more than the noise floor (1.9 to 5.7 dB^2 against 0.011 when this was written), so
+// the objective must be called chaotic, judged by the reruns' mean against the floor plus
+// the model's own scatter D (both recomputed here from the printed figures: the mean of the
+// reruns, the largest departure, F_rep / (F_floor + D)), reach it, and give no std. With the
+// damping 10 % higher the teeth stay in contact: the reruns move the objective by less than
+// the floor (7e-6 dB^2), it is not chaotic, and the ordinary verdict says the fit does not
+// reach the floor (27.7 dB^2, 2560 times it): the scatter in the floor does not pass a
+// wrong value that is not chaotic.
+TEST(Calibrate, a_chaotic_objective_is_judged_against_the_floor_plus_the_models_own_scatter_without_std) {
+  pdrig::test::TempDir dir;
+  json truth = short_case();
+  truth["gear_pair"]["load_torque_n_m"] = 600;
+  truth["gear_pair"]["driver"]["bearing_stiffness_n_per_m"] = k_true;
+  truth["gear_pair"]["mesh_damping_ratio"] = zeta_true;
+  truth["housing"]["driver"]["stiffness_n_per_m"][1] = housing_k_true;
+  const std::string measured = measured_session(dir, truth);
+  const std::string config = write(dir, "truth.json", truth);
+  auto judge = [&](const std::string& extra) {
+    return json::parse(run_command(pdrig_exe + " calibrate --quiet --json --jobs 1 " + measured + " --config " + config +
+                                   " --out " + (dir / "c.json").string() + " --parameter " + zeta_key +
+                                   "=0.01:0.2 --global-evaluations -1 --local-evaluations -1 --refine-iterations 0" +
+                                   extra));
+  };
+  const json r = judge("");
+  const json& o = r["objective"];
+  ASSERT_TRUE(o["chaotic"].is_boolean()) << o.dump();
+  EXPECT_TRUE(o["chaotic"].get<bool>()) << o.dump();
+  ASSERT_EQ(o["reruns"].size(), 8u);
+  double mean = 0, spread = 0;
+  for (const json& f : o["reruns"]) {
+    mean += f.get<double>() / 8;
+    spread = std::max(spread, std::abs(f.get<double>() - o["final"].get<double>()));
+  }
+  const double floor = o["noise_floor"].get<double>(), d = o["model_scatter"].get<double>();
+  EXPECT_GT(spread, floor);
+  EXPECT_NEAR(o["rerun_spread"].get<double>(), spread, 1e-12 * spread);
+  EXPECT_NEAR(o["repeat_mean"].get<double>(), mean, 1e-12 * mean);
+  EXPECT_GT(d, 0);
+  EXPECT_NEAR(o["floor_with_scatter"].get<double>(), floor + d, 1e-12 * (floor + d));
+  EXPECT_NEAR(o["ratio"].get<double>(), mean / (floor + d), 1e-12 * mean / (floor + d));
+  EXPECT_EQ(r["verdict"], "reaches") << r["verdict_text"];
+  EXPECT_NE(r["verdict_text"].get<std::string>().find("chaotic"), std::string::npos);
+  const json& p = r["parameters"][0];
+  EXPECT_TRUE(p["std"].is_null());
+  EXPECT_FALSE(p["identifiable"].get<bool>());
+  EXPECT_NE(p["note"].get<std::string>().find("chaotic"), std::string::npos) << p["note"];
+
+  const json w = judge(" --set " + zeta_key + "=0.033");
+  EXPECT_FALSE(w["objective"]["chaotic"].get<bool>()) << w["objective"].dump();
+  EXPECT_LT(w["objective"]["rerun_spread"].get<double>(), w["objective"]["noise_floor"].get<double>());
+  EXPECT_EQ(w["verdict"], "does-not-reach");
+}
