@@ -224,8 +224,9 @@ Figure best_fill_figure(const SpeedRuns& p, const SessionAnalysis& m, const Sess
                  s.runs[sp], st.axis, svg::Stroke::solid, color_simulated, st.max_hz);
   return finish(std::move(f),
                 "Measured " + (p.mb->optimum ? "best filling rate" : "lowest filled point (" + p.mb->verdict + ")") +
-                    " at " + speed_text(p.rpm) + " (dashed) and the simulated run paired with it (solid)" +
-                    (sp == npos ? "; no simulated run is paired with it." : "."),
+                    " at " + speed_text(p.rpm) + " (dashed)" +
+                    (sp == npos ? "; no simulated run is paired with it, so it is drawn alone."
+                                : " and the simulated run paired with it (solid)."),
                 st.range_db);
 }
 

@@ -6,8 +6,9 @@
 # analyses it, calibrates the demo's fit case (config/sim/demo-fit.json) on its no-particle
 # runs and prints the recovered parameters beside the truth with their std and the verdict,
 # predicts a particle run with the calibrated case and writes the comparison report.
-# Everything goes to out/demo/. MODE=full bash scripts/demo.sh: the 8-parameter calibration
-# (about 8 minutes of CPU) instead of the default 3-parameter one.
+# Everything goes to out/demo/. MODE=staged bash scripts/demo.sh: all 8 parameters from their
+# nominal values in two stages; MODE=full: all 8 in one fit (about 8 minutes of CPU); the
+# default fits 3 with the other 5 set to the truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -88,13 +89,31 @@ echo
 #     record depends on where the record starts against the shafts' angles.
 # By default three of the eight parameters are fitted on the 300 rpm run, the other five set
 # to their true values (known, as from a separate test of the rig; what the test TwinSession.*
-# runs): about two minutes of CPU, and it recovers the three within their std. MODE=full
-# fits all eight on 300 and 600 rpm: 505 s of CPU, and on the shipped session it ends in a
-# local minimum (driver bearing stiffness 6.4e8 against the true 1.2e9 N/m) and says so
-# (recordings/README.md, "What calibration makes of it").
+# runs): about two minutes of CPU, and it recovers the three within their std. A real user
+# does not know the truth: MODE=staged fits all eight from the NOMINAL values in two stages,
+# the first one's calibrated case the second one's start:
+#   stage 1, the 300 rpm run: driver bearing stiffness, mesh damping, transmission error at
+#     orders 1 and 2, by a global design (32 Sobol points, 2 local starts): the bearing
+#     stiffness moves the driver's lateral mode across mesh harmonics, each crossing a ridge
+#     of the objective, so a local fit from the nominal 5e8 N/m stops at one; the other four
+#     stay at their nominal values;
+#   stage 2, the 300 and 600 rpm runs: all eight, a local fit (Levenberg-Marquardt) from
+#     stage 1's result.
+# Its cost and result are in recordings/README.md ("What calibration makes of it"). MODE=full
+# fits all eight at once on 300 and 600 rpm: at 4b76509, before calibrate's zoom stage
+# (f017b6d), 505 s of CPU, ending in a local minimum (driver bearing stiffness 6.4e8 against
+# the true 1.2e9 N/m) that its verdict named; not rerun since.
 mode=${MODE:-short}
 fit=(--config config/sim/demo-fit.json --sensor-response config/sensor/twin-mounting.csv
      --band 10:2500 --dynamic-range-db 30)
+all8=(--parameter gear_pair.driver.bearing_stiffness_n_per_m=2.5e8:2.5e9
+      --parameter gear_pair.mesh_damping_ratio=0.03:0.2
+      --parameter gear_pair.transmission_error.0.amplitude_um=0.5:20
+      --parameter gear_pair.transmission_error.1.amplitude_um=0.2:10
+      --parameter gear_pair.transmission_error.2.amplitude_um=0.1:5
+      --parameter housing.driver.stiffness_n_per_m.0=1.5e9:1e10
+      --parameter housing.driver.stiffness_n_per_m.1=1.5e9:1e10
+      --parameter housing.driver.stiffness_n_per_m.2=7.5e8:5e9)
 if [ "$mode" = short ]; then
   fit+=(--speed-rpm 300 --set calibration=null --global-evaluations -1 --starts 1 --local-evaluations 30
         --refine-iterations 6
@@ -104,13 +123,24 @@ if [ "$mode" = short ]; then
              housing.driver.stiffness_n_per_m.0 housing.driver.stiffness_n_per_m.1 housing.driver.stiffness_n_per_m.2; do
     fit+=(--set "$key=$($py -c "import h5py, sys; print(repr(float(h5py.File(sys.argv[1]).attrs['true.' + sys.argv[2]])))" "$sample" "$key")")
   done
-  echo "calibrating config/sim/demo-fit.json (3 parameters, the other 5 set to the truth; MODE=full: all 8) on the"
-  echo "  300 rpm no-particle run of the SYNTHETIC twin session (progress on stderr) ..."
+  echo "calibrating config/sim/demo-fit.json (3 parameters, the other 5 set to the truth; MODE=staged: all 8 from"
+  echo "  the nominal values) on the 300 rpm no-particle run of the SYNTHETIC twin session (progress on stderr) ..."
+elif [ "$mode" = staged ]; then
+  echo "calibrating config/sim/demo-fit.json from its nominal values on the no-particle runs of the SYNTHETIC"
+  echo "  twin session (progress on stderr), stage 1 of 2: 4 parameters on the 300 rpm run (global design) ..."
+  $pdrig calibrate "$sample" "${fit[@]}" --speed-rpm 300 --set calibration=null "${all8[@]:0:8}" \
+    --global-evaluations 32 --starts 2 --local-evaluations 30 --refine-iterations 6 \
+    --out "$out/calibrated-stage1.json" --json > "$out/calibration-stage1.json"
+  $py scripts/truth_table.py "$sample" "$out/calibration-stage1.json" "$out/calibrated-stage1.json" | tee "$out/calibration-stage1.txt"
+  echo
+  echo "stage 2 of 2: all 8 parameters on the 300 and 600 rpm runs, a local fit from stage 1's case ..."
+  fit=("${fit[@]:2}" --config "$out/calibrated-stage1.json" --speed-rpm 300,600 "${all8[@]}"
+       --global-evaluations -1 --starts 1 --local-evaluations -1 --refine-iterations 8)
 else
   fit+=(--speed-rpm 300,600 --global-evaluations 32 --starts 1 --local-evaluations 48 --refine-iterations 8)
   echo "calibrating config/sim/demo-fit.json (MODE=full: 8 parameters) on the 300 and 600 rpm no-particle runs"
-  echo "  of the SYNTHETIC twin session (progress on stderr; 505 s of CPU; on the shipped session it ends in"
-  echo "  a local minimum and its verdict says so) ..."
+  echo "  of the SYNTHETIC twin session (progress on stderr; before calibrate's zoom stage it took 505 s of CPU"
+  echo "  and ended in a local minimum; the verdict below says whether this run reaches the floor) ..."
 fi
 $pdrig calibrate "$sample" "${fit[@]}" --out "$out/calibrated.json" --json > "$out/calibration.json"
 $py scripts/truth_table.py "$sample" "$out/calibration.json" "$out/calibrated.json" | tee "$out/calibration.txt"

@@ -5,8 +5,8 @@ scripts/twin_sensor_model.py), with the fit's std and the error in std.
 
 usage: /usr/bin/python3 scripts/truth_table.py SESSION.h5 CALIBRATION.json [CALIBRATED.json]
   CALIBRATED.json (the case pdrig calibrate wrote): a true value that was not fitted is then
-  named "set to the truth" where the case holds it, else a model difference the fit cannot
-  remove.
+  named "set to the truth" where the case holds it, else "held" with the case's value (a
+  difference from the truth the fit cannot remove).
 """
 import json
 import math
@@ -56,14 +56,18 @@ def main():
     # case), not a parameter of the no-particle runs the fit sees.
     not_fitted = sorted(k for k in truth if k not in {p["key"] for p in cal["parameters"]} and
                         k != "damper.stiffness_scale")
-    known = []
+    known, held = [], []
     if len(sys.argv) == 4:
         case = json.load(open(sys.argv[3]))
         known = [k for k in not_fitted if case_value(case, k) == truth[k]]
+        held = [k for k in not_fitted if k not in known and case_value(case, k) is not None]
         if known:
             print("set to their true values, not fitted (known): " +
                   ", ".join("%s = %.4g" % (k, truth[k]) for k in known))
-    left = [k for k in not_fitted if k not in known]
+        if held:
+            print("not fitted, held at the case's value (truth in brackets; the difference stays in the model): " +
+                  ", ".join("%s = %.4g (%.4g)" % (k, case_value(case, k), truth[k]) for k in held))
+    left = [k for k in not_fitted if k not in known and k not in held]
     if left:
         print("true values not fitted (model differences the fit cannot remove): " +
               ", ".join("%s = %.4g" % (k, truth[k]) for k in left))

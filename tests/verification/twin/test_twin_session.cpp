@@ -12,9 +12,10 @@
 // within two std of the fitted value (a 95 % interval for a Gaussian estimate). A parameter
 // flagged not identifiable or at a bound makes no claim. A subset, to keep the test short:
 // one speed, three of the eight parameters the twin changes fitted from the nominal values,
-// the other five set to their true values (known, as an engineer would know them from a
-// separate test); the demo fits all eight on 300 and 600 rpm. Cost: about 60 evaluations of
-// one FE run (about 1.2 s of CPU each on a quiet core).
+// the other five set to their true values (known here, to test the fit of these three
+// alone), as the demo's default does; MODE=staged bash scripts/demo.sh fits all eight from
+// the nominal values in two stages on 300 and 600 rpm. Cost: about 60 evaluations of one
+// FE run (about 1.2 s of CPU each on a quiet core).
 #include <gtest/gtest.h>
 
 #include <cmath>
