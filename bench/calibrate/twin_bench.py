@@ -46,6 +46,7 @@ import math
 import os
 import random
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -208,8 +209,11 @@ def main():
                             args += ["--set", "%s=%r" % (q["key"], q["optimum"])]
                         args += ["--global-evaluations", "-1", "--local-evaluations", "-1", "--refine-iterations", "0"]
                     t0 = time.time()
+                    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
                     p = subprocess.run(args, capture_output=True, text=True)
                     wall = time.time() - t0
+                    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                    cpu = c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime  # the fit's CPU time: what load does not inflate
                     walls.append(wall)
                     loads.append(os.getloadavg()[0])
                     if p.returncode != 0:
@@ -278,12 +282,12 @@ def main():
                         joint[jkind] += 1
                         joint["reported"] += 1
                     print("n=%d load=%g set %2d: %-9s joint %-9s d2 %s F %.4g floor %.4g ratio %.3g (thr %.3g) "
-                          "starts %d/%d err/std [%s] %d evals %.1f s load %.1f%s" % (
+                          "starts %d/%d err/std [%s] %d evals %.1f s load %.1f cpu %.1f s%s" % (
                               n, load, k, kind, jkind, "%.2f" % d2 if d2 is not None else "-",
                               r["objective"]["final"], r["objective"]["noise_floor"] or float("nan"),
                               r["objective"]["ratio"] or float("nan"), r["objective"]["threshold"] or float("nan"),
                               r["starts"]["in_best_basin"], r["starts"]["count"], " ".join(errors),
-                              r["evaluations"], wall, loads[-1],
+                              r["evaluations"], wall, loads[-1], cpu,
                               " (re-judged at the kept optimum of %s)" % kept if old_fit is not None else ""),
                           flush=True)
                 table.append((n, load, len(walls), counts, joint, sum(walls) / max(1, len(walls)),
