@@ -269,7 +269,7 @@ void print_point_summary(const sim::PointResult& r) {
                 "coupling %.3g s; %.3g s recorded%s, damper dissipates %.4g W; wall %.1f s (gear %.1f s, DEM %.1f s)\n",
                 point_label(r.speed_rpm, r.filling_rate).c_str(), r.particles, r.n_full, r.load_scale, r.dem_dt_s,
                 r.rayleigh_time_s, r.stiffness_scale, r.coupling_interval_s, r.duration_s(),
-                r.frozen_bed ? " with the bed FROZEN (glued after the warm-up: added mass and inertia only)" : "",
+                r.frozen_bed ? " with the bed FROZEN (glued after the warm-up: added mass only)" : "",
                 r.dissipated_power_w(),
                 r.wall_time_total_s, r.wall_time_gear_s, r.wall_time_dem_s);
   }

@@ -16,7 +16,7 @@
 #                     (damper in the driven gear; wall friction 0.1 and 0.3; the body's first
 #                     mode, the 1999 Hz torsion nearest the bed's resonances, at 0.9 and 1.1
 #                     times its frequency; the bed frozen after the warm-up, coupling.frozen_bed:
-#                     added mass and inertia only)
+#                     added mass only)
 #   env     PDRIG (default build/app/pdrig), RAYLEIGH (the study's fraction, default 0.2),
 #           NICE (default 19)
 # Example: scripts/study_real.sh out/real dt fills-300

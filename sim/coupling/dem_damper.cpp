@@ -41,10 +41,12 @@ DamperLoad DemDamper::advance(const GearMotion& s, const GearMotion& e) {
   dem::Vec3 force, moment;
   double per = 1;  // what the sums are divided by: the steps they add, 1 for the frozen bed's means
   if (frozen_) {
-    // No DEM step: the glued bed's inertial reaction at the interval's mid angle.
+    // No DEM step: the glued bed's load at the interval's mid angle, riding the gear's
+    // rigid motion (the FE body's elastic part left out), without the Euler terms: the
+    // bed's moment of inertia, fed back explicitly, is unstable (frozen_bed.hpp).
     dem::WallLoads& fl = frozen_load_;
-    frozen_->load(thm, f.speed_rad_per_s, f.angular_acceleration_rad_per_s2, f.origin_acceleration_m_per_s2,
-                  keep_triangles_, fl);
+    const Eigen::Vector2d a_rigid = 0.5 * (s.centre_acceleration_m_per_s2 + e.centre_acceleration_m_per_s2);
+    frozen_->load(thm, f.speed_rad_per_s, 0.0, dem::Vec3(a_rigid.x(), a_rigid.y(), 0.0), keep_triangles_, fl);
     force = fl.total_force_n;
     moment = fl.total_moment_nm;
     if (keep_triangles_) {

@@ -8,7 +8,7 @@
 // the inertial axes, are the damper load on the gear. The walls stay rigid in shape; the
 // rigid part of their elastic motion (GearMotion::wall_elastic_*, set by FlexibleGear) adds
 // to the frame's origin and angular acceleration. freeze() glues the bed (frozen_bed.hpp):
-// the mechanism control "added mass and inertia only".
+// the mechanism control "added mass only".
 //
 // The damper is described by a DEM scenario object (docs/dem-config.md) without
 // `frame`, `vibration`, `initial_velocity`, `duration_s` and `output_interval_s`,
@@ -51,8 +51,9 @@ class DemDamper final : public DamperSubsystem {
   std::optional<WallGamma> wall_gamma() const override;
 
   /// Glues the bed where it lies now (frozen_bed.hpp): from the next advance() on, no DEM
-  /// step is taken and the load is the glued bed's inertial reaction; the energy figures
-  /// hold the bed at rest in the frame. Idempotent.
+  /// step is taken and the load is the glued bed's reaction to the gear's rigid motion, its
+  /// moment of inertia left out (the Euler terms: frozen_bed.hpp); the energy figures hold
+  /// the bed at rest in the frame. Idempotent.
   void freeze_bed() override { freeze(); }
   void freeze();
   bool frozen() const { return frozen_.has_value(); }

@@ -14,9 +14,17 @@
 // must reach the cavity wall at places: each particle's load goes to the wall triangle that
 // the ray from the particle along its load at the freezing instant meets (the wall that
 // carries it against the centrifugal field and gravity), applied at that hit point, so the
-// triangles carry the bed's weight where a real bed presses. The bed follows the rigid part
-// of the cavity's elastic motion (through a_o and w', as the DEM frame does), not the
-// wall's deformation: a glued bed is rigid. Units: SI.
+// triangles carry the bed where a real bed presses. The bed rides the gear's rigid motion (the
+// gear centre's acceleration a_o and the gear's w), not the FE body's elastic motion.
+// In the coupled loop (DemDamper::freeze) the Euler terms are left out (w' = 0 here): the
+// glued bed then adds its mass (weight, unbalance, d'Alembert force) but NOT its moment of
+// inertia about the gear axis. Through the loop's explicit coupling (one interval's load held
+// over the next) the reaction -J_bed w' feeds the gear's rotation, which with the FE body two
+// way carries the body's torsional modes, back into w' and is unstable: at real stiffness, 85 %,
+// the wall displacement grew to 0.1-0.3 mm within 0.06 s of freezing, with the term on the
+// wall triangles or on the gear's rigid body alone; stable without it. The live bed's inertia
+// acts through its contacts, which the loop carries stably. Adding J_bed (about 9 % of the
+// driver's) to the gear model's inertia instead would be the implicit form. Units: SI.
 #include <vector>
 
 #include "sim/dem/engine.hpp"

@@ -6,6 +6,9 @@
 //     F = M (g - a_c) + M w^2 c + w' M (c_y, -c_x)          (weight, centrifugal, Euler)
 //     T_z = (c x M (g - a_c))_z - w' J                       (the bed's moment; added inertia)
 // and carries, in the inertial frame, the kinetic energy 1/2 J w^2 (centre at rest). The
+// coupled loop's frozen bed (DemDamper::freeze) leaves the Euler terms out (w' = 0: fed back
+// explicitly they are unstable, frozen_bed.hpp), so through DemDamper the w' terms must be
+// absent while FrozenBed::load itself carries them. The
 // damper: a 70 mm tube at r_c = 0.10 m (96 facets), five 2 mm tungsten spheres at given
 // places inside (their masses rho 4/3 pi R^3 from the density, not from the engine).
 #include <gtest/gtest.h>
@@ -93,8 +96,9 @@ void expect_rigid_body_load(double g, double w0, double alpha, const Eigen::Vect
     const double th = 0.5 * (a.angle_rad + b.angle_rad), w = 0.5 * (a.speed_rad_per_s + b.speed_rad_per_s);
     const double cx = std::cos(th) * s.mx - std::sin(th) * s.my, cy = std::sin(th) * s.mx + std::cos(th) * s.my;
     const Eigen::Vector2d ga(-a_c.x(), -g - a_c.y());  // g - a_c
-    const Eigen::Vector2d f = s.mass * ga + w * w * Eigen::Vector2d(cx, cy) + alpha * Eigen::Vector2d(cy, -cx);
-    const double torque = cx * ga.y() - cy * ga.x() - alpha * s.inertia;
+    // no Euler terms in the loop (above), whatever the gear's angular acceleration
+    const Eigen::Vector2d f = s.mass * ga + w * w * Eigen::Vector2d(cx, cy);
+    const double torque = cx * ga.y() - cy * ga.x();
     const double scale = s.mass * (w * w * kRc + std::abs(g) + a_c.norm()) + 1e-30;
     EXPECT_NEAR(l.force_n.x(), f.x(), 1e-11 * scale) << "interval " << k;
     EXPECT_NEAR(l.force_n.y(), f.y(), 1e-11 * scale) << "interval " << k;
@@ -117,10 +121,31 @@ TEST(FrozenBed, on_a_steadily_turning_gear_it_pulls_with_its_weight_and_its_cent
   expect_rigid_body_load(9.81, 10 * pi, 0.0, Eigen::Vector2d::Zero());
 }
 
-TEST(FrozenBed, on_an_accelerating_gear_it_adds_its_mass_and_its_inertia) {
+TEST(FrozenBed, on_an_accelerating_gear_the_loop_adds_its_mass_and_leaves_its_inertia_out) {
   // w' = 500 rad/s^2 and a_c = (30, -20) m/s^2: the Euler and d'Alembert terms are of the
-  // size of the weight and the centrifugal force, so dropping either fails.
+  // size of the weight and the centrifugal force, so dropping the one or keeping the other fails.
   expect_rigid_body_load(9.81, 10 * pi, 500.0, Eigen::Vector2d(30, -20));
+}
+
+TEST(FrozenBed, its_load_carries_the_euler_terms_of_its_moment_of_inertia) {
+  // FrozenBed::load in the frame's axes at angle theta: F = M R(-theta)(g - a_o) + M w^2 r_cm
+  // + w' M (y_cm, -x_cm), T_z = (r_cm x M R(-theta)(g - a_o))_z - w' J.
+  auto d = tube_with_spheres(9.81);
+  const coupling::FrozenBed fb(d->engine());
+  const Sums s = bed_sums();
+  const double th = 0.7, w = 10 * pi, wd = 500;
+  const dem::Vec3 ao(30, -20, 0);
+  dem::WallLoads out;
+  fb.load(th, w, wd, ao, false, out);
+  const double c = std::cos(th), sn = std::sin(th);
+  const double gx = -ao.x(), gy = -9.81 - ao.y();  // g - a_o, inertial
+  const double ax = c * gx + sn * gy, ay = -sn * gx + c * gy;  // R(-theta)(g - a_o)
+  const double fx = s.mass * ax + w * w * s.mx + wd * s.my, fy = s.mass * ay + w * w * s.my - wd * s.mx;
+  const double tz = s.mx * ay - s.my * ax - wd * s.inertia;  // (r_cm x M a)_z with M r_cm = (mx, my)
+  const double scale = s.mass * (w * w * kRc + 9.81 + 36.1 + wd * kRc);
+  EXPECT_NEAR(out.total_force_n.x(), fx, 1e-12 * scale);
+  EXPECT_NEAR(out.total_force_n.y(), fy, 1e-12 * scale);
+  EXPECT_NEAR(out.total_moment_nm.z(), tz, 1e-12 * scale * kRc);
 }
 
 TEST(FrozenBed, each_particle_loads_the_wall_it_presses_on) {
