@@ -108,7 +108,7 @@ double DemDamper::stored_energy_j() const {
   return scale_ * (frozen_ ? e.elastic_j : e.mechanical_j());  // a glued bed is at rest in the frame
 }
 
-void DemDamper::freeze() {
+void DemDamper::freeze_bed() {
   engine_->prepare();
   if (!frozen_) frozen_.emplace(*engine_);
 }

@@ -7,7 +7,7 @@
 // mean); the mean force and moment of the particles on the cavity walls, turned into
 // the inertial axes, are the damper load on the gear. The walls stay rigid in shape; the
 // rigid part of their elastic motion (GearMotion::wall_elastic_*, set by FlexibleGear) adds
-// to the frame's origin and angular acceleration. freeze() glues the bed (frozen_bed.hpp):
+// to the frame's origin and angular acceleration. freeze_bed() glues the bed (frozen_bed.hpp):
 // the mechanism control "added mass only".
 //
 // The damper is described by a DEM scenario object (docs/dem-config.md) without
@@ -54,8 +54,7 @@ class DemDamper final : public DamperSubsystem {
   /// step is taken and the load is the glued bed's reaction to the gear's rigid motion, its
   /// moment of inertia left out (the Euler terms: frozen_bed.hpp); the energy figures hold
   /// the bed at rest in the frame. Idempotent.
-  void freeze_bed() override { freeze(); }
-  void freeze();
+  void freeze_bed() override;
   bool frozen() const { return frozen_.has_value(); }
   const FrozenBed* frozen_bed() const { return frozen_ ? &*frozen_ : nullptr; }
 

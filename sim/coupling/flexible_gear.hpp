@@ -147,7 +147,7 @@ class FlexibleGear final : public DamperSubsystem {
   void sample_wall_acceleration(const GearMotion& now) override;
   std::optional<WallGamma> wall_gamma() const override { return inner_ ? inner_->wall_gamma() : std::nullopt; }
   void freeze_bed() override {
-    if (inner_) inner_->freeze();
+    if (inner_) inner_->freeze_bed();
   }
 
   const FlexibleBodyModel& model() const { return *model_; }

@@ -16,7 +16,7 @@
 // carries it against the centrifugal field and gravity), applied at that hit point, so the
 // triangles carry the bed where a real bed presses. The bed rides the gear's rigid motion (the
 // gear centre's acceleration a_o and the gear's w), not the FE body's elastic motion.
-// In the coupled loop (DemDamper::freeze) the Euler terms are left out (w' = 0 here): the
+// In the coupled loop (DemDamper::freeze_bed) the Euler terms are left out (w' = 0 here): the
 // glued bed then adds its mass (weight, unbalance, d'Alembert force) but NOT its moment of
 // inertia about the gear axis. Through the loop's explicit coupling (one interval's load held
 // over the next) the reaction -J_bed w' feeds the gear's rotation, which with the FE body two

@@ -6,7 +6,7 @@
 //     F = M (g - a_c) + M w^2 c + w' M (c_y, -c_x)          (weight, centrifugal, Euler)
 //     T_z = (c x M (g - a_c))_z - w' J                       (the bed's moment; added inertia)
 // and carries, in the inertial frame, the kinetic energy 1/2 J w^2 (centre at rest). The
-// coupled loop's frozen bed (DemDamper::freeze) leaves the Euler terms out (w' = 0: fed back
+// coupled loop's frozen bed (DemDamper::freeze_bed) leaves the Euler terms out (w' = 0: fed back
 // explicitly they are unstable, frozen_bed.hpp), so through DemDamper the w' terms must be
 // absent while FrozenBed::load itself carries them. The
 // damper: a 70 mm tube at r_c = 0.10 m (96 facets), five 2 mm tungsten spheres at given
@@ -83,7 +83,7 @@ coupling::GearMotion gear_at(double t, double w0, double alpha, const Eigen::Vec
 void expect_rigid_body_load(double g, double w0, double alpha, const Eigen::Vector2d& a_c) {
   auto d = tube_with_spheres(g);
   ASSERT_EQ(d->particles(), 5u);
-  d->freeze();
+  d->freeze_bed();
   ASSERT_TRUE(d->frozen());
   EXPECT_NEAR(d->frozen_bed()->mass_kg(), 5 * kMass, 1e-12 * kMass);
   const Sums s = bed_sums();
@@ -157,7 +157,7 @@ TEST(FrozenBed, each_particle_loads_the_wall_it_presses_on) {
   // on its sphere's line of force).
   auto d = tube_with_spheres(0.0);
   d->keep_triangle_loads(true);
-  d->freeze();
+  d->freeze_bed();
   const auto& fb = *d->frozen_bed();
   const auto& walls = d->engine().walls();
   const double dt = 4 * d->engine().dt_s();
