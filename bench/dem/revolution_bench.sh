@@ -40,7 +40,7 @@ echo "DEM alone (dem_bench, benchmark slice, real stiffness, 1 thread):"
 RECORD2=$(/usr/bin/python3 -c "print(2 * $RECORD)")
 for rec in "$RECORD" "$RECORD2"; do
   echo "pdrig sim: paper slice, 300 rpm, 88 %, real stiffness, FE body in the loop, $WARMUP + $rec revolutions, $THREADS DEM thread(s) ..."
-  # The run's CPU time (user + system) beside its wall time: one thread, so it is the work.
+  # The run's CPU time (user + system) beside its wall time: at one thread it is the work.
   OMP_NUM_THREADS=$THREADS /usr/bin/python3 -c 'import resource, subprocess, sys
 subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)
 r = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -48,11 +48,12 @@ print(r.ru_utime + r.ru_stime)' "$PDRIG" sim --config $CASE $SLICE --set damper.
     --set output.warmup_revolutions=$WARMUP --set output.revolutions=$rec --speed-rpm $RPM --fill 0.88 \
     --quiet --out "$tmp/r$rec.h5" > "$tmp/cpu$rec"
 done
-/usr/bin/python3 - "$tmp/r$RECORD.h5" "$tmp/r$RECORD2.h5" "$RECORD" "$RPM" <<'PY'
+/usr/bin/python3 - "$tmp/r$RECORD.h5" "$tmp/r$RECORD2.h5" "$RECORD" "$RPM" "$THREADS" <<'PY'
 import os
 import sys
 import h5py
 short, long_, record, rpm = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+threads = int(sys.argv[5])
 def run(path):
     with h5py.File(path, "r") as f:
         a = dict(f["simulation/run_0000"].attrs)
@@ -80,6 +81,7 @@ print("  loop (DEM + FE body + gear model): %.0f s of wall time (DEM %.0f s, FE 
 print("  whole run: %.0f s (the loop plus the coupling and output; the difference of the two runs' wall times, "
       "so it also carries any change of their set-up time%s)" % (
           total, ": it did change, read the loop's figure" if total < loop else ""))
-print("  CPU time of the whole run (one thread: the work itself, steadier than wall time on a loaded machine): "
-      "%.0f s" % per_rev("cpu_s"))
+print("  CPU time of the whole run (%s): %.0f s" % (
+    "one thread: the work itself, steadier than wall time on a loaded machine" if threads == 1 else
+    "%d threads: their sum, waiting in barriers included" % threads, per_rev("cpu_s")))
 PY

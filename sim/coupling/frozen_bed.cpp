@@ -54,7 +54,6 @@ FrozenBed::FrozenBed(const dem::Engine& eng) {
     r_[i] = r;
     m_[i] = m;
     mass_ += m;
-    mass_moment_ += m * r;
     spin_inertia_ += 0.4 * m * rad * rad;
     axial_inertia_ += m * (r.x() * r.x() + r.y() * r.y()) + 0.4 * m * rad * rad;
     if (mesh.triangles.empty()) continue;

@@ -45,8 +45,6 @@ class FrozenBed {
             dem::WallLoads& out) const;
 
   double mass_kg() const { return mass_; }
-  /// Sum of m_i r_i [kg m], frame axes from the gear axis origin.
-  const dem::Vec3& mass_moment_kg_m() const { return mass_moment_; }
   /// Moment of inertia about the gear axis [kg m^2]: sum m_i (r_x^2 + r_y^2) + I_i.
   double axial_inertia_kg_m2() const { return axial_inertia_; }
   /// The triangle each particle's load goes to (-1: the walls have none).
@@ -60,7 +58,6 @@ class FrozenBed {
   std::vector<dem::Vec3> centroid_; // per triangle
   dem::Vec3 gravity_ = dem::Vec3::Zero();
   double mass_ = 0, spin_inertia_ = 0, axial_inertia_ = 0;
-  dem::Vec3 mass_moment_ = dem::Vec3::Zero();
 };
 
 }  // namespace pdrig::sim::coupling
