@@ -243,7 +243,8 @@ TEST(BedResponse, the_energy_balance_with_rolling_resistance_closes_to_first_ord
 // / 6 (0.1 T_R) FROM THAT ONE STATE (--record-step-divisor), shaken at 20 m/s^2 RMS, 100-3000
 // Hz. A step the study may use must leave what it reads unchanged: the effective mass M(f)
 // (the bed's load on the gear; RMS of |M_0.2 - M_0.1| over the lines below 1 % of the bed
-// mass) and the walls' power (within 5 %, the study's stated tolerance), with the case's
+// mass) and the walls' power (within 5 %: on this small bed the rolling creep moves it 3.0 %
+// tangentially; the study's 1 % is for the paper slice, docs/dem-config.md), with the case's
 // rolling resistance. The book's dissipation is held to 1 % only without rolling resistance:
 // with it, the constant rolling torque of a sphere at rest flips its spin every step and the
 // bed creeps (compacts) at a rate first order in the step, which the book rightly books
